@@ -1,0 +1,617 @@
+//! A binary BVH built with the binned surface-area heuristic and laid out depth first: a node's
+//! left child follows it in the array, and an inner node stores the index of its right child.
+//! Primitives are referred to through `order`, which the scene uses to store them leaf by leaf.
+
+use crate::math::{Aabb, Interval, Ray, Vec3};
+
+/// 32 bytes: two per cache line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct Node {
+    pub min: [f32; 3],
+    /// Inner node: index of the right child. Leaf: index of the first primitive.
+    pub offset: u32,
+    pub max: [f32; 3],
+    /// Number of primitives; 0 for an inner node.
+    pub count: u32,
+}
+
+impl Node {
+    fn bounds(&self) -> Aabb {
+        Aabb::new(Vec3::from(self.min), Vec3::from(self.max))
+    }
+
+    #[inline]
+    pub fn is_leaf(&self) -> bool {
+        self.count > 0
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Bvh {
+    pub nodes: Vec<Node>,
+    /// `order[i]` is the index, among the boxes the BVH was built from, of the `i`-th primitive
+    /// in leaf order.
+    pub order: Vec<u32>,
+}
+
+/// Figures `--stats` prints about a BVH.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BvhStats {
+    pub nodes: usize,
+    pub leaves: usize,
+    pub max_depth: usize,
+    pub mean_leaf_size: f64,
+    pub max_leaf_size: usize,
+    /// The SAH cost of the tree relative to the root area, with the costs used to build it.
+    pub sah_cost: f64,
+}
+
+const BINS: usize = 16;
+const MAX_LEAF: usize = 8;
+const TRAVERSAL_COST: f32 = 1.0;
+const INTERSECT_COST: f32 = 1.0;
+/// Below this many primitives a subtree is built on the current thread.
+const PARALLEL_THRESHOLD: usize = 16 * 1024;
+const STACK_SIZE: usize = 64;
+/// Past this depth, nodes are split at the object median, which bounds the depth of any tree
+/// (even over pathological inputs) by this plus log2 of the primitive count, within the stack.
+const MEDIAN_DEPTH: usize = 32;
+
+#[derive(Clone, Copy)]
+struct PrimRef {
+    min: Vec3,
+    max: Vec3,
+    center: Vec3,
+    index: u32,
+}
+
+impl Bvh {
+    /// Builds the tree over the given primitive boxes. Empty boxes are allowed and never hit.
+    pub fn build(boxes: &[Aabb]) -> Bvh {
+        let mut refs: Vec<PrimRef> = boxes
+            .iter()
+            .enumerate()
+            .map(|(i, b)| PrimRef {
+                min: b.min,
+                max: b.max,
+                center: if b.is_empty() { Vec3::ZERO } else { b.center() },
+                index: i as u32,
+            })
+            .collect();
+        if refs.is_empty() {
+            return Bvh::default();
+        }
+        let mut nodes = Vec::with_capacity(2 * refs.len() / 3 + 1);
+        build_into(&mut refs, 0, 0, &mut nodes);
+        Bvh {
+            nodes,
+            order: refs.iter().map(|r| r.index).collect(),
+        }
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.nodes.first().map_or(Aabb::EMPTY, Node::bounds)
+    }
+
+    /// Finds the nearest hit. `hit(prim, t_max)` tests primitive `prim` (a leaf-order index) and
+    /// answers its hit distance when one lies in `(range.min, t_max)`. Returns the nearest.
+    #[inline]
+    pub fn closest_hit(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut hit: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
+        let mut best = None;
+        let mut t_max = range.max;
+        let _ = self.walk(ray, range.min, &mut t_max, |first, count, t_max| {
+            for p in first..first + count {
+                if let Some(t) = hit(p, *t_max) {
+                    *t_max = t;
+                    best = Some((p, t));
+                }
+            }
+            false
+        });
+        best
+    }
+
+    /// Whether any primitive is hit in `range`: stops at the first hit found.
+    #[inline]
+    pub fn any_hit(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut hit: impl FnMut(u32, f32) -> bool,
+    ) -> bool {
+        let mut t_max = range.max;
+        self.walk(ray, range.min, &mut t_max, |first, count, t_max| {
+            (first..first + count).any(|p| hit(p, *t_max))
+        })
+    }
+
+    /// Ordered depth-first traversal. `leaf(first, count, t_max)` handles a leaf, may lower
+    /// `t_max`, and returns `true` to stop the walk; the walk then returns `true`.
+    #[inline(always)]
+    fn walk(
+        &self,
+        ray: &Ray,
+        t_min: f32,
+        t_max: &mut f32,
+        mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
+    ) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let inv = safe_recip(ray.dir);
+        let oi = ray.origin * inv;
+        let nodes = &self.nodes[..];
+        let mut stack = [0u32; STACK_SIZE];
+        let mut sp = 0usize;
+        let mut index = 0usize;
+        if slab(&nodes[0], inv, oi, t_min, *t_max).is_none() {
+            return false;
+        }
+        loop {
+            let node = &nodes[index];
+            if node.is_leaf() {
+                if leaf(node.offset, node.count, t_max) {
+                    return true;
+                }
+            } else {
+                let (l, r) = (index + 1, node.offset as usize);
+                let tl = slab(&nodes[l], inv, oi, t_min, *t_max);
+                let tr = slab(&nodes[r], inv, oi, t_min, *t_max);
+                match (tl, tr) {
+                    (Some(a), Some(b)) => {
+                        let (near, far) = if a <= b { (l, r) } else { (r, l) };
+                        if sp < STACK_SIZE {
+                            stack[sp] = far as u32;
+                            sp += 1;
+                        }
+                        index = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        index = l;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        index = r;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            // Pop, skipping nodes that the nearer hits found since have made too far.
+            loop {
+                if sp == 0 {
+                    return false;
+                }
+                sp -= 1;
+                let n = stack[sp] as usize;
+                if slab(&nodes[n], inv, oi, t_min, *t_max).is_some() {
+                    index = n;
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Checks the tree's invariants: every primitive in exactly one leaf, children inside their
+    /// parent's box, primitives inside their leaf's box, links in range. Returns what is wrong.
+    pub fn validate(&self, boxes: &[Aabb]) -> Result<(), String> {
+        if boxes.is_empty() {
+            return if self.nodes.is_empty() {
+                Ok(())
+            } else {
+                Err("nodes without primitives".into())
+            };
+        }
+        if self.order.len() != boxes.len() {
+            return Err(format!(
+                "order has {} entries for {} boxes",
+                self.order.len(),
+                boxes.len()
+            ));
+        }
+        let mut seen = vec![false; boxes.len()];
+        for &o in &self.order {
+            let o = o as usize;
+            if o >= boxes.len() || seen[o] {
+                return Err(format!("primitive {o} missing or repeated in order"));
+            }
+            seen[o] = true;
+        }
+        let mut covered = vec![false; boxes.len()];
+        let mut visited = 0usize;
+        let mut stack = vec![(0usize, 0usize)];
+        while let Some((i, depth)) = stack.pop() {
+            visited += 1;
+            if visited > self.nodes.len() || depth > STACK_SIZE {
+                return Err("cycle or depth beyond the traversal stack".into());
+            }
+            let node = self.nodes.get(i).ok_or(format!("node {i} out of range"))?;
+            let b = node.bounds();
+            if node.is_leaf() {
+                let (first, count) = (node.offset as usize, node.count as usize);
+                if first + count > self.order.len() {
+                    return Err(format!("leaf {i} range out of bounds"));
+                }
+                for p in first..first + count {
+                    if covered[p] {
+                        return Err(format!("primitive slot {p} in two leaves"));
+                    }
+                    covered[p] = true;
+                    let pb = boxes[self.order[p] as usize];
+                    if !pb.is_empty() && !b.contains_box(&pb) {
+                        return Err(format!("leaf {i} does not contain primitive {p}"));
+                    }
+                }
+            } else {
+                let (l, r) = (i + 1, node.offset as usize);
+                for c in [l, r] {
+                    let cb = self.nodes.get(c).ok_or(format!("child {c} out of range"))?;
+                    if c <= i {
+                        return Err(format!("child {c} of {i} does not come after it"));
+                    }
+                    if !cb.bounds().is_empty() && !b.contains_box(&cb.bounds()) {
+                        return Err(format!("node {i} does not contain child {c}"));
+                    }
+                    stack.push((c, depth + 1));
+                }
+            }
+        }
+        if visited != self.nodes.len() {
+            return Err(format!("{} nodes unreachable", self.nodes.len() - visited));
+        }
+        if let Some(p) = covered.iter().position(|c| !c) {
+            return Err(format!("primitive slot {p} in no leaf"));
+        }
+        Ok(())
+    }
+
+    pub fn stats(&self) -> BvhStats {
+        let mut leaves = 0;
+        let mut prims = 0;
+        let mut max_leaf = 0;
+        let mut max_depth = 0;
+        let mut cost = 0.0f64;
+        let root_area = f64::from(self.bounds().half_area()).max(f64::MIN_POSITIVE);
+        let mut stack = vec![(0usize, 1usize)];
+        if self.nodes.is_empty() {
+            stack.clear();
+        }
+        while let Some((i, depth)) = stack.pop() {
+            let n = &self.nodes[i];
+            let area = f64::from(n.bounds().half_area()) / root_area;
+            max_depth = max_depth.max(depth);
+            if n.is_leaf() {
+                leaves += 1;
+                prims += n.count as usize;
+                max_leaf = max_leaf.max(n.count as usize);
+                cost += area * f64::from(n.count) * f64::from(INTERSECT_COST);
+            } else {
+                cost += area * f64::from(TRAVERSAL_COST);
+                stack.push((i + 1, depth + 1));
+                stack.push((n.offset as usize, depth + 1));
+            }
+        }
+        BvhStats {
+            nodes: self.nodes.len(),
+            leaves,
+            max_depth,
+            mean_leaf_size: if leaves > 0 {
+                prims as f64 / leaves as f64
+            } else {
+                0.0
+            },
+            max_leaf_size: max_leaf,
+            sah_cost: cost,
+        }
+    }
+}
+
+/// The reciprocal of a direction with zero components replaced by tiny ones of the same sign,
+/// so that the slab test's products stay finite (a zero would give `inf - inf = NaN`).
+#[inline(always)]
+fn safe_recip(d: Vec3) -> Vec3 {
+    let tiny = |x: f32| x.abs().max(1e-20).copysign(x);
+    Vec3::new(tiny(d.x), tiny(d.y), tiny(d.z)).recip()
+}
+
+/// The entry distance of the ray into the node's box, if it enters before `t_max`.
+#[inline(always)]
+fn slab(n: &Node, inv: Vec3, oi: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
+    let t0x = n.min[0] * inv.x - oi.x;
+    let t1x = n.max[0] * inv.x - oi.x;
+    let t0y = n.min[1] * inv.y - oi.y;
+    let t1y = n.max[1] * inv.y - oi.y;
+    let t0z = n.min[2] * inv.z - oi.z;
+    let t1z = n.max[2] * inv.z - oi.z;
+    let near = t0x.min(t1x).max(t0y.min(t1y)).max(t0z.min(t1z)).max(t_min);
+    let far = t0x.max(t1x).min(t0y.max(t1y)).min(t0z.max(t1z)).min(t_max);
+    (near <= far).then_some(near)
+}
+
+fn leaf_node(bounds: Aabb, first: usize, count: usize) -> Node {
+    Node {
+        min: bounds.min.into(),
+        offset: first as u32,
+        max: bounds.max.into(),
+        count: count as u32,
+    }
+}
+
+/// Builds the subtree over `refs` (which start at primitive slot `first`) and appends its nodes,
+/// depth first, to `nodes`.
+fn build_into(refs: &mut [PrimRef], first: usize, depth: usize, nodes: &mut Vec<Node>) {
+    let mut bounds = Aabb::EMPTY;
+    let mut cbounds = Aabb::EMPTY;
+    for r in refs.iter() {
+        bounds = bounds.union(Aabb::new(r.min, r.max));
+        cbounds = cbounds.grow(r.center);
+    }
+    let n = refs.len();
+    if n <= 1 {
+        nodes.push(leaf_node(bounds, first, n));
+        return;
+    }
+    let split = if depth < MEDIAN_DEPTH {
+        find_split(refs, &bounds, &cbounds)
+    } else {
+        median_split(refs, &cbounds)
+    };
+    let mid = match split {
+        Some(mid) => mid,
+        None => {
+            nodes.push(leaf_node(bounds, first, n));
+            return;
+        }
+    };
+    let me = nodes.len();
+    nodes.push(Node {
+        min: bounds.min.into(),
+        offset: 0,
+        max: bounds.max.into(),
+        count: 0,
+    });
+    let (left, right) = refs.split_at_mut(mid);
+    if n >= PARALLEL_THRESHOLD {
+        let (mut ln, mut rn) = (Vec::new(), Vec::new());
+        rayon::join(
+            || build_into(left, first, depth + 1, &mut ln),
+            || build_into(right, first + mid, depth + 1, &mut rn),
+        );
+        let base = nodes.len();
+        append_shifted(nodes, &ln, base);
+        let right_index = nodes.len();
+        append_shifted(nodes, &rn, right_index);
+        nodes[me].offset = right_index as u32;
+    } else {
+        build_into(left, first, depth + 1, nodes);
+        nodes[me].offset = nodes.len() as u32;
+        build_into(right, first + mid, depth + 1, nodes);
+    }
+}
+
+/// Appends a subtree built at index 0 so that it starts at `base`.
+fn append_shifted(nodes: &mut Vec<Node>, sub: &[Node], base: usize) {
+    nodes.extend(sub.iter().map(|n| {
+        let mut n = *n;
+        if !n.is_leaf() {
+            n.offset += base as u32;
+        }
+        n
+    }));
+}
+
+/// Chooses a split with binned SAH over all three axes and partitions `refs` around it.
+/// Returns the size of the left part, or `None` when a leaf is cheaper.
+fn find_split(refs: &mut [PrimRef], bounds: &Aabb, cbounds: &Aabb) -> Option<usize> {
+    let n = refs.len();
+    let extent = cbounds.extent();
+    let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, split bin)
+    for axis in 0..3 {
+        let ext = extent[axis];
+        if !(ext > 0.0) {
+            continue;
+        }
+        let scale = BINS as f32 / ext;
+        let lo = cbounds.min[axis];
+        let mut bin_box = [Aabb::EMPTY; BINS];
+        let mut bin_count = [0u32; BINS];
+        for r in refs.iter() {
+            let b = (((r.center[axis] - lo) * scale) as usize).min(BINS - 1);
+            bin_count[b] += 1;
+            bin_box[b] = bin_box[b].union(Aabb::new(r.min, r.max));
+        }
+        let mut right_area = [0.0f32; BINS];
+        let mut acc = Aabb::EMPTY;
+        for i in (1..BINS).rev() {
+            acc = acc.union(bin_box[i]);
+            right_area[i] = acc.half_area();
+        }
+        let mut left = Aabb::EMPTY;
+        let mut left_n = 0u32;
+        for i in 1..BINS {
+            left = left.union(bin_box[i - 1]);
+            left_n += bin_count[i - 1];
+            let right_n = n as u32 - left_n;
+            if left_n == 0 || right_n == 0 {
+                continue;
+            }
+            let cost = left.half_area() * left_n as f32 + right_area[i] * right_n as f32;
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, i));
+            }
+        }
+    }
+    let area = bounds.half_area().max(f32::MIN_POSITIVE);
+    let leaf_cost = INTERSECT_COST * n as f32;
+    match best {
+        Some((cost, axis, bin)) => {
+            let split_cost = TRAVERSAL_COST + INTERSECT_COST * cost / area;
+            if split_cost >= leaf_cost && n <= MAX_LEAF {
+                return None;
+            }
+            let lo = cbounds.min[axis];
+            let scale = BINS as f32 / extent[axis];
+            let mid = partition(refs, |r| {
+                (((r.center[axis] - lo) * scale) as usize).min(BINS - 1) < bin
+            });
+            Some(mid)
+        }
+        // All centroids coincide: split by count if the leaf would be too big.
+        None if n > MAX_LEAF => Some(n / 2),
+        None => None,
+    }
+}
+
+/// Splits at the median centroid along the widest axis, or `None` for a small enough leaf.
+fn median_split(refs: &mut [PrimRef], cbounds: &Aabb) -> Option<usize> {
+    let n = refs.len();
+    if n <= 2 {
+        return None;
+    }
+    let axis = cbounds.extent().max_position();
+    let mid = n / 2;
+    refs.select_nth_unstable_by(mid, |a, b| a.center[axis].total_cmp(&b.center[axis]));
+    Some(mid)
+}
+
+fn partition(refs: &mut [PrimRef], pred: impl Fn(&PrimRef) -> bool) -> usize {
+    let mut i = 0;
+    for j in 0..refs.len() {
+        if pred(&refs[j]) {
+            refs.swap(i, j);
+            i += 1;
+        }
+    }
+    i
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::brute;
+
+    /// A small deterministic generator for test data.
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+        fn vec(&mut self) -> Vec3 {
+            Vec3::new(self.next(), self.next(), self.next())
+        }
+    }
+
+    /// Random spheres (as centre, radius) and their boxes.
+    fn scene(n: usize, seed: u64) -> (Vec<(Vec3, f32)>, Vec<Aabb>) {
+        let mut g = Lcg(seed);
+        let spheres: Vec<_> = (0..n)
+            .map(|_| (g.vec() * 20.0 - 10.0, 0.05 + g.next() * 0.5))
+            .collect();
+        let boxes = spheres
+            .iter()
+            .map(|&(c, r)| Aabb::new(c - r, c + r))
+            .collect();
+        (spheres, boxes)
+    }
+
+    fn sphere_t(c: Vec3, r: f32, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
+        let oc = ray.origin - c;
+        let b = oc.dot(ray.dir);
+        let cc = oc.dot(oc) - r * r;
+        let disc = b * b - cc;
+        if disc < 0.0 {
+            return None;
+        }
+        let s = disc.sqrt();
+        [-b - s, -b + s]
+            .into_iter()
+            .find(|&t| t > t_min && t < t_max)
+    }
+
+    #[test]
+    fn bvh_agrees_with_brute_force_on_random_rays() {
+        for (n, seed) in [(1, 1), (2, 2), (7, 3), (100, 4), (3000, 5), (40_000, 6)] {
+            let (spheres, boxes) = scene(n, seed);
+            let bvh = Bvh::build(&boxes);
+            bvh.validate(&boxes).unwrap();
+            let mut g = Lcg(seed * 77);
+            for _ in 0..500 {
+                let o = g.vec() * 30.0 - 15.0;
+                let mut d = g.vec() * 2.0 - 1.0;
+                // Axis-parallel rays (zero direction components) are common in real scenes.
+                let k = g.next();
+                if k < 0.2 {
+                    d.x = 0.0;
+                } else if k < 0.3 {
+                    d.y = 0.0;
+                    d.z = 0.0;
+                }
+                let d = d.normalize();
+                let ray = Ray::new(o, d);
+                let range = Interval::new(0.0, if g.next() < 0.3 { 5.0 } else { f32::INFINITY });
+                let expect = brute::closest(n, range, |i, t_max| {
+                    let (c, r) = spheres[i as usize];
+                    sphere_t(c, r, &ray, range.min, t_max)
+                });
+                let got = bvh.closest_hit(&ray, range, |p, t_max| {
+                    let (c, r) = spheres[bvh.order[p as usize] as usize];
+                    sphere_t(c, r, &ray, range.min, t_max)
+                });
+                assert_eq!(expect.map(|e| e.1), got.map(|g| g.1), "n={n}, ray {ray:?}");
+                if let (Some(e), Some(g)) = (expect, got) {
+                    assert_eq!(e.0, bvh.order[g.0 as usize]);
+                }
+                let any = bvh.any_hit(&ray, range, |p, t_max| {
+                    let (c, r) = spheres[bvh.order[p as usize] as usize];
+                    sphere_t(c, r, &ray, range.min, t_max).is_some()
+                });
+                assert_eq!(any, expect.is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn identical_boxes_still_build_small_leaves() {
+        let boxes = vec![Aabb::new(Vec3::ZERO, Vec3::ONE); 1000];
+        let bvh = Bvh::build(&boxes);
+        bvh.validate(&boxes).unwrap();
+        assert!(bvh.stats().max_leaf_size <= MAX_LEAF);
+    }
+
+    #[test]
+    fn empty_input_gives_empty_tree() {
+        let bvh = Bvh::build(&[]);
+        bvh.validate(&[]).unwrap();
+        let ray = Ray::new(Vec3::ZERO, Vec3::X);
+        assert!(bvh
+            .closest_hit(&ray, Interval::POSITIVE, |_, _| Some(1.0))
+            .is_none());
+    }
+
+    #[test]
+    fn validate_catches_a_broken_tree() {
+        let (_, boxes) = scene(100, 9);
+        let mut bvh = Bvh::build(&boxes);
+        bvh.nodes[0].max = [0.0; 3];
+        assert!(bvh.validate(&boxes).is_err());
+    }
+
+    #[test]
+    fn sah_tree_is_better_than_one_leaf() {
+        let (_, boxes) = scene(5000, 11);
+        let s = Bvh::build(&boxes).stats();
+        assert!(s.sah_cost < 5000.0 / 10.0, "{s:?}");
+        assert!(s.mean_leaf_size <= MAX_LEAF as f64);
+    }
+}

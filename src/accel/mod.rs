@@ -1,0 +1,8 @@
+//! Acceleration structures. They know only boxes: the BVH is built over primitive bounds and
+//! traversed with a closure that tests one primitive, so it serves any shape. `brute` is the
+//! reference it is tested against.
+
+pub mod brute;
+pub mod bvh;
+
+pub use bvh::{Bvh, BvhStats};

@@ -1,0 +1,127 @@
+//! The pinhole camera of `gluLookAt` + `gluPerspective`: eye, target, an up vector that need not be
+//! perpendicular to the view (it is orthogonalised), and the vertical field of view in degrees.
+
+use crate::math::{Ray, Vec3};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: Vec3,
+    /// Right, up and backward: a right-handed orthonormal frame, looking down `-w`.
+    pub u: Vec3,
+    pub v: Vec3,
+    pub w: Vec3,
+    /// tan(fovy / 2).
+    pub tan_half_fovy: f32,
+}
+
+/// Why a camera cannot be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CameraError {
+    EyeAtTarget,
+    UpParallelToView,
+    FieldOfView,
+}
+
+impl Camera {
+    pub fn look_at(
+        eye: Vec3,
+        target: Vec3,
+        up: Vec3,
+        fovy_degrees: f32,
+    ) -> Result<Self, CameraError> {
+        let back = eye - target;
+        if !(back.length_squared() > 0.0) {
+            return Err(CameraError::EyeAtTarget);
+        }
+        let w = back.normalize();
+        let side = up.cross(w);
+        if !(side.length_squared() > 1e-12 * up.length_squared().max(f32::MIN_POSITIVE))
+            || !(up.length_squared() > 0.0)
+        {
+            return Err(CameraError::UpParallelToView);
+        }
+        if !(fovy_degrees > 0.0 && fovy_degrees < 180.0) {
+            return Err(CameraError::FieldOfView);
+        }
+        let u = side.normalize();
+        let v = w.cross(u);
+        Ok(Camera {
+            eye,
+            u,
+            v,
+            w,
+            tan_half_fovy: (fovy_degrees.to_radians() * 0.5).tan(),
+        })
+    }
+
+    /// The primary ray through image position (`x`, `y`) in pixels from the top-left corner
+    /// (pixel centres sit at half-integers) of an image `width` by `height`.
+    #[inline]
+    pub fn ray(&self, x: f32, y: f32, width: u32, height: u32) -> Ray {
+        let half_w = width as f32 * 0.5;
+        let half_h = height as f32 * 0.5;
+        let tan_half_fovx = self.tan_half_fovy * width as f32 / height as f32;
+        let alpha = tan_half_fovx * (x - half_w) / half_w;
+        let beta = self.tan_half_fovy * (half_h - y) / half_h;
+        let dir = (alpha * self.u + beta * self.v - self.w).normalize();
+        Ray::new(self.eye, dir)
+    }
+
+    /// The unit view direction.
+    pub fn forward(&self) -> Vec3 {
+        -self.w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn centre_ray_looks_at_target_and_up_is_orthogonalised() {
+        let c = Camera::look_at(
+            Vec3::new(0.0, -4.0, 4.0),
+            Vec3::new(0.0, -1.0, 0.0),
+            Vec3::new(0.0, 1.0, 1.0),
+            45.0,
+        )
+        .unwrap();
+        let r = c.ray(320.0, 240.0, 640, 480);
+        let expect = (Vec3::new(0.0, -1.0, 0.0) - Vec3::new(0.0, -4.0, 4.0)).normalize();
+        assert!((r.dir - expect).length() < 1e-6);
+        assert!(c.u.dot(c.v).abs() < 1e-6 && c.v.dot(c.w).abs() < 1e-6);
+    }
+
+    #[test]
+    fn top_edge_is_half_fovy_above_the_axis() {
+        let c = Camera::look_at(Vec3::ZERO, -Vec3::Z, Vec3::Y, 90.0).unwrap();
+        let r = c.ray(50.0, 0.0, 100, 50);
+        // 45 degrees up: y == -z.
+        assert!((r.dir.y + r.dir.z).abs() < 1e-6 && r.dir.y > 0.0);
+        // The right edge spreads wider by the aspect ratio: tan = 2.
+        let r = c.ray(100.0, 25.0, 100, 50);
+        assert!((r.dir.x / -r.dir.z - 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn degenerate_cameras_are_refused() {
+        assert_eq!(
+            Camera::look_at(Vec3::ONE, Vec3::ONE, Vec3::Y, 45.0),
+            Err(CameraError::EyeAtTarget)
+        );
+        assert_eq!(
+            Camera::look_at(Vec3::ZERO, Vec3::Y, Vec3::Y * 3.0, 45.0),
+            Err(CameraError::UpParallelToView)
+        );
+        assert_eq!(
+            Camera::look_at(Vec3::ZERO, Vec3::Y, Vec3::ZERO, 45.0),
+            Err(CameraError::UpParallelToView)
+        );
+        for fov in [0.0, 180.0, -5.0, 200.0] {
+            assert_eq!(
+                Camera::look_at(Vec3::ZERO, -Vec3::Z, Vec3::Y, fov),
+                Err(CameraError::FieldOfView)
+            );
+        }
+    }
+}

@@ -1,0 +1,169 @@
+//! Spheres under an arbitrary affine transform (so ellipsoids too). The sphere is stored as the
+//! map from world space to the object space where it is the unit sphere at the origin; rays are
+//! taken there, where the test is the simple quadratic, and keep their parameter `t`.
+
+use crate::math::{Aabb, Interval, Mat3, Mat4, Ray, Vec3};
+use glam::{Affine3A, Vec3A};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    /// World space to the unit sphere's space.
+    pub unit_from_world: Affine3A,
+    bounds: Aabb,
+}
+
+impl Sphere {
+    /// The sphere of `center` and `radius` (in object space) under `world_from_object`.
+    /// `None` if the transform cannot be inverted or the radius is not positive.
+    pub fn new(world_from_object: Mat4, center: Vec3, radius: f32) -> Option<Self> {
+        if radius.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return None;
+        }
+        let world_from_unit = world_from_object
+            * Mat4::from_translation(center)
+            * Mat4::from_scale(Vec3::splat(radius));
+        let m = Affine3A::from_mat4(world_from_unit);
+        let det = m.matrix3.determinant();
+        if !det.is_finite() || det.abs() < 1e-30 {
+            return None;
+        }
+        let inv = m.inverse();
+        if !inv.is_finite() {
+            return None;
+        }
+        // Exact bounds of an ellipsoid: along world axis i the half extent is the length of row
+        // i of the linear part.
+        let lin = Mat3::from(m.matrix3);
+        let rows = lin.transpose();
+        let half = Vec3::new(
+            rows.x_axis.length(),
+            rows.y_axis.length(),
+            rows.z_axis.length(),
+        );
+        let c = Vec3::from(m.translation);
+        Some(Sphere {
+            unit_from_world: inv,
+            bounds: Aabb::new(c - half, c + half),
+        })
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The nearer root of the unit-sphere quadratic inside `range`.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, range: Interval) -> Option<f32> {
+        let o = self
+            .unit_from_world
+            .transform_point3a(Vec3A::from(ray.origin));
+        let d = self
+            .unit_from_world
+            .transform_vector3a(Vec3A::from(ray.dir));
+        let a = d.dot(d);
+        let half_b = o.dot(d);
+        let c = o.dot(o) - 1.0;
+        let disc = half_b * half_b - a * c;
+        if disc < 0.0 {
+            return None;
+        }
+        let sq = disc.sqrt();
+        // The numerically stable form of the two roots.
+        let q = if half_b > 0.0 {
+            -half_b - sq
+        } else {
+            -half_b + sq
+        };
+        let (mut t0, mut t1) = (q / a, c / q);
+        if t0 > t1 {
+            std::mem::swap(&mut t0, &mut t1);
+        }
+        if range.contains(t0) {
+            Some(t0)
+        } else if range.contains(t1) {
+            Some(t1)
+        } else {
+            None
+        }
+    }
+
+    /// The outward unit normal at world point `p` on the surface: the object-space normal
+    /// (the point itself) through the inverse transpose.
+    #[inline]
+    pub fn normal(&self, p: Vec3) -> Vec3 {
+        let local = self.unit_from_world.transform_point3a(Vec3A::from(p));
+        let n = self.unit_from_world.matrix3.transpose() * local;
+        Vec3::from(n).normalize()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit() -> Sphere {
+        Sphere::new(Mat4::IDENTITY, Vec3::ZERO, 1.0).unwrap()
+    }
+
+    #[test]
+    fn hit_from_outside_takes_near_root() {
+        let s = Sphere::new(Mat4::IDENTITY, Vec3::new(0.0, 0.0, -5.0), 2.0).unwrap();
+        let r = Ray::new(Vec3::ZERO, -Vec3::Z);
+        assert!((s.intersect(&r, Interval::POSITIVE).unwrap() - 3.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn hit_from_inside_takes_far_root() {
+        let r = Ray::new(Vec3::ZERO, Vec3::X);
+        assert!((unit().intersect(&r, Interval::POSITIVE).unwrap() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn grazing_and_missing_rays() {
+        let s = unit();
+        let graze = Ray::new(Vec3::new(-5.0, 1.0 + 1e-4, 0.0), Vec3::X);
+        assert!(s.intersect(&graze, Interval::POSITIVE).is_none());
+        let behind = Ray::new(Vec3::new(0.0, 0.0, 3.0), Vec3::Z);
+        assert!(s.intersect(&behind, Interval::POSITIVE).is_none());
+    }
+
+    #[test]
+    fn unnormalised_direction_keeps_world_parameter() {
+        let r = Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::new(0.0, 0.0, -4.0));
+        assert!((unit().intersect(&r, Interval::POSITIVE).unwrap() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn ellipsoid_normal_uses_inverse_transpose() {
+        let m = Mat4::from_scale(Vec3::new(4.0, 1.0, 1.0));
+        let s = Sphere::new(m, Vec3::ZERO, 1.0).unwrap();
+        // The point (4cos45°, sin45°, 0) lies on the ellipsoid x²/16 + y² = 1; its normal is the
+        // gradient (x/16, y, 0).
+        let a = std::f32::consts::FRAC_1_SQRT_2;
+        let p = Vec3::new(4.0 * a, a, 0.0);
+        let expect = Vec3::new(p.x / 16.0, p.y, 0.0).normalize();
+        assert!((s.normal(p) - expect).length() < 1e-5);
+        assert_eq!(
+            s.bounds(),
+            Aabb::new(Vec3::new(-4.0, -1.0, -1.0), Vec3::new(4.0, 1.0, 1.0))
+        );
+    }
+
+    #[test]
+    fn rotated_ellipsoid_bounds_are_tight() {
+        let m = Mat4::from_rotation_z(std::f32::consts::FRAC_PI_4)
+            * Mat4::from_scale(Vec3::new(2.0, 1.0, 1.0));
+        let s = Sphere::new(m, Vec3::ZERO, 1.0).unwrap();
+        // Half extent along x: sqrt((2cos45)^2 + (sin45)^2) = sqrt(2.5).
+        assert!((s.bounds().max.x - 2.5f32.sqrt()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn invalid_spheres_are_refused() {
+        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, 0.0).is_none());
+        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, -1.0).is_none());
+        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, f32::NAN).is_none());
+        let flat = Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0));
+        assert!(Sphere::new(flat, Vec3::ZERO, 1.0).is_none());
+    }
+}

@@ -1,0 +1,76 @@
+//! Whitted-style ray tracing with the Blinn-Phong model of the course format:
+//!
+//! `colour = ambient + emission + Σ_lights visible · intensity · (Kd max(n·l, 0) + Ks max(n·h, 0)^s)
+//!           + Ks · colour(mirror ray)`
+//!
+//! where the mirror recursion stops after `maxdepth` bounces. Normals are not flipped towards the
+//! viewer: a surface seen from its back is lit only from its back side's point of view, as the
+//! course's reference renderer does (the reference images depend on it).
+
+use super::{Integrator, RayCounters};
+use crate::math::{reflect, Interval, Ray, Vec3, RAY_EPSILON};
+use crate::scene::Scene;
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Whitted;
+
+impl Whitted {
+    fn trace(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        range: Interval,
+        bounce: u32,
+        counters: &mut RayCounters,
+    ) -> Vec3 {
+        let Some(hit) = scene.closest_hit(ray, range) else {
+            return Vec3::ZERO;
+        };
+        let sp = scene.surface(ray, &hit);
+        let m = &scene.materials[sp.material as usize];
+        let n = sp.n;
+        let mut color = m.ambient + m.emission;
+        let view = -ray.dir;
+        let has_specular = m.specular != Vec3::ZERO;
+        for light in &scene.lights {
+            let s = light.sample(sp.p);
+            let diffuse = n.dot(s.dir).max(0.0);
+            let h = (s.dir + view).normalize_or_zero();
+            let spec = if has_specular {
+                n.dot(h).max(0.0).powf(m.shininess)
+            } else {
+                0.0
+            };
+            let term = m.diffuse * diffuse + m.specular * spec;
+            if term == Vec3::ZERO || s.intensity == Vec3::ZERO {
+                continue;
+            }
+            counters.shadow += 1;
+            let shadow = Ray::new(sp.p, s.dir);
+            if scene.occluded(&shadow, Interval::new(RAY_EPSILON, s.distance)) {
+                continue;
+            }
+            color += s.intensity * term;
+        }
+        if has_specular && bounce < scene.max_bounces {
+            counters.reflection += 1;
+            let r = Ray::new(sp.p, reflect(ray.dir, n).normalize());
+            color += m.specular
+                * self.trace(
+                    scene,
+                    &r,
+                    Interval::new(RAY_EPSILON, f32::INFINITY),
+                    bounce + 1,
+                    counters,
+                );
+        }
+        color
+    }
+}
+
+impl Integrator for Whitted {
+    fn radiance(&self, scene: &Scene, ray: &Ray, counters: &mut RayCounters) -> Vec3 {
+        counters.camera += 1;
+        self.trace(scene, ray, Interval::POSITIVE, 0, counters)
+    }
+}

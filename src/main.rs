@@ -1,0 +1,220 @@
+//! The `glint` command line: flags → settings, the library's pipeline, diagnostics → exit code.
+//! Exit codes: 0 success, 1 scene or I/O error, 2 usage error, 130 interrupted.
+
+// `!(x > 0.0)` is how this code rejects NaN along with the out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use clap::Parser;
+use glint::integrators::Whitted;
+use glint::output::{check_writable, write_image};
+use glint::render::{render, RenderOptions};
+use glint::scene::BuildOptions;
+use glint::scene_file::Diagnostics;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "glint",
+    version,
+    about = "Render a scene file of the course ray-tracer format"
+)]
+struct Args {
+    /// The scene file to render.
+    scene: PathBuf,
+    /// Write the image here (overrides the scene's `output`); the extension picks the format:
+    /// .png, .ppm or .tga.
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// Render at this size instead of the scene's, e.g. 320x240.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    size: Option<(u32, u32)>,
+    /// Render a quarter of the width and height, for a fast look.
+    #[arg(long)]
+    quick: bool,
+    /// Print nothing but errors and warnings.
+    #[arg(short, long)]
+    quiet: bool,
+    /// Parse and build the scene, print diagnostics and a summary, render nothing.
+    #[arg(long)]
+    check: bool,
+    /// Print per-phase times, BVH figures and ray counts.
+    #[arg(long)]
+    stats: bool,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or("expected WIDTHxHEIGHT, e.g. 640x480")?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width '{w}'"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height '{h}'"))?;
+    if w == 0 || h == 0 {
+        return Err("width and height must be positive".into());
+    }
+    if u64::from(w) * u64::from(h) * glint::scene::build_limits::BYTES_PER_PIXEL
+        > glint::scene::build_limits::MAX_IMAGE_BYTES
+    {
+        return Err(format!("{w}x{h} is too large to render in memory"));
+    }
+    Ok((w, h))
+}
+
+fn print_diagnostics(diags: &Diagnostics, file_name: &str, source: &[u8]) {
+    let color = std::io::stderr().is_terminal();
+    for d in &diags.items {
+        eprint!("{}", d.render(file_name, source, color));
+    }
+}
+
+fn secs(d: Duration) -> f64 {
+    d.as_secs_f64()
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(code) => code,
+        Err(msg) => {
+            eprintln!("glint: error: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<ExitCode, String> {
+    let t_start = Instant::now();
+    let source = glint::read_scene_file(&args.scene)?;
+    let t_read = t_start.elapsed();
+    let file_name = args.scene.display().to_string();
+    let bytes = source.len();
+    let t0 = Instant::now();
+    let (desc, mut parse_diags) = glint::scene_file::parse(&file_name, source);
+    let t_parse = t0.elapsed();
+    let t0 = Instant::now();
+    let scene = if parse_diags.has_errors() {
+        None
+    } else {
+        let (scene, d) = glint::scene::build(&desc, BuildOptions::default());
+        parse_diags.extend(d);
+        scene
+    };
+    let t_build = t0.elapsed();
+    let diags = parse_diags;
+    print_diagnostics(&diags, &file_name, &desc.source);
+    let Some(scene) = scene else {
+        let n = diags.error_count();
+        eprintln!(
+            "glint: {n} error{} in {file_name}; nothing rendered",
+            if n == 1 { "" } else { "s" }
+        );
+        return Ok(ExitCode::from(1));
+    };
+    if args.check {
+        if !args.quiet {
+            println!(
+                "{file_name}: ok: {}x{}, {} primitives, {} lights, {} materials, maxdepth {}",
+                scene.width,
+                scene.height,
+                scene.shapes.len(),
+                scene.lights.len(),
+                scene.materials.len(),
+                scene.max_bounces
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let out_path = match (&args.output, &scene.output) {
+        (Some(p), _) => p.clone(),
+        (None, Some(name)) => PathBuf::from(name),
+        (None, None) => {
+            let stem = args
+                .scene
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "glint".into());
+            PathBuf::from(format!("{stem}.png"))
+        }
+    };
+    check_writable(&out_path).map_err(|e| e.to_string())?;
+    let (mut width, mut height) = args.size.unwrap_or((scene.width, scene.height));
+    if args.quick {
+        width = (width / 4).max(1);
+        height = (height / 4).max(1);
+    }
+    let opts = RenderOptions {
+        width,
+        height,
+        threads: args.threads.map_or(0, usize::from),
+        progress: !args.quiet && std::io::stderr().is_terminal(),
+        cancel: None,
+    };
+    let t0 = Instant::now();
+    let out =
+        render(&scene, &Whitted, &opts).map_err(|e| format!("cannot start worker threads: {e}"))?;
+    let t_render = t0.elapsed();
+    let t0 = Instant::now();
+    write_image(&out.film, &out_path).map_err(|e| e.to_string())?;
+    let t_write = t0.elapsed();
+    let total = t_start.elapsed();
+    if !args.quiet {
+        eprintln!(
+            "{}: {width}x{height} in {:.3} s, {} rays ({:.1} Mrays/s) -> {}",
+            file_name,
+            secs(total),
+            out.counters.total(),
+            out.counters.total() as f64 / secs(t_render).max(1e-9) / 1e6,
+            out_path.display()
+        );
+    }
+    if args.stats {
+        print_stats(
+            &scene,
+            &out,
+            bytes,
+            [t_read, t_parse, t_build, t_render, t_write],
+            &out_path,
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_stats(
+    scene: &glint::Scene,
+    out: &glint::render::RenderOutput,
+    bytes: usize,
+    t: [Duration; 5],
+    _path: &Path,
+) {
+    let [read, parse, build, render, write] = t;
+    let s = scene.bvh.stats();
+    let c = out.counters;
+    let spheres = scene
+        .shapes
+        .iter()
+        .filter(|s| matches!(s, glint::geometry::Shape::Sphere(_)))
+        .count();
+    eprintln!("phases:      read {:.1} ms, parse {:.1} ms ({:.0} MB/s), build {:.1} ms, render {:.1} ms, write {:.1} ms",
+        secs(read) * 1e3, secs(parse) * 1e3, bytes as f64 / secs(parse).max(1e-9) / 1e6, secs(build) * 1e3, secs(render) * 1e3, secs(write) * 1e3);
+    eprintln!(
+        "primitives:  {} ({} triangles, {} spheres), {} lights, {} materials",
+        scene.shapes.len(),
+        scene.shapes.len() - spheres,
+        spheres,
+        scene.lights.len(),
+        scene.materials.len()
+    );
+    eprintln!("bvh:         {} nodes, {} leaves, mean leaf size {:.2}, max leaf {}, depth {}, SAH cost {:.2}", s.nodes, s.leaves, s.mean_leaf_size, s.max_leaf_size, s.max_depth, s.sah_cost);
+    eprintln!(
+        "rays:        {} camera, {} shadow, {} reflection; {:.2} Mrays/s",
+        c.camera,
+        c.shadow,
+        c.reflection,
+        c.total() as f64 / secs(render).max(1e-9) / 1e6
+    );
+}

@@ -1,0 +1,106 @@
+//! Affine transforms stored with their inverse, named by the direction they map
+//! (`world_from_object` takes object-space points to world space).
+
+use super::{Mat3, Mat4, Vec3};
+
+/// A transform and its inverse. Normals go through the inverse transpose of the linear part.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub world_from_object: Mat4,
+    pub object_from_world: Mat4,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Transform {
+    pub const IDENTITY: Transform = Transform {
+        world_from_object: Mat4::IDENTITY,
+        object_from_world: Mat4::IDENTITY,
+    };
+
+    /// Builds a transform from a matrix; `None` if it cannot be inverted.
+    pub fn from_matrix(m: Mat4) -> Option<Self> {
+        let det = m.determinant();
+        if !det.is_finite() || det.abs() < 1e-12 {
+            return None;
+        }
+        let inv = m.inverse();
+        if !inv.is_finite() {
+            return None;
+        }
+        Some(Transform {
+            world_from_object: m,
+            object_from_world: inv,
+        })
+    }
+
+    #[inline]
+    pub fn point(&self, p: Vec3) -> Vec3 {
+        self.world_from_object.transform_point3(p)
+    }
+
+    #[inline]
+    pub fn vector(&self, v: Vec3) -> Vec3 {
+        self.world_from_object.transform_vector3(v)
+    }
+
+    /// Maps an object-space normal to world space (not normalised).
+    #[inline]
+    pub fn normal(&self, n: Vec3) -> Vec3 {
+        self.normal_matrix() * n
+    }
+
+    /// The inverse transpose of the linear part.
+    #[inline]
+    pub fn normal_matrix(&self) -> Mat3 {
+        Mat3::from_mat4(self.object_from_world).transpose()
+    }
+}
+
+/// The matrix of an OpenGL-style rotation by `degrees` about `axis` (which must be non-zero).
+pub fn rotation(axis: Vec3, degrees: f32) -> Mat4 {
+    Mat4::from_axis_angle(axis.normalize(), degrees.to_radians())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() < 1e-5
+    }
+
+    #[test]
+    fn singular_matrix_has_no_transform() {
+        assert!(Transform::from_matrix(Mat4::from_scale(Vec3::new(0.0, 1.0, 1.0))).is_none());
+    }
+
+    #[test]
+    fn inverse_round_trips() {
+        let m = Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0))
+            * rotation(Vec3::new(1.0, 1.0, 0.0), 30.0)
+            * Mat4::from_scale(Vec3::new(2.0, 0.5, 1.0));
+        let t = Transform::from_matrix(m).unwrap();
+        let p = Vec3::new(0.3, -0.7, 4.0);
+        assert!(close(t.object_from_world.transform_point3(t.point(p)), p));
+    }
+
+    #[test]
+    fn normals_stay_perpendicular_under_nonuniform_scale() {
+        let t = Transform::from_matrix(Mat4::from_scale(Vec3::new(4.0, 1.0, 1.0))).unwrap();
+        // A plane through the origin with normal (1,1,0) contains the tangent (1,-1,0).
+        let n = t.normal(Vec3::new(1.0, 1.0, 0.0));
+        let tangent = t.vector(Vec3::new(1.0, -1.0, 0.0));
+        assert!(n.dot(tangent).abs() < 1e-6);
+    }
+
+    #[test]
+    fn rotation_follows_right_hand_rule_in_degrees() {
+        let r = rotation(Vec3::new(0.0, 0.0, 2.0), 90.0);
+        assert!(close(r.transform_vector3(Vec3::X), Vec3::Y));
+    }
+}

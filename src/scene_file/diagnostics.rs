@@ -1,0 +1,168 @@
+//! Diagnostics: a severity, a place in the scene file and a message, rendered in the
+//! `file:line:col: error: message` form followed by the source line and a caret.
+
+use std::fmt::Write as _;
+
+/// A run of bytes on one line of the scene file. `line` and `col` count from 1; `col` counts
+/// bytes, which is characters for the ASCII the format is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Span {
+    pub line: u32,
+    pub col: u32,
+    pub len: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    Warning,
+    Error,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostic {
+    pub severity: Severity,
+    /// `None` for problems with the file as a whole (empty, unreadable).
+    pub span: Option<Span>,
+    pub message: String,
+}
+
+impl Diagnostic {
+    pub fn error(span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Error,
+            span: Some(span),
+            message: message.into(),
+        }
+    }
+
+    pub fn warning(span: Span, message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Warning,
+            span: Some(span),
+            message: message.into(),
+        }
+    }
+
+    pub fn file_error(message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Error,
+            span: None,
+            message: message.into(),
+        }
+    }
+
+    pub fn file_warning(message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity: Severity::Warning,
+            span: None,
+            message: message.into(),
+        }
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+
+    /// Renders the diagnostic against the file it refers to. With `color`, ANSI colours are used
+    /// for the severity and the caret.
+    pub fn render(&self, file_name: &str, source: &[u8], color: bool) -> String {
+        let (label, code) = match self.severity {
+            Severity::Error => ("error", "\x1b[1;31m"),
+            Severity::Warning => ("warning", "\x1b[1;33m"),
+        };
+        let (bold, reset, paint) = if color {
+            ("\x1b[1m", "\x1b[0m", code)
+        } else {
+            ("", "", "")
+        };
+        let mut out = String::new();
+        match self.span {
+            None => {
+                let _ = writeln!(
+                    out,
+                    "{bold}{file_name}:{reset} {paint}{label}:{reset} {bold}{}{reset}",
+                    self.message
+                );
+            }
+            Some(span) => {
+                let _ = writeln!(
+                    out,
+                    "{bold}{file_name}:{}:{}:{reset} {paint}{label}:{reset} {bold}{}{reset}",
+                    span.line, span.col, self.message
+                );
+                if let Some(text) = line_text(source, span.line) {
+                    let gutter = span.line.to_string();
+                    let pad = " ".repeat(gutter.len());
+                    let shown = String::from_utf8_lossy(text).replace('\t', " ");
+                    let _ = writeln!(out, " {gutter} | {}", shown.trim_end());
+                    let indent = " ".repeat(span.col.saturating_sub(1) as usize);
+                    let carets = "^".repeat(span.len.max(1) as usize);
+                    let _ = writeln!(out, " {pad} | {indent}{paint}{carets}{reset}");
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The bytes of line `line` (1-based), without its line ending.
+pub fn line_text(source: &[u8], line: u32) -> Option<&[u8]> {
+    let mut lines = source.split(|&b| b == b'\n');
+    let text = lines.nth(line.checked_sub(1)? as usize)?;
+    Some(text.strip_suffix(b"\r").unwrap_or(text))
+}
+
+/// The whole set of diagnostics for one file, in the order they were found.
+#[derive(Clone, Debug, Default)]
+pub struct Diagnostics {
+    pub items: Vec<Diagnostic>,
+}
+
+impl Diagnostics {
+    pub fn push(&mut self, d: Diagnostic) {
+        self.items.push(d);
+    }
+
+    pub fn error_count(&self) -> usize {
+        self.items.iter().filter(|d| d.is_error()).count()
+    }
+
+    pub fn has_errors(&self) -> bool {
+        self.items.iter().any(Diagnostic::is_error)
+    }
+
+    pub fn extend(&mut self, other: Diagnostics) {
+        self.items.extend(other.items);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_location_line_and_caret() {
+        let src = b"size 10 10\nspher 0 0 0 1\n";
+        let d = Diagnostic::error(
+            Span {
+                line: 2,
+                col: 1,
+                len: 5,
+            },
+            "unknown command 'spher'",
+        );
+        let text = d.render("a.test", src, false);
+        assert_eq!(
+            text,
+            "a.test:2:1: error: unknown command 'spher'\n 2 | spher 0 0 0 1\n   | ^^^^^\n"
+        );
+    }
+
+    #[test]
+    fn line_text_strips_carriage_return() {
+        assert_eq!(line_text(b"a\r\nb", 1), Some(&b"a"[..]));
+        assert_eq!(line_text(b"a\r\nb", 2), Some(&b"b"[..]));
+        assert_eq!(line_text(b"a", 3), None);
+        assert_eq!(line_text(b"a", 0), None);
+    }
+}

@@ -1,0 +1,13 @@
+//! The scene file format: parsing text into a [`SceneDesc`] with every diagnostic found.
+//!
+//! The format reference is `docs/scene-format.md`; its examples are parsed by a test.
+
+pub mod desc;
+pub mod diagnostics;
+mod numbers;
+pub mod parser;
+
+pub use desc::{Command, CommandKind, Loc, SceneDesc};
+pub use diagnostics::{Diagnostic, Diagnostics, Severity, Span};
+pub use numbers::{parse_f32, parse_int, NumError};
+pub use parser::parse;

@@ -1,0 +1,549 @@
+//! The scene-file parser: bytes in, `SceneDesc` and every diagnostic out.
+//!
+//! It works on bytes, line by line, with no allocation per line. Accepted whitespace is space,
+//! tab and carriage return (so CRLF files parse); a token starting with `#` begins a comment
+//! that runs to the end of the line.
+
+use super::desc::{Command, CommandKind, Loc, SceneDesc};
+use super::diagnostics::{Diagnostic, Diagnostics, Span};
+use super::numbers::{parse_f32, parse_int, NumError};
+use crate::math::Vec3;
+
+/// Every command of the format with the names of its arguments, in the order they are written.
+pub const COMMANDS: &[(&str, &str)] = &[
+    ("size", "width height"),
+    ("maxdepth", "depth"),
+    ("output", "filename"),
+    ("camera", "fromx fromy fromz atx aty atz upx upy upz fovy"),
+    ("sphere", "x y z radius"),
+    ("maxverts", "count"),
+    ("maxvertnorms", "count"),
+    ("vertex", "x y z"),
+    ("vertexnormal", "x y z nx ny nz"),
+    ("tri", "v1 v2 v3"),
+    ("trinormal", "v1 v2 v3"),
+    ("translate", "x y z"),
+    ("rotate", "x y z angle"),
+    ("scale", "x y z"),
+    ("pushTransform", ""),
+    ("popTransform", ""),
+    ("directional", "x y z r g b"),
+    ("point", "x y z r g b"),
+    ("attenuation", "constant linear quadratic"),
+    ("ambient", "r g b"),
+    ("diffuse", "r g b"),
+    ("specular", "r g b"),
+    ("shininess", "s"),
+    ("emission", "r g b"),
+];
+
+/// Errors beyond this many are counted but not kept.
+pub const MAX_ERRORS: usize = 50;
+
+#[inline]
+pub(crate) fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c')
+}
+
+/// Parses a whole scene file. Parsing never stops at the first problem: each bad line is
+/// reported and skipped, and the rest of the file is still read.
+pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
+    let mut diags = Diagnostics::default();
+    let mut commands = Vec::with_capacity(source.len() / 24);
+    let mut errors = 0usize;
+    {
+        let src = &source[..];
+        let mut line_start = 0usize;
+        let mut line_no = 0u32;
+        while line_start < src.len() {
+            line_no += 1;
+            let rest = &src[line_start..];
+            let len = memchr_newline(rest);
+            let line = &rest[..len];
+            let loc = Loc {
+                line: line_no,
+                line_start: line_start as u32,
+            };
+            let mut p = LineParser {
+                line,
+                pos: 0,
+                loc,
+                diags: &mut diags,
+                failed: false,
+                errors: &mut errors,
+                name: "",
+                args: "",
+                index: 0,
+            };
+            if let Some(kind) = p.command() {
+                commands.push(Command { kind, loc });
+            }
+            line_start += len + 1;
+        }
+    }
+    if errors > MAX_ERRORS {
+        diags.push(Diagnostic::file_error(format!(
+            "{} more errors not shown",
+            errors - MAX_ERRORS
+        )));
+    }
+    if source.iter().all(|b| is_space(*b) || *b == b'\n') {
+        diags.push(Diagnostic::file_error(
+            "the file is empty: a scene needs at least 'size' and 'camera'",
+        ));
+    }
+    (
+        SceneDesc {
+            file_name: file_name.to_string(),
+            source,
+            commands,
+        },
+        diags,
+    )
+}
+
+#[inline]
+fn memchr_newline(s: &[u8]) -> usize {
+    s.iter().position(|&b| b == b'\n').unwrap_or(s.len())
+}
+
+struct LineParser<'a, 'd> {
+    line: &'a [u8],
+    pos: usize,
+    loc: Loc,
+    diags: &'d mut Diagnostics,
+    failed: bool,
+    errors: &'d mut usize,
+    name: &'static str,
+    args: &'static str,
+    /// How many arguments have been read so far.
+    index: usize,
+}
+
+impl<'a> LineParser<'a, '_> {
+    fn next_token(&mut self) -> Option<(usize, usize)> {
+        let line = self.line;
+        let mut i = self.pos;
+        while i < line.len() && is_space(line[i]) {
+            i += 1;
+        }
+        if i >= line.len() || line[i] == b'#' {
+            self.pos = line.len();
+            return None;
+        }
+        let start = i;
+        while i < line.len() && !is_space(line[i]) {
+            i += 1;
+        }
+        self.pos = i;
+        Some((start, i))
+    }
+
+    fn span(&self, (s, e): (usize, usize)) -> Span {
+        Span {
+            line: self.loc.line,
+            col: s as u32 + 1,
+            len: (e - s) as u32,
+        }
+    }
+
+    fn error(&mut self, span: Span, message: String) {
+        self.failed = true;
+        *self.errors += 1;
+        if *self.errors <= MAX_ERRORS {
+            self.diags.push(Diagnostic::error(span, message));
+        }
+    }
+
+    fn arity(&self) -> usize {
+        self.args.split_whitespace().count()
+    }
+
+    fn usage(&self) -> String {
+        let n = self.arity();
+        if n == 0 {
+            format!("'{}' takes no arguments", self.name)
+        } else {
+            format!(
+                "'{}' expects {} argument{} ({})",
+                self.name,
+                n,
+                if n == 1 { "" } else { "s" },
+                self.args
+            )
+        }
+    }
+
+    fn arg_name(&self) -> &'static str {
+        self.args.split_whitespace().nth(self.index).unwrap_or("?")
+    }
+
+    /// The next argument token, or an arity error (reported once) at the end of the line.
+    fn arg(&mut self) -> Option<&'a [u8]> {
+        let token = self.next_token();
+        let Some(tok) = token else {
+            if !self.failed {
+                let found = self.index;
+                let end = self.line.len() - trailing_space(self.line);
+                let span = Span {
+                    line: self.loc.line,
+                    col: end as u32 + 1,
+                    len: 1,
+                };
+                let msg = format!(
+                    "{}, found {}: missing '{}'",
+                    self.usage(),
+                    found,
+                    self.arg_name()
+                );
+                self.error(span, msg);
+            }
+            self.failed = true;
+            return None;
+        };
+        self.index += 1;
+        Some(&self.line[tok.0..tok.1])
+    }
+
+    fn token_span_of(&self, token: &[u8]) -> Span {
+        let start = token.as_ptr() as usize - self.line.as_ptr() as usize;
+        self.span((start, start + token.len()))
+    }
+
+    fn float(&mut self) -> f32 {
+        let Some(tok) = self.arg() else { return 0.0 };
+        match parse_f32(tok) {
+            Ok(v) => v,
+            Err(e) => {
+                let span = self.token_span_of(tok);
+                let name = self
+                    .args
+                    .split_whitespace()
+                    .nth(self.index - 1)
+                    .unwrap_or("?");
+                let shown = String::from_utf8_lossy(tok);
+                let msg = match e {
+                    NumError::NotANumber => {
+                        format!(
+                            "expected a number for '{name}' of '{}', found '{shown}'",
+                            self.name
+                        )
+                    }
+                    NumError::NonFinite => format!(
+                        "'{shown}' is not allowed for '{name}' of '{}': numbers must be finite",
+                        self.name
+                    ),
+                    NumError::OutOfRange => format!(
+                        "'{shown}' for '{name}' of '{}' is too large for a single-precision number",
+                        self.name
+                    ),
+                    NumError::NotAnInteger => unreachable!("floats accept fractions"),
+                };
+                self.error(span, msg);
+                0.0
+            }
+        }
+    }
+
+    fn vec3(&mut self) -> Vec3 {
+        let x = self.float();
+        let y = self.float();
+        let z = self.float();
+        Vec3::new(x, y, z)
+    }
+
+    fn int(&mut self) -> i64 {
+        let Some(tok) = self.arg() else { return 0 };
+        match parse_int(tok) {
+            Ok(v) => v,
+            Err(e) => {
+                let span = self.token_span_of(tok);
+                let name = self
+                    .args
+                    .split_whitespace()
+                    .nth(self.index - 1)
+                    .unwrap_or("?");
+                let shown = String::from_utf8_lossy(tok);
+                let msg = match e {
+                    NumError::NotAnInteger => format!(
+                        "expected a whole number for '{name}' of '{}', found '{shown}'",
+                        self.name
+                    ),
+                    NumError::OutOfRange => {
+                        format!("'{shown}' for '{name}' of '{}' is out of range", self.name)
+                    }
+                    _ => format!(
+                        "expected a whole number for '{name}' of '{}', found '{shown}'",
+                        self.name
+                    ),
+                };
+                self.error(span, msg);
+                0
+            }
+        }
+    }
+
+    fn int3(&mut self) -> [i64; 3] {
+        [self.int(), self.int(), self.int()]
+    }
+
+    /// Reports arguments beyond the command's arity.
+    fn finish(&mut self, kind: CommandKind) -> Option<CommandKind> {
+        if let Some(first_extra) = self.next_token() {
+            let mut count = self.index + 1;
+            let mut last = first_extra;
+            while let Some(t) = self.next_token() {
+                count += 1;
+                last = t;
+            }
+            if !self.failed {
+                let span = self.span((first_extra.0, last.1));
+                let msg = format!("{}, found {count}", self.usage());
+                self.error(span, msg);
+            }
+        }
+        (!self.failed).then_some(kind)
+    }
+
+    fn command(&mut self) -> Option<CommandKind> {
+        let tok = self.next_token()?;
+        let word = &self.line[tok.0..tok.1];
+        let Some(&(name, args)) = COMMANDS.iter().find(|(n, _)| n.as_bytes() == word) else {
+            let shown = String::from_utf8_lossy(word).into_owned();
+            let msg = match suggest(&shown) {
+                Some(s) => format!("unknown command '{shown}'; did you mean '{s}'?"),
+                None => format!("unknown command '{shown}'"),
+            };
+            let span = self.span(tok);
+            self.error(span, msg);
+            return None;
+        };
+        self.name = name;
+        self.args = args;
+        use CommandKind as K;
+        let kind = match name {
+            "size" => K::Size {
+                width: self.int(),
+                height: self.int(),
+            },
+            "maxdepth" => K::MaxDepth(self.int()),
+            "output" => {
+                let tok = self.arg();
+                match tok.map(std::str::from_utf8) {
+                    Some(Ok(s)) => K::Output(s.to_string()),
+                    Some(Err(_)) => {
+                        let span = self.token_span_of(tok.unwrap_or_default());
+                        self.error(span, "the output file name is not valid UTF-8".into());
+                        return None;
+                    }
+                    None => return None,
+                }
+            }
+            "camera" => K::Camera {
+                from: self.vec3(),
+                at: self.vec3(),
+                up: self.vec3(),
+                fovy: self.float(),
+            },
+            "sphere" => K::Sphere {
+                center: self.vec3(),
+                radius: self.float(),
+            },
+            "maxverts" => K::MaxVerts(self.int()),
+            "maxvertnorms" => K::MaxVertNorms(self.int()),
+            "vertex" => K::Vertex(self.vec3()),
+            "vertexnormal" => K::VertexNormal {
+                position: self.vec3(),
+                normal: self.vec3(),
+            },
+            "tri" => K::Tri(self.int3()),
+            "trinormal" => K::TriNormal(self.int3()),
+            "translate" => K::Translate(self.vec3()),
+            "rotate" => K::Rotate {
+                axis: self.vec3(),
+                degrees: self.float(),
+            },
+            "scale" => K::Scale(self.vec3()),
+            "pushTransform" => K::PushTransform,
+            "popTransform" => K::PopTransform,
+            "directional" => K::Directional {
+                direction: self.vec3(),
+                color: self.vec3(),
+            },
+            "point" => K::Point {
+                position: self.vec3(),
+                color: self.vec3(),
+            },
+            "attenuation" => K::Attenuation {
+                constant: self.float(),
+                linear: self.float(),
+                quadratic: self.float(),
+            },
+            "ambient" => K::Ambient(self.vec3()),
+            "diffuse" => K::Diffuse(self.vec3()),
+            "specular" => K::Specular(self.vec3()),
+            "shininess" => K::Shininess(self.float()),
+            "emission" => K::Emission(self.vec3()),
+            _ => unreachable!("every name in COMMANDS is handled"),
+        };
+        self.finish(kind)
+    }
+}
+
+fn trailing_space(line: &[u8]) -> usize {
+    line.iter().rev().take_while(|b| is_space(**b)).count()
+}
+
+/// The known command closest to `word`: same letters in another case, or within two edits.
+pub fn suggest(word: &str) -> Option<&'static str> {
+    if let Some(&(n, _)) = COMMANDS.iter().find(|(n, _)| n.eq_ignore_ascii_case(word)) {
+        return Some(n);
+    }
+    let lower = word.to_ascii_lowercase();
+    COMMANDS
+        .iter()
+        .map(|&(n, _)| (edit_distance(&lower, &n.to_ascii_lowercase()), n))
+        .filter(|&(d, n)| d <= 2 && d < n.len())
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, n)| n)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_str(s: &str) -> (SceneDesc, Diagnostics) {
+        parse("t.test", s.as_bytes().to_vec())
+    }
+
+    fn kinds(s: &str) -> Vec<CommandKind> {
+        let (d, diags) = parse_str(s);
+        assert!(!diags.has_errors(), "{:?}", diags.items);
+        d.commands.into_iter().map(|c| c.kind).collect()
+    }
+
+    #[test]
+    fn parses_commands_with_quirky_whitespace_and_numbers() {
+        let k = kinds("size 640 480 \n\n# comment\nvertex  +1 .5 -2.0 \r\n\ttri 0 1 2\n");
+        assert_eq!(
+            k,
+            vec![
+                CommandKind::Size {
+                    width: 640,
+                    height: 480
+                },
+                CommandKind::Vertex(Vec3::new(1.0, 0.5, -2.0)),
+                CommandKind::Tri([0, 1, 2]),
+            ]
+        );
+    }
+
+    #[test]
+    fn trailing_comment_is_ignored() {
+        assert_eq!(
+            kinds("shininess 20 # shiny"),
+            vec![CommandKind::Shininess(20.0)]
+        );
+    }
+
+    #[test]
+    fn lines_and_locations_are_recorded() {
+        let (d, _) = parse_str("size 1 1\n\n  sphere 0 0 0 1\n");
+        assert_eq!(d.commands[1].loc.line, 3);
+        assert_eq!(
+            d.token_span(d.commands[1].loc, 4),
+            Span {
+                line: 3,
+                col: 16,
+                len: 1
+            }
+        );
+    }
+
+    #[test]
+    fn unknown_command_suggests_nearest() {
+        let (_, diags) = parse_str("spher 0 0 0 1\npushtransform\nfrobnicate\n");
+        let msgs: Vec<_> = diags.items.iter().map(|d| d.message.clone()).collect();
+        assert_eq!(
+            msgs,
+            vec![
+                "unknown command 'spher'; did you mean 'sphere'?",
+                "unknown command 'pushtransform'; did you mean 'pushTransform'?",
+                "unknown command 'frobnicate'",
+            ]
+        );
+    }
+
+    #[test]
+    fn arity_errors_point_at_the_problem() {
+        let (d, diags) = parse_str("sphere 0 0 0\nsphere 0 0 0 1 2\n");
+        assert!(d.commands.is_empty());
+        assert_eq!(diags.items.len(), 2);
+        assert_eq!(
+            diags.items[0].message,
+            "'sphere' expects 4 arguments (x y z radius), found 3: missing 'radius'"
+        );
+        assert_eq!(diags.items[0].span.unwrap().col, 13);
+        assert_eq!(
+            diags.items[1].message,
+            "'sphere' expects 4 arguments (x y z radius), found 5"
+        );
+        assert_eq!(diags.items[1].span.unwrap().col, 16);
+    }
+
+    #[test]
+    fn bad_numbers_are_reported_each() {
+        let (_, diags) = parse_str("vertex 1 x nan\nsize 10.5 2\nscale 1e99 1 1\n");
+        let msgs: Vec<_> = diags.items.iter().map(|d| d.message.as_str()).collect();
+        assert_eq!(
+            msgs,
+            vec![
+                "expected a number for 'y' of 'vertex', found 'x'",
+                "'nan' is not allowed for 'z' of 'vertex': numbers must be finite",
+                "expected a whole number for 'width' of 'size', found '10.5'",
+                "'1e99' for 'x' of 'scale' is too large for a single-precision number",
+            ]
+        );
+    }
+
+    #[test]
+    fn empty_file_is_an_error() {
+        let (_, diags) = parse_str("  \n\n");
+        assert!(diags.has_errors());
+    }
+
+    #[test]
+    fn errors_are_capped() {
+        let text = "bogus\n".repeat(MAX_ERRORS + 10);
+        let (_, diags) = parse_str(&text);
+        assert_eq!(diags.items.len(), MAX_ERRORS + 1);
+        assert_eq!(
+            diags.items.last().unwrap().message,
+            "10 more errors not shown"
+        );
+    }
+
+    #[test]
+    fn non_utf8_bytes_are_an_error_not_a_panic() {
+        let (_, diags) = parse(
+            "t.test",
+            b"size 1 1\n\xff\xfe 1 2\nsphere 0 0 0 \xe9\n".to_vec(),
+        );
+        assert_eq!(diags.error_count(), 2);
+    }
+}
