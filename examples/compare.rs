@@ -18,11 +18,13 @@ fn main() {
     match glint::compare::compare(&a, &b) {
         Ok(c) => {
             println!(
-                ">0: {:.3}%  >1: {:.3}%  >2: {:.3}%  >8: {:.3}%  max {}",
+                ">0: {:.3}%  >1: {:.3}%  >2: {:.3}%  >8: {:.3}%  >16: {:.3}%  >32: {:.3}%  max {}",
                 c.percent_over(0),
                 c.percent_over(1),
                 c.percent_over(2),
                 c.percent_over(8),
+                c.percent_over(16),
+                c.percent_over(32),
                 c.max_difference()
             );
             if let Some(d) = args.get(3) {

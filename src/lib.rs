@@ -73,7 +73,7 @@ pub fn render_str(text: &str) -> Result<film::Film, Vec<Diagnostic>> {
         progress: false,
         cancel: None,
     };
-    let out = render::render(&scene, &integrators::Whitted, &opts)
+    let out = render::render(&scene, &integrators::Whitted::default(), &opts)
         .map_err(|e| vec![Diagnostic::file_error(e.to_string())])?;
     Ok(out.film)
 }

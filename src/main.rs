@@ -46,6 +46,10 @@ struct Args {
     /// Print per-phase times, BVH figures and ray counts.
     #[arg(long)]
     stats: bool,
+    /// Add mirror reflections in floating point, rather than in 8-bit levels as the course's
+    /// reference renderer does (smoother, but further from the reference images).
+    #[arg(long)]
+    float_reflections: bool,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -155,8 +159,14 @@ fn run(args: &Args) -> Result<ExitCode, String> {
         cancel: None,
     };
     let t0 = Instant::now();
-    let out =
-        render(&scene, &Whitted, &opts).map_err(|e| format!("cannot start worker threads: {e}"))?;
+    let out = render(
+        &scene,
+        &Whitted {
+            float_reflections: args.float_reflections,
+        },
+        &opts,
+    )
+    .map_err(|e| format!("cannot start worker threads: {e}"))?;
     let t_render = t0.elapsed();
     let t0 = Instant::now();
     write_image(&out.film, &out_path).map_err(|e| e.to_string())?;

@@ -63,7 +63,11 @@ impl Sphere {
         let a = d.dot(d);
         let half_b = o.dot(d);
         let c = o.dot(o) - 1.0;
-        let disc = half_b * half_b - a * c;
+        // half_b² - a·c cancels catastrophically for distant spheres (both terms are large);
+        // a·(1 - |o⊥|²), with o⊥ the part of o perpendicular to the ray, is the same value
+        // computed without that loss (Haines et al., Ray Tracing Gems, ch. 7).
+        let perp = o - (half_b / a) * d;
+        let disc = a * (1.0 - perp.dot(perp));
         if disc < 0.0 {
             return None;
         }
@@ -156,6 +160,22 @@ mod tests {
         let s = Sphere::new(m, Vec3::ZERO, 1.0).unwrap();
         // Half extent along x: sqrt((2cos45)^2 + (sin45)^2) = sqrt(2.5).
         assert!((s.bounds().max.x - 2.5f32.sqrt()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn distant_small_sphere_hit_point_lies_on_the_surface() {
+        // Far from the origin, the textbook discriminant loses most of its digits, and the hit
+        // point drifts off the surface by more than the self-intersection offset.
+        let s = Sphere::new(Mat4::IDENTITY, Vec3::new(3.0, -2.0, -100.0), 0.4).unwrap();
+        for i in 0..200 {
+            let y = -2.0 + 0.39 * (i as f32 / 100.0 - 1.0);
+            let target = Vec3::new(3.0, y, -100.0);
+            let r = Ray::new(Vec3::ZERO, target.normalize());
+            let t = s.intersect(&r, Interval::POSITIVE).unwrap();
+            let p = r.at(t);
+            let off = ((p - Vec3::new(3.0, -2.0, -100.0)).length() - 0.4).abs();
+            assert!(off < 2e-5, "hit point {off} off the surface at y = {y}");
+        }
     }
 
     #[test]

@@ -4,15 +4,29 @@
 //!           + Ks · colour(mirror ray)`
 //!
 //! where the mirror recursion stops after `maxdepth` bounces. Normals are not flipped towards the
-//! viewer: a surface seen from its back is lit only from its back side's point of view, as the
-//! course's reference renderer does (the reference images depend on it).
+//! viewer: the back of a surface is lit as its front would be from that light.
+//!
+//! In its default, reference-compatible mode the colour returned by a mirror ray is taken in
+//! 8-bit levels (clamped and truncated), and its product with `Ks` is truncated again, before it
+//! is added: the course's reference images were made that way. Measured on scene7, this takes the
+//! share of pixels that differ from the reference from 4.1% to 0.8% (see the README's table).
+//! `Whitted { float_reflections: true }` keeps everything in floating point instead.
 
 use super::{Integrator, RayCounters};
 use crate::math::{reflect, Interval, Ray, Vec3, RAY_EPSILON};
 use crate::scene::Scene;
 
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Whitted;
+pub struct Whitted {
+    /// Add mirror reflections in floating point rather than in 8-bit levels.
+    pub float_reflections: bool,
+}
+
+/// Clamps to [0, 1] and truncates to a multiple of 1/255, as an 8-bit colour would hold it.
+#[inline]
+fn levels(c: Vec3) -> Vec3 {
+    (c.clamp(Vec3::ZERO, Vec3::ONE) * 255.0).floor() / 255.0
+}
 
 impl Whitted {
     fn trace(
@@ -55,14 +69,18 @@ impl Whitted {
         if has_specular && bounce < scene.max_bounces {
             counters.reflection += 1;
             let r = Ray::new(sp.p, reflect(ray.dir, n).normalize());
-            color += m.specular
-                * self.trace(
-                    scene,
-                    &r,
-                    Interval::new(RAY_EPSILON, f32::INFINITY),
-                    bounce + 1,
-                    counters,
-                );
+            let seen = self.trace(
+                scene,
+                &r,
+                Interval::new(RAY_EPSILON, f32::INFINITY),
+                bounce + 1,
+                counters,
+            );
+            color += if self.float_reflections {
+                m.specular * seen
+            } else {
+                levels(m.specular * levels(seen))
+            };
         }
         color
     }
