@@ -122,7 +122,7 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     if args.check {
         if !args.quiet {
             println!(
-                "{file_name}: ok: {}x{}, {} primitives, {} lights, {} materials, maxdepth {}",
+                "{file_name}: ok: {}x{}, {} primitives, {} lights, {} materials, up to {} mirror bounces",
                 scene.width,
                 scene.height,
                 scene.shapes.len(),

@@ -440,7 +440,8 @@ impl Builder<'_> {
         let scene = Scene {
             width,
             height,
-            max_bounces: self.max_depth,
+            // `maxdepth` counts the rays of a path, the camera ray included.
+            max_bounces: self.max_depth.saturating_sub(1),
             camera,
             shapes,
             infos,

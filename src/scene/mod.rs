@@ -33,7 +33,9 @@ impl PrimInfo {
 pub struct Scene {
     pub width: u32,
     pub height: u32,
-    /// How many times a ray may be reflected: 0 means camera rays only.
+    /// How many times a ray may be reflected: 0 means camera rays only. `maxdepth` counts the
+    /// rays of a path with the camera ray, so this is one less: the course's reference images
+    /// show 4 mirror bounces for the default `maxdepth 5`.
     pub max_bounces: u32,
     pub camera: Camera,
     /// In BVH leaf order.

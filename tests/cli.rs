@@ -1,0 +1,170 @@
+//! The command line, run as a user would: output naming and formats, flags, exit codes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn glint() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_glint"))
+}
+
+/// A fresh scratch directory under target/ for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target/cli-tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const SMALL: &str = "size 32 24\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 2 2 4 1 1 1\ndiffuse 0.8 0.2 0.2\nsphere 0 0 0 1\n";
+
+fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run_in(dir: &Path, args: &[&str]) -> Output {
+    glint()
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("glint runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn default_output_is_scene_stem_png_in_current_directory() {
+    let dir = scratch("default-output");
+    write_scene(&dir, "ball.test", SMALL);
+    let o = run_in(&dir, &["ball.test"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(dir.join("ball.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (32, 24));
+    // One summary line: size, time, rays.
+    let err = stderr(&o);
+    assert!(err.contains("32x24") && err.contains("rays"), "{err}");
+}
+
+#[test]
+fn scene_output_and_flag_override() {
+    let dir = scratch("output-names");
+    write_scene(&dir, "s.test", &format!("output named.tga\n{SMALL}"));
+    let o = run_in(&dir, &["s.test"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("named.tga").is_file());
+    let o = run_in(&dir, &["s.test", "-o", "other.ppm", "--quiet"]);
+    assert!(o.status.success());
+    assert!(
+        o.stderr.is_empty(),
+        "--quiet prints nothing: {}",
+        stderr(&o)
+    );
+    let bytes = std::fs::read(dir.join("other.ppm")).unwrap();
+    // Binary P6: magic, width, height, maxval separated by whitespace, one more whitespace byte,
+    // then 3 bytes a pixel.
+    let header = b"P6\n32 24 255\n";
+    assert!(bytes.starts_with(header), "{:?}", &bytes[..16]);
+    assert_eq!(bytes.len(), header.len() + 32 * 24 * 3);
+}
+
+#[test]
+fn size_and_quick_flags() {
+    let dir = scratch("size-flags");
+    write_scene(&dir, "s.test", SMALL);
+    assert!(run_in(&dir, &["s.test", "--size", "20x10", "-o", "a.png"])
+        .status
+        .success());
+    assert_eq!(image::open(dir.join("a.png")).unwrap().width(), 20);
+    assert!(run_in(&dir, &["s.test", "--quick", "-o", "b.png"])
+        .status
+        .success());
+    let b = image::open(dir.join("b.png")).unwrap();
+    assert_eq!((b.width(), b.height()), (8, 6));
+    let o = run_in(&dir, &["s.test", "--size", "0x10"]);
+    assert_eq!(o.status.code(), Some(2), "a bad flag is a usage error");
+}
+
+#[test]
+fn unknown_extension_fails_before_rendering() {
+    let dir = scratch("bad-extension");
+    write_scene(&dir, "s.test", SMALL);
+    let o = run_in(&dir, &["s.test", "-o", "out.jpg"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains(".png, .ppm or .tga"), "{}", stderr(&o));
+    assert!(!dir.join("out.jpg").exists());
+}
+
+#[test]
+fn scene_errors_exit_1_and_write_nothing() {
+    let dir = scratch("scene-error");
+    write_scene(
+        &dir,
+        "bad.test",
+        "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nspher 0 0 0 1\n",
+    );
+    let o = run_in(&dir, &["bad.test"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("bad.test:3:1: error: unknown command 'spher'; did you mean 'sphere'?"),
+        "{err}"
+    );
+    assert!(!dir.join("bad.png").exists());
+}
+
+#[test]
+fn missing_file_and_directory_are_errors() {
+    let dir = scratch("missing");
+    let o = run_in(&dir, &["nope.test"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("nope.test"), "{}", stderr(&o));
+    let o = run_in(&dir, &["."]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let o = glint().output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let o = glint().args(["a.test", "--threads", "0"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn same_bytes_whatever_the_thread_count() {
+    let dir = scratch("threads");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.test");
+    let demo = demo.to_str().unwrap();
+    assert!(run_in(&dir, &[demo, "--quick", "-t", "1", "-o", "one.png"])
+        .status
+        .success());
+    assert!(
+        run_in(&dir, &[demo, "--quick", "-t", "3", "-o", "three.png"])
+            .status
+            .success()
+    );
+    assert_eq!(
+        std::fs::read(dir.join("one.png")).unwrap(),
+        std::fs::read(dir.join("three.png")).unwrap()
+    );
+}
+
+#[test]
+fn check_flag_renders_nothing() {
+    let dir = scratch("check");
+    write_scene(&dir, "s.test", SMALL);
+    let o = run_in(&dir, &["s.test", "--check"]);
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("s.test: ok: 32x24, 1 primitives, 1 lights"),
+        "{out}"
+    );
+    assert!(!dir.join("s.png").exists());
+}
