@@ -13,6 +13,7 @@ use glint::scene_file::Diagnostics;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 #[derive(Parser, Debug)]
@@ -80,8 +81,20 @@ fn secs(d: Duration) -> f64 {
     d.as_secs_f64()
 }
 
+/// Set by the SIGINT/SIGTERM handler; the render loop polls it.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// `glint check SCENE` is another spelling of `glint --check SCENE`.
+fn arguments() -> Vec<std::ffi::OsString> {
+    let mut args: Vec<_> = std::env::args_os().collect();
+    if args.len() >= 3 && args[1] == "check" {
+        args[1] = "--check".into();
+    }
+    args
+}
+
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = Args::parse_from(arguments());
     match run(&args) {
         Ok(code) => code,
         Err(msg) => {
@@ -156,8 +169,15 @@ fn run(args: &Args) -> Result<ExitCode, String> {
         height,
         threads: args.threads.map_or(0, usize::from),
         progress: !args.quiet && std::io::stderr().is_terminal(),
-        cancel: None,
+        cancel: Some(&INTERRUPTED),
     };
+    // First Ctrl-C: finish the rows in flight, write what is done, exit 130. A second one
+    // exits at once (the output file is still untouched then).
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
     let t0 = Instant::now();
     let out = render(
         &scene,
@@ -171,6 +191,13 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     let t0 = Instant::now();
     write_image(&out.film, &out_path).map_err(|e| e.to_string())?;
     let t_write = t0.elapsed();
+    if out.interrupted {
+        eprintln!(
+            "glint: interrupted: wrote the part rendered so far to {} (unrendered tiles are black)",
+            out_path.display()
+        );
+        return Ok(ExitCode::from(130));
+    }
     let total = t_start.elapsed();
     if !args.quiet {
         eprintln!(

@@ -168,3 +168,24 @@ fn check_flag_renders_nothing() {
     );
     assert!(!dir.join("s.png").exists());
 }
+
+#[test]
+fn unwritable_output_fails_before_rendering() {
+    let dir = scratch("unwritable");
+    write_scene(&dir, "s.test", SMALL);
+    let o = run_in(&dir, &["s.test", "-o", "no/such/dir/out.png"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("cannot write 'no/such/dir/out.png'"), "{err}");
+    assert!(!err.contains("rays"), "nothing was rendered: {err}");
+}
+
+#[test]
+fn check_subcommand_spelling() {
+    let dir = scratch("check-sub");
+    write_scene(&dir, "s.test", SMALL);
+    let o = run_in(&dir, &["check", "s.test"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("ok"));
+    assert!(!dir.join("s.png").exists());
+}

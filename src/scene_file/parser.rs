@@ -309,8 +309,16 @@ impl<'a> LineParser<'a, '_> {
         let tok = self.next_token()?;
         let word = &self.line[tok.0..tok.1];
         let Some(&(name, args)) = COMMANDS.iter().find(|(n, _)| n.as_bytes() == word) else {
-            let shown = String::from_utf8_lossy(word).into_owned();
-            let msg = match suggest(&shown) {
+            let Ok(shown) = std::str::from_utf8(word) else {
+                let span = self.span(tok);
+                let msg = format!(
+                    "unknown command '{}': it holds bytes that are not UTF-8 text (is this a scene file?)",
+                    word.escape_ascii()
+                );
+                self.error(span, msg);
+                return None;
+            };
+            let msg = match suggest(shown) {
                 Some(s) => format!("unknown command '{shown}'; did you mean '{s}'?"),
                 None => format!("unknown command '{shown}'"),
             };

@@ -1,0 +1,216 @@
+//! Bad scene files, each with the exact diagnostics it must produce: the location, the message,
+//! the source line and the caret. Reviewed by hand; change them only deliberately.
+
+use glint::scene::BuildOptions;
+
+/// All diagnostics for `text`, rendered as the command line prints them (without colour).
+fn diagnostics(text: &[u8]) -> String {
+    let (desc, scene, diags) = glint::load_str(
+        "bad.test",
+        text.to_vec(),
+        BuildOptions { validate_bvh: true },
+    );
+    let mut out: String = diags
+        .items
+        .iter()
+        .map(|d| d.render("bad.test", &desc.source, false))
+        .collect();
+    out.push_str(if scene.is_some() {
+        "=> builds\n"
+    } else {
+        "=> refused\n"
+    });
+    out
+}
+
+fn check(text: &[u8], expected: &str) {
+    let got = diagnostics(text);
+    assert_eq!(
+        got, expected,
+        "\n--- got ---\n{got}--- expected ---\n{expected}"
+    );
+}
+
+#[test]
+fn argcount() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0\nsphere 0 0 0 1 2\n",
+        "bad.test:3:13: error: 'sphere' expects 4 arguments (x y z radius), found 3: missing 'radius'\n 3 | sphere 0 0 0\n   |             ^\nbad.test:4:16: error: 'sphere' expects 4 arguments (x y z radius), found 5\n 4 | sphere 0 0 0 1 2\n   |                ^\n=> refused\n",
+    );
+}
+
+#[test]
+fn behind() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nsphere 0 0 10 1\n",
+        "bad.test: warning: all geometry lies behind the camera: the image will show none of it\n=> builds\n",
+    );
+}
+
+#[test]
+fn black() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nambient 0 0 0\nsphere 0 0 0 1\n",
+        "bad.test: warning: the scene has no light and nothing emissive or ambient: the image will be black\n=> builds\n",
+    );
+}
+
+#[test]
+fn camera() {
+    check(
+        b"size 10 10\ncamera 1 1 1 1 1 1 0 1 0 45\ncamera 0 0 0 0 1 0 0 2 0 45\ncamera 0 0 4 0 0 0 0 1 0 0\ncamera 0 0 4 0 0 0 0 1 0 180\n",
+        "bad.test:2:1: error: the camera's eye and target are the same point, so it looks nowhere\n 2 | camera 1 1 1 1 1 1 0 1 0 45\n   | ^^^^^^^^^^^^^^^^^^^^^^^^^^^\nbad.test:3:20: error: the camera's up vector is zero or parallel to the view direction, so the image has no 'up'\n 3 | camera 0 0 0 0 1 0 0 2 0 45\n   |                    ^\nbad.test:4:26: error: the field of view must be between 0 and 180 degrees (exclusive), found 0\n 4 | camera 0 0 4 0 0 0 0 1 0 0\n   |                          ^\nbad.test:5:26: error: the field of view must be between 0 and 180 degrees (exclusive), found 180\n 5 | camera 0 0 4 0 0 0 0 1 0 180\n   |                          ^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn crlf() {
+    check(
+        b"size 10 10\r\ncamera\t0 0 4 0 0 0 0 1 0 45\r\npoint 0 0 4 1 1 1\r\nsphere 0 0 0 1\r",
+        "=> builds\n",
+    );
+}
+
+#[test]
+fn degenerate() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nvertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\ntri 0 1 2\nsphere 0 0 0 1\n",
+        "bad.test:7:1: warning: degenerate triangle (zero area) skipped\n 7 | tri 0 1 2\n   | ^^^\n=> builds\n",
+    );
+}
+
+#[test]
+fn empty() {
+    check(
+        b"",
+        "bad.test: error: the file is empty: a scene needs at least 'size' and 'camera'\n=> refused\n",
+    );
+}
+
+#[test]
+fn hugedepth() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth 100000\npoint 0 0 4 1 1 1\nsphere 0 0 0 1\n",
+        "bad.test:3:10: warning: maxdepth 100000 is surely a typo; using 64\n 3 | maxdepth 100000\n   |          ^^^^^^\n=> builds\n",
+    );
+}
+
+#[test]
+fn hugesize() {
+    check(
+        b"size 100000 100000\ncamera 0 0 4 0 0 0 0 1 0 45\n",
+        "bad.test:1:1: error: image size 100000x100000 is too large: rendering it would need 149.0 GiB of memory, and the limit is 16.0 GiB\n 1 | size 100000 100000\n   | ^^^^^^^^^^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn index() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nvertex 0 0 0\nvertex 1 0 0\ntri 0 1 2\ntri 0 -1 1\n",
+        "bad.test:5:9: error: vertex index 2 is out of range for 'tri': only 2 'vertex' entries so far (0 to 1)\n 5 | tri 0 1 2\n   |         ^\nbad.test:6:7: error: vertex index -1 is negative: 'vertex' entries are numbered from 0\n 6 | tri 0 -1 1\n   |       ^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn maxverts() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxverts 1\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\npoint 0 0 4 1 1 1\ntri 0 1 2\n",
+        "bad.test:5:1: warning: this is vertex number 2, beyond the declared maxverts 1; it is used anyway\n 5 | vertex 1 0 0\n   | ^^^^^^\n=> builds\n",
+    );
+}
+
+#[test]
+fn nan() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nvertex nan 0 inf\n",
+        "bad.test:3:8: error: 'nan' is not allowed for 'x' of 'vertex': numbers must be finite\n 3 | vertex nan 0 inf\n   |        ^^^\nbad.test:3:14: error: 'inf' is not allowed for 'z' of 'vertex': numbers must be finite\n 3 | vertex nan 0 inf\n   |              ^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn negdepth() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth -1\n",
+        "bad.test:3:10: error: maxdepth must not be negative, found -1\n 3 | maxdepth -1\n   |          ^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn negsize() {
+    check(
+        b"size -5 10\ncamera 0 0 4 0 0 0 0 1 0 45\n",
+        "bad.test:1:1: error: image size must be positive, found -5x10\n 1 | size -5 10\n   | ^^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn nosize() {
+    check(
+        b"camera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0 1\n",
+        "bad.test: error: no 'size' command: the image size is unknown (add e.g. 'size 640 480' as the first line)\n=> refused\n",
+    );
+}
+
+#[test]
+fn notnumber() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\ntranslate 1 x 2\n",
+        "bad.test:3:13: error: expected a number for 'y' of 'translate', found 'x'\n 3 | translate 1 x 2\n   |             ^\n=> refused\n",
+    );
+}
+
+#[test]
+fn pile() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nvertexnormal 0 0 0 0 0 1\nvertexnormal 1 0 0 0 0 1\nvertexnormal 0 1 0 0 0 1\ntri 0 1 2\n",
+        "bad.test:6:5: error: vertex index 0 is out of range for 'tri': no 'vertex' has been given yet; index 0 exists among the 'vertexnormal' entries, which 'trinormal' uses (the two piles are separate)\n 6 | tri 0 1 2\n   |     ^\nbad.test:6:7: error: vertex index 1 is out of range for 'tri': no 'vertex' has been given yet; index 1 exists among the 'vertexnormal' entries, which 'trinormal' uses (the two piles are separate)\n 6 | tri 0 1 2\n   |       ^\nbad.test:6:9: error: vertex index 2 is out of range for 'tri': no 'vertex' has been given yet; index 2 exists among the 'vertexnormal' entries, which 'trinormal' uses (the two piles are separate)\n 6 | tri 0 1 2\n   |         ^\n=> refused\n",
+    );
+}
+
+#[test]
+fn pop() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npopTransform\n",
+        "bad.test:3:1: error: 'popTransform' without a matching 'pushTransform'\n 3 | popTransform\n   | ^^^^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn radius() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0 0\nsphere 0 0 0 -2\n",
+        "bad.test:3:14: error: sphere radius must be positive, found 0\n 3 | sphere 0 0 0 0\n   |              ^\nbad.test:4:14: error: sphere radius must be positive, found -2\n 4 | sphere 0 0 0 -2\n   |              ^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn singular() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nscale 0 1 1\nrotate 0 0 0 45\n",
+        "bad.test:3:1: error: this scale makes the current transform singular (it flattens space, so nothing under it can be drawn)\n 3 | scale 0 1 1\n   | ^^^^^^^^^^^\nbad.test:4:1: error: cannot rotate about a zero axis\n 4 | rotate 0 0 0 45\n   | ^^^^^^^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn unknown() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nspher 0 0 0 1\nSphere 0 0 0 1\nlookat 1 2 3\n",
+        "bad.test:3:1: error: unknown command 'spher'; did you mean 'sphere'?\n 3 | spher 0 0 0 1\n   | ^^^^^\nbad.test:4:1: error: unknown command 'Sphere'; did you mean 'sphere'?\n 4 | Sphere 0 0 0 1\n   | ^^^^^^\nbad.test:5:1: error: unknown command 'lookat'\n 5 | lookat 1 2 3\n   | ^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn utf8() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\n\xff\xfesphere 0 0 0 1\n",
+        "bad.test:3:1: error: unknown command '\\xff\\xfesphere': it holds bytes that are not UTF-8 text (is this a scene file?)\n 3 | ��sphere 0 0 0 1\n   | ^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn zerosize() {
+    check(
+        b"size 0 10\ncamera 0 0 4 0 0 0 0 1 0 45\n",
+        "bad.test:1:1: error: image size must be positive, found 0x10\n 1 | size 0 10\n   | ^^^^^^^^^\n=> refused\n",
+    );
+}

@@ -1,0 +1,215 @@
+//! Property tests over generated scenes: every valid scene parses, builds and renders; no input,
+//! however mangled, makes parse or build panic. A small deterministic generator keeps the
+//! cases reproducible (the seed is in every failure message).
+
+use glint::scene::BuildOptions;
+
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        // SplitMix64.
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+    fn float(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn num(&mut self, lo: f32, hi: f32) -> String {
+        // Mix the spellings the format allows.
+        let v = self.float(lo, hi);
+        match self.below(4) {
+            0 => format!("{v}"),
+            1 => format!("{v:.2}"),
+            2 if v >= 0.0 => format!("+{v:.3}"),
+            _ => format!("{v:e}"),
+        }
+    }
+    fn color(&mut self) -> String {
+        format!(
+            "{} {} {}",
+            self.num(0.0, 1.0),
+            self.num(0.0, 1.0),
+            self.num(0.0, 1.0)
+        )
+    }
+    fn point(&mut self) -> String {
+        format!(
+            "{} {} {}",
+            self.num(-5.0, 5.0),
+            self.num(-5.0, 5.0),
+            self.num(-5.0, 5.0)
+        )
+    }
+}
+
+/// A random scene that is valid by construction.
+fn valid_scene(rng: &mut Rng) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "size {} {}\n",
+        1 + rng.below(12),
+        1 + rng.below(12)
+    ));
+    s.push_str(&format!(
+        "camera 0 0 {} 0 0 0 0 1 0 {}\n",
+        rng.num(6.0, 12.0),
+        rng.num(10.0, 120.0)
+    ));
+    s.push_str(&format!("maxdepth {}\n", rng.below(7)));
+    let (mut verts, mut norms, mut depth) = (0u64, 0u64, 0u32);
+    for _ in 0..rng.below(60) {
+        let line = match rng.below(17) {
+            0 => format!("sphere {} {}", rng.point(), rng.num(0.05, 2.0)),
+            1 => {
+                verts += 1;
+                format!("vertex {}", rng.point())
+            }
+            2 => {
+                norms += 1;
+                format!("vertexnormal {} {} {} 1", rng.point(), rng.num(-1.0, 1.0), rng.num(-1.0, 1.0))
+            }
+            3 if verts > 0 => format!(
+                "tri {} {} {}",
+                rng.below(verts),
+                rng.below(verts),
+                rng.below(verts)
+            ),
+            4 if norms > 0 => format!(
+                "trinormal {} {} {}",
+                rng.below(norms),
+                rng.below(norms),
+                rng.below(norms)
+            ),
+            5 => format!("translate {}", rng.point()),
+            6 => format!("rotate {} 1 {} {}", rng.num(-1.0, 1.0), rng.num(-1.0, 1.0), rng.num(-360.0, 360.0)),
+            7 => format!(
+                "scale {} {} {}",
+                rng.num(0.2, 3.0),
+                rng.num(0.2, 3.0),
+                rng.num(0.2, 3.0)
+            ),
+            8 => {
+                depth += 1;
+                "pushTransform".into()
+            }
+            9 if depth > 0 => {
+                depth -= 1;
+                "popTransform".into()
+            }
+            10 => format!("point {} {}", rng.point(), rng.color()),
+            11 => format!("directional {} {}", rng.point(), rng.color()),
+            12 => format!("attenuation 1 {} {}", rng.num(0.0, 1.0), rng.num(0.0, 1.0)),
+            13 => format!("diffuse {}", rng.color()),
+            14 => format!("specular {}", rng.color()),
+            15 => format!("shininess {}", rng.num(0.0, 100.0)),
+            _ => format!("# a comment {}\n\nemission {}\t", rng.next(), rng.color()),
+        };
+        s.push_str(&line);
+        s.push_str(if rng.below(5) == 0 { " \r\n" } else { "\n" });
+    }
+    s
+}
+
+#[test]
+fn random_valid_scenes_parse_build_and_render() {
+    for seed in 0..400 {
+        let text = valid_scene(&mut Rng(seed));
+        let (_, scene, diags) = glint::load_str(
+            "gen.test",
+            text.clone().into_bytes(),
+            BuildOptions { validate_bvh: true },
+        );
+        let errors: Vec<_> = diags.items.iter().filter(|d| d.is_error()).collect();
+        assert!(
+            errors.is_empty() && scene.is_some(),
+            "seed {seed}: {errors:?}\n{text}"
+        );
+        glint::render_str(&text).unwrap_or_else(|d| panic!("seed {seed}: {d:?}"));
+    }
+}
+
+/// Mangles a valid scene: byte flips, deleted and duplicated spans, spliced tokens, huge numbers.
+fn mangle(rng: &mut Rng, text: &str) -> Vec<u8> {
+    let mut b = text.as_bytes().to_vec();
+    const TOKENS: &[&[u8]] = &[
+        b"nan",
+        b"-inf",
+        b"1e39",
+        b"-0",
+        b"99999999999999999999",
+        b"tri",
+        b"popTransform",
+        b"scale 0 0 0",
+        b"\xff",
+        b"\r",
+        b"\t",
+        b"#",
+        b"size 0 0",
+        b"maxdepth -3",
+        b"rotate 0 0 0 1",
+        b"camera 0 0 0 0 0 0 0 0 0 0",
+        b"vertex",
+        b"sphere 0 0 0 -1",
+        b"size 99999 99999",
+    ];
+    for _ in 0..1 + rng.below(6) {
+        if b.is_empty() {
+            break;
+        }
+        let at = rng.below(b.len() as u64) as usize;
+        match rng.below(4) {
+            0 => b[at] = rng.below(256) as u8,
+            1 => {
+                let end = (at + rng.below(20) as usize).min(b.len());
+                b.drain(at..end);
+            }
+            2 => {
+                let t = TOKENS[rng.below(TOKENS.len() as u64) as usize];
+                b.splice(at..at, t.iter().copied());
+            }
+            _ => {
+                let end = (at + rng.below(40) as usize).min(b.len());
+                let copy: Vec<u8> = b[at..end].to_vec();
+                b.splice(at..at, copy);
+            }
+        }
+    }
+    b
+}
+
+#[test]
+fn mangled_scenes_never_panic() {
+    for seed in 0..3000 {
+        let mut rng = Rng(seed);
+        let text = valid_scene(&mut rng);
+        let bytes = mangle(&mut rng, &text);
+        let (desc, scene, diags) =
+            glint::load_str("m.test", bytes, BuildOptions { validate_bvh: true });
+        // Rendering every diagnostic must not panic either.
+        for d in &diags.items {
+            let _ = d.render("m.test", &desc.source, true);
+        }
+        if let Some(scene) = scene {
+            assert!(
+                !diags.has_errors(),
+                "seed {seed}: a scene with errors was built"
+            );
+            // Keep the render tiny: mangling can produce large sizes.
+            let opts = glint::render::RenderOptions {
+                width: 4,
+                height: 3,
+                threads: 1,
+                progress: false,
+                cancel: None,
+            };
+            glint::render::render(&scene, &glint::integrators::Whitted::default(), &opts).unwrap();
+        }
+    }
+}
