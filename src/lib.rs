@@ -15,6 +15,7 @@ pub mod accel;
 pub mod camera;
 pub mod compare;
 pub mod film;
+pub mod generate;
 pub mod geometry;
 pub mod integrators;
 pub mod lights;

@@ -11,7 +11,7 @@ use glint::render::{render, RenderOptions};
 use glint::scene::BuildOptions;
 use glint::scene_file::Diagnostics;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -138,7 +138,7 @@ fn run(args: &Args) -> Result<ExitCode, String> {
                 "{file_name}: ok: {}x{}, {} primitives, {} lights, {} materials, up to {} mirror bounces",
                 scene.width,
                 scene.height,
-                scene.shapes.len(),
+                scene.primitive_count(),
                 scene.lights.len(),
                 scene.materials.len(),
                 scene.max_bounces
@@ -215,7 +215,6 @@ fn run(args: &Args) -> Result<ExitCode, String> {
             &out,
             bytes,
             [t_read, t_parse, t_build, t_render, t_write],
-            &out_path,
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -226,27 +225,33 @@ fn print_stats(
     out: &glint::render::RenderOutput,
     bytes: usize,
     t: [Duration; 5],
-    _path: &Path,
 ) {
     let [read, parse, build, render, write] = t;
-    let s = scene.bvh.stats();
+    let ms = |d: Duration| secs(d) * 1e3;
     let c = out.counters;
-    let spheres = scene
-        .shapes
-        .iter()
-        .filter(|s| matches!(s, glint::geometry::Shape::Sphere(_)))
-        .count();
-    eprintln!("phases:      read {:.1} ms, parse {:.1} ms ({:.0} MB/s), build {:.1} ms, render {:.1} ms, write {:.1} ms",
-        secs(read) * 1e3, secs(parse) * 1e3, bytes as f64 / secs(parse).max(1e-9) / 1e6, secs(build) * 1e3, secs(render) * 1e3, secs(write) * 1e3);
+    eprintln!(
+        "phases:      read {:.1} ms, parse {:.1} ms ({:.0} MB/s), build {:.1} ms, render {:.1} ms, write {:.1} ms",
+        ms(read),
+        ms(parse),
+        bytes as f64 / secs(parse).max(1e-9) / 1e6,
+        ms(build),
+        ms(render),
+        ms(write)
+    );
     eprintln!(
         "primitives:  {} ({} triangles, {} spheres), {} lights, {} materials",
-        scene.shapes.len(),
-        scene.shapes.len() - spheres,
-        spheres,
+        scene.primitive_count(),
+        scene.triangles.len(),
+        scene.spheres.len(),
         scene.lights.len(),
         scene.materials.len()
     );
-    eprintln!("bvh:         {} nodes, {} leaves, mean leaf size {:.2}, max leaf {}, depth {}, SAH cost {:.2}", s.nodes, s.leaves, s.mean_leaf_size, s.max_leaf_size, s.max_depth, s.sah_cost);
+    for (name, s) in scene.bvh_stats() {
+        eprintln!(
+            "bvh ({name}): {} nodes, {} leaves, mean leaf size {:.2}, max leaf {}, depth {}, SAH cost {:.2}",
+            s.nodes, s.leaves, s.mean_leaf_size, s.max_leaf_size, s.max_depth, s.sah_cost
+        );
+    }
     eprintln!(
         "rays:        {} camera, {} shadow, {} reflection; {:.2} Mrays/s",
         c.camera,

@@ -73,7 +73,12 @@ fn valid_scene(rng: &mut Rng) -> String {
             }
             2 => {
                 norms += 1;
-                format!("vertexnormal {} {} {} 1", rng.point(), rng.num(-1.0, 1.0), rng.num(-1.0, 1.0))
+                format!(
+                    "vertexnormal {} {} {} 1",
+                    rng.point(),
+                    rng.num(-1.0, 1.0),
+                    rng.num(-1.0, 1.0)
+                )
             }
             3 if verts > 0 => format!(
                 "tri {} {} {}",
@@ -88,7 +93,12 @@ fn valid_scene(rng: &mut Rng) -> String {
                 rng.below(norms)
             ),
             5 => format!("translate {}", rng.point()),
-            6 => format!("rotate {} 1 {} {}", rng.num(-1.0, 1.0), rng.num(-1.0, 1.0), rng.num(-360.0, 360.0)),
+            6 => format!(
+                "rotate {} 1 {} {}",
+                rng.num(-1.0, 1.0),
+                rng.num(-1.0, 1.0),
+                rng.num(-360.0, 360.0)
+            ),
             7 => format!(
                 "scale {} {} {}",
                 rng.num(0.2, 3.0),

@@ -1,6 +1,5 @@
 //! The transform stack, transformed lights and `trinormal`, checked on built scenes.
 
-use glint::geometry::Shape;
 use glint::lights::Light;
 use glint::math::{Interval, Ray, Vec3};
 use glint::scene::BuildOptions;
@@ -28,10 +27,8 @@ fn close(a: Vec3, b: Vec3) -> bool {
 }
 
 fn only_triangle(s: &Scene) -> [Vec3; 3] {
-    match s.shapes[..] {
-        [Shape::Triangle(t)] => t.vertices(),
-        _ => panic!("expected one triangle"),
-    }
+    assert_eq!(s.primitive_count(), 1, "expected one triangle");
+    s.triangles.shapes[0].vertices()
 }
 
 const TRI: &str = "maxverts 3\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n";

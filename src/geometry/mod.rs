@@ -1,5 +1,7 @@
-//! Shapes: a closed set, so an enum with one file per variant. Each shape answers a ray query
-//! with the hit distance only; the shading frame is worked out once, for the closest hit.
+//! Shapes: triangles and (transformed) spheres, one file each. The scene keeps each kind in its
+//! own group, with its own BVH, so that a leaf holds one kind of shape stored densely (36 bytes
+//! a triangle) and the inner loop never branches on the kind. `Surface` is the small interface
+//! such a group needs.
 
 mod sphere;
 mod triangle;
@@ -9,47 +11,44 @@ pub use triangle::Triangle;
 
 use crate::math::{Aabb, Interval, Ray, Vec3};
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Shape {
-    Triangle(Triangle),
-    Sphere(Sphere),
-}
+pub trait Surface: Copy + Send + Sync {
+    fn bounds(&self) -> Aabb;
 
-/// What a closest-hit query needs to shade: where, which primitive, and the local coordinates
-/// the shape needs to rebuild its normal (barycentrics for triangles).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hit {
-    pub t: f32,
-    pub prim: u32,
-    pub u: f32,
-    pub v: f32,
-}
+    /// The ray parameter and surface coordinates `(t, u, v)` of the nearest hit inside `range`
+    /// (`u`, `v`: barycentrics of the second and third vertex for triangles, 0 for spheres).
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<(f32, f32, f32)>;
 
-impl Shape {
-    #[inline]
-    pub fn bounds(&self) -> Aabb {
-        match self {
-            Shape::Triangle(t) => t.bounds(),
-            Shape::Sphere(s) => s.bounds(),
-        }
-    }
-
-    /// The ray parameter and surface coordinates `(t, u, v)` of the nearest hit inside `range`.
-    #[inline]
-    pub fn intersect(&self, ray: &Ray, range: Interval) -> Option<(f32, f32, f32)> {
-        match self {
-            Shape::Triangle(t) => t.intersect(ray, range),
-            Shape::Sphere(s) => s.intersect(ray, range).map(|t| (t, 0.0, 0.0)),
-        }
-    }
-
-    /// The geometric normal at a hit, unit length, facing the side the shape defines as outside
+    /// The unit geometric normal at surface point `p`, on the side the shape calls outside
     /// (counter-clockwise front for triangles, away from the centre for spheres).
+    fn normal(&self, p: Vec3) -> Vec3;
+}
+
+impl Surface for Triangle {
     #[inline]
-    pub fn geometric_normal(&self, p: Vec3) -> Vec3 {
-        match self {
-            Shape::Triangle(t) => t.normal(),
-            Shape::Sphere(s) => s.normal(p),
-        }
+    fn bounds(&self) -> Aabb {
+        Triangle::bounds(self)
+    }
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<(f32, f32, f32)> {
+        Triangle::intersect(self, ray, range)
+    }
+    #[inline]
+    fn normal(&self, _p: Vec3) -> Vec3 {
+        Triangle::normal(self)
+    }
+}
+
+impl Surface for Sphere {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        Sphere::bounds(self)
+    }
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<(f32, f32, f32)> {
+        Sphere::intersect(self, ray, range).map(|t| (t, 0.0, 0.0))
+    }
+    #[inline]
+    fn normal(&self, p: Vec3) -> Vec3 {
+        Sphere::normal(self, p)
     }
 }

@@ -2,13 +2,12 @@
 //! (right-multiplied, as OpenGL's modelview), material state captured by each object when it
 //! is created, the vertex piles, and the checks whose messages point back at the source line.
 
-use crate::accel::Bvh;
 use crate::camera::{Camera, CameraError};
-use crate::geometry::{Shape, Sphere, Triangle};
+use crate::geometry::{Sphere, Triangle};
 use crate::lights::Light;
 use crate::materials::Material;
-use crate::math::{transform::rotation, Aabb, Mat3, Mat4, Transform, Vec3};
-use crate::scene::{PrimInfo, Scene};
+use crate::math::{transform::rotation, Mat3, Mat4, Transform, Vec3};
+use crate::scene::{Group, PrimInfo, Scene};
 use crate::scene_file::{CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
 
 /// The default `maxdepth`.
@@ -38,8 +37,10 @@ struct Builder<'a> {
     vertex_normals: Vec<(Vec3, Vec3)>,
     max_verts: Option<(usize, bool)>,
     max_vert_norms: Option<(usize, bool)>,
-    shapes: Vec<Shape>,
-    infos: Vec<PrimInfo>,
+    triangles: Vec<Triangle>,
+    triangle_infos: Vec<PrimInfo>,
+    spheres: Vec<Sphere>,
+    sphere_infos: Vec<PrimInfo>,
     shading_normals: Vec<[Vec3; 3]>,
     materials: Vec<Material>,
     lights: Vec<Light>,
@@ -65,8 +66,10 @@ pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnos
         vertex_normals: Vec::new(),
         max_verts: None,
         max_vert_norms: None,
-        shapes: Vec::new(),
-        infos: Vec::new(),
+        triangles: Vec::new(),
+        triangle_infos: Vec::new(),
+        spheres: Vec::new(),
+        sphere_infos: Vec::new(),
         shading_normals: Vec::new(),
         materials: Vec::new(),
         lights: Vec::new(),
@@ -184,10 +187,11 @@ impl Builder<'_> {
         None
     }
 
-    fn push_prim(&mut self, shape: Shape, normals: u32) {
-        let material = self.material_index();
-        self.shapes.push(shape);
-        self.infos.push(PrimInfo { material, normals });
+    fn info(&mut self, normals: u32) -> PrimInfo {
+        PrimInfo {
+            material: self.material_index(),
+            normals,
+        }
     }
 
     fn triangle(&mut self, loc: Loc, idx: [i64; 3], smooth: bool) {
@@ -227,7 +231,9 @@ impl Builder<'_> {
         } else {
             PrimInfo::FLAT
         };
-        self.push_prim(Shape::Triangle(tri), normals);
+        let info = self.info(normals);
+        self.triangles.push(tri);
+        self.triangle_infos.push(info);
     }
 
     fn command(&mut self, kind: &CommandKind, loc: Loc) {
@@ -287,7 +293,11 @@ impl Builder<'_> {
                     return;
                 }
                 match Sphere::new(self.current, center, radius) {
-                    Some(s) => self.push_prim(Shape::Sphere(s), PrimInfo::FLAT),
+                    Some(s) => {
+                        let info = self.info(PrimInfo::FLAT);
+                        self.spheres.push(s);
+                        self.sphere_infos.push(info);
+                    }
                     None => self.error_line(loc, "this sphere's transform cannot be inverted"),
                 }
             }
@@ -409,12 +419,13 @@ impl Builder<'_> {
                 .materials
                 .iter()
                 .any(|m| m.emission.max_element() > 0.0 || m.ambient.max_element() > 0.0);
-        if !lit && !self.shapes.is_empty() {
+        let empty = self.triangles.is_empty() && self.spheres.is_empty();
+        if !lit && !empty {
             self.diags.push(Diagnostic::file_warning(
                 "the scene has no light and nothing emissive or ambient: the image will be black",
             ));
         }
-        if self.shapes.is_empty() && !self.diags.has_errors() {
+        if empty && !self.diags.has_errors() {
             self.diags.push(Diagnostic::file_warning(
                 "the scene holds no geometry: the image will be black",
             ));
@@ -425,33 +436,35 @@ impl Builder<'_> {
         let (Some((width, height)), Some(camera)) = (self.size, self.camera) else {
             return (None, self.diags);
         };
-        let boxes: Vec<Aabb> = self.shapes.iter().map(Shape::bounds).collect();
-        let bvh = Bvh::build(&boxes);
+        let triangles = Group::new(self.triangles, self.triangle_infos);
+        let spheres = Group::new(self.spheres, self.sphere_infos);
         if options.validate_bvh {
-            if let Err(e) = bvh.validate(&boxes) {
-                self.diags.push(Diagnostic::file_error(format!(
-                    "internal error: invalid BVH: {e}"
-                )));
-                return (None, self.diags);
+            for (what, check) in [
+                ("triangle", triangles.validate()),
+                ("sphere", spheres.validate()),
+            ] {
+                if let Err(e) = check {
+                    self.diags.push(Diagnostic::file_error(format!(
+                        "internal error: invalid {what} BVH: {e}"
+                    )));
+                    return (None, self.diags);
+                }
             }
         }
-        let shapes = bvh.order.iter().map(|&i| self.shapes[i as usize]).collect();
-        let infos = bvh.order.iter().map(|&i| self.infos[i as usize]).collect();
         let scene = Scene {
             width,
             height,
             // `maxdepth` counts the rays of a path, the camera ray included.
             max_bounces: self.max_depth.saturating_sub(1),
             camera,
-            shapes,
-            infos,
+            triangles,
+            spheres,
             vertex_normals: self.shading_normals,
             materials: self.materials,
             lights: self.lights,
-            bvh,
             output: self.output,
         };
-        if !scene.shapes.is_empty() && behind_camera(&scene) {
+        if scene.primitive_count() > 0 && behind_camera(&scene) {
             self.diags.push(Diagnostic::file_warning(
                 "all geometry lies behind the camera: the image will show none of it",
             ));

@@ -1,18 +1,21 @@
-//! The render-ready scene: world-space shapes stored in BVH leaf order, their materials and
-//! shading normals, the lights and the camera, and the two ray queries the integrators use.
+//! The render-ready scene: world-space shapes in one group per kind, each group stored in its
+//! BVH's leaf order; materials, shading normals, lights and camera; and the two ray queries the
+//! integrators use, `closest_hit` and `occluded`.
 
 mod build;
+mod group;
 
 pub use build::{build, BuildOptions};
+pub use group::Group;
 
 /// The limits `build` applies to scene values.
 pub mod build_limits {
     pub use super::build::{BYTES_PER_PIXEL, DEFAULT_MAX_DEPTH, MAX_DEPTH_CAP, MAX_IMAGE_BYTES};
 }
 
-use crate::accel::Bvh;
+use crate::accel::BvhStats;
 use crate::camera::Camera;
-use crate::geometry::{Hit, Shape};
+use crate::geometry::{Sphere, Surface, Triangle};
 use crate::lights::Light;
 use crate::materials::Material;
 use crate::math::{Aabb, Interval, Ray, Vec3};
@@ -29,6 +32,24 @@ impl PrimInfo {
     pub const FLAT: u32 = u32::MAX;
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Triangle,
+    Sphere,
+}
+
+/// The nearest hit of a ray: where along it, on which primitive, and the surface coordinates the
+/// primitive needs to rebuild its normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    pub t: f32,
+    pub kind: Kind,
+    /// Index within the primitive's group.
+    pub index: u32,
+    pub u: f32,
+    pub v: f32,
+}
+
 #[derive(Clone, Debug)]
 pub struct Scene {
     pub width: u32,
@@ -38,14 +59,12 @@ pub struct Scene {
     /// show 4 mirror bounces for the default `maxdepth 5`.
     pub max_bounces: u32,
     pub camera: Camera,
-    /// In BVH leaf order.
-    pub shapes: Vec<Shape>,
-    pub infos: Vec<PrimInfo>,
+    pub triangles: Group<Triangle>,
+    pub spheres: Group<Sphere>,
     /// World-space vertex normals of `trinormal` triangles.
     pub vertex_normals: Vec<[Vec3; 3]>,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
-    pub bvh: Bvh,
     /// The scene's own `output` file name, if it gave one.
     pub output: Option<String>,
 }
@@ -61,50 +80,79 @@ pub struct SurfacePoint {
 
 impl Scene {
     pub fn bounds(&self) -> Aabb {
-        self.bvh.bounds()
+        self.triangles.bounds().union(self.spheres.bounds())
+    }
+
+    pub fn primitive_count(&self) -> usize {
+        self.triangles.len() + self.spheres.len()
+    }
+
+    /// The boxes of all primitives (triangles, then spheres), as the BVHs were built over.
+    pub fn primitive_bounds(&self) -> Vec<Aabb> {
+        let t = self.triangles.shapes.iter().map(Surface::bounds);
+        t.chain(self.spheres.shapes.iter().map(Surface::bounds))
+            .collect()
+    }
+
+    /// BVH figures of each non-empty group, by name.
+    pub fn bvh_stats(&self) -> Vec<(&'static str, BvhStats)> {
+        let mut v = Vec::new();
+        if !self.triangles.is_empty() {
+            v.push(("triangles", self.triangles.bvh.stats()));
+        }
+        if !self.spheres.is_empty() {
+            v.push(("spheres", self.spheres.bvh.stats()));
+        }
+        v
     }
 
     /// The nearest hit inside `range`.
     #[inline]
     pub fn closest_hit(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        let mut uv = (0.0, 0.0);
-        let shapes = &self.shapes[..];
-        let (prim, t) = self.bvh.closest_hit(ray, range, |p, t_max| {
-            let (t, u, v) = shapes[p as usize].intersect(ray, Interval::new(range.min, t_max))?;
-            uv = (u, v);
-            Some(t)
-        })?;
-        Some(Hit {
-            t,
-            prim,
-            u: uv.0,
-            v: uv.1,
-        })
+        let mut best = None;
+        let mut range = range;
+        if let Some((index, t, u, v)) = self.triangles.closest(ray, range) {
+            range.max = t;
+            best = Some(Hit {
+                t,
+                kind: Kind::Triangle,
+                index,
+                u,
+                v,
+            });
+        }
+        if let Some((index, t, u, v)) = self.spheres.closest(ray, range) {
+            best = Some(Hit {
+                t,
+                kind: Kind::Sphere,
+                index,
+                u,
+                v,
+            });
+        }
+        best
     }
 
     /// Whether anything blocks the ray inside `range`.
     #[inline]
     pub fn occluded(&self, ray: &Ray, range: Interval) -> bool {
-        let shapes = &self.shapes[..];
-        self.bvh.any_hit(ray, range, |p, t_max| {
-            shapes[p as usize]
-                .intersect(ray, Interval::new(range.min, t_max))
-                .is_some()
-        })
+        self.triangles.any(ray, range) || self.spheres.any(ray, range)
     }
 
     /// The shading frame at a hit found by `closest_hit` for `ray`.
     #[inline]
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let p = ray.at(hit.t);
-        let info = self.infos[hit.prim as usize];
+        let i = hit.index as usize;
+        let (info, geometric) = match hit.kind {
+            Kind::Triangle => (self.triangles.infos[i], self.triangles.shapes[i].normal()),
+            Kind::Sphere => (self.spheres.infos[i], self.spheres.shapes[i].normal(p)),
+        };
         let n = if info.normals == PrimInfo::FLAT {
-            self.shapes[hit.prim as usize].geometric_normal(p)
+            geometric
         } else {
             let [n0, n1, n2] = self.vertex_normals[info.normals as usize];
-            let w = 1.0 - hit.u - hit.v;
-            (w * n0 + hit.u * n1 + hit.v * n2)
-                .normalize_or(self.shapes[hit.prim as usize].geometric_normal(p))
+            (n0 * (1.0 - hit.u - hit.v) + n1 * hit.u + n2 * hit.v).normalize_or(geometric)
         };
         SurfacePoint {
             p,

@@ -1,0 +1,182 @@
+//! Throughput benchmark: `cargo bench --bench throughput`.
+//!
+//! Prints, for scene7 (from the course scenes, found as the tests find them) and for generated
+//! terrains: parse MB/s on one core, BVH build time, camera-ray and shadow-ray throughput on 1 and 2
+//! threads, and whole-process wall times of the release binary. Each figure is the median of
+//! several runs. `GLINT_BENCH_SIZES=100000,1000000,10000000` picks the generated terrain sizes.
+
+use glint::math::{Interval, Ray, RAY_EPSILON};
+use glint::scene::BuildOptions;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Median seconds of `runs` calls of `f`.
+fn time(runs: usize, mut f: impl FnMut()) -> f64 {
+    median(
+        (0..runs)
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
+}
+
+fn testscenes() -> Option<PathBuf> {
+    let dir = std::env::var_os("GLINT_TESTSCENES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/testscenes"));
+    dir.join("scene7.test").is_file().then_some(dir)
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
+fn bench_scene(label: &str, bytes: Vec<u8>) {
+    let size = bytes.len();
+    println!("\n== {label} ({:.1} MB)", size as f64 / 1e6);
+    let t_parse = time(5, || {
+        let (d, _) = glint::scene_file::parse("bench", bytes.clone());
+        std::hint::black_box(d);
+    });
+    println!(
+        "parse:            {:8.1} ms  {:7.0} MB/s (1 core)",
+        t_parse * 1e3,
+        size as f64 / t_parse / 1e6
+    );
+    let (desc, diags) = glint::scene_file::parse("bench", bytes);
+    assert!(!diags.has_errors());
+    let t_build = time(5, || {
+        std::hint::black_box(glint::scene::build(&desc, BuildOptions::default()));
+    });
+    let (scene, _) = glint::scene::build(&desc, BuildOptions::default());
+    let scene = scene.expect("builds");
+    drop(desc);
+    let boxes = scene.primitive_bounds();
+    let t_bvh = time(5, || {
+        std::hint::black_box(glint::accel::Bvh::build(&boxes));
+    });
+    let st = glint::accel::Bvh::build(&boxes).stats();
+    println!(
+        "build (scene):    {:8.1} ms   of which BVH {:.1} ms ({} prims, {} nodes, SAH {:.1})",
+        t_build * 1e3,
+        t_bvh * 1e3,
+        boxes.len(),
+        st.nodes,
+        st.sah_cost
+    );
+    let (w, h) = (scene.width, scene.height);
+    let rays: Vec<Ray> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h))
+        .collect();
+    let hits: Vec<Option<f32>> = rays
+        .iter()
+        .map(|r| scene.closest_hit(r, Interval::POSITIVE).map(|h| h.t))
+        .collect();
+    let light = scene.lights.first().copied();
+    let shadow: Vec<(Ray, f32)> = match light {
+        Some(l) => rays
+            .iter()
+            .zip(&hits)
+            .filter_map(|(r, t)| {
+                let p = r.at((*t)?);
+                let s = l.sample(p);
+                Some((Ray::new(p, s.dir), s.distance))
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    for threads in [1, 2] {
+        let pool = pool(threads);
+        let t = pool.install(|| {
+            time(5, || {
+                let n: usize = rays
+                    .par_chunks(1024)
+                    .map(|c| {
+                        c.iter()
+                            .filter(|r| scene.closest_hit(r, Interval::POSITIVE).is_some())
+                            .count()
+                    })
+                    .sum();
+                std::hint::black_box(n);
+            })
+        });
+        let ts = pool.install(|| {
+            time(5, || {
+                let n: usize = shadow
+                    .par_chunks(1024)
+                    .map(|c| {
+                        c.iter()
+                            .filter(|(r, d)| scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
+                            .count()
+                    })
+                    .sum();
+                std::hint::black_box(n);
+            })
+        });
+        println!(
+            "{threads} thread{}:        camera {:6.2} Mrays/s ({} rays), shadow {:6.2} Mrays/s ({} rays)",
+            if threads == 1 { " " } else { "s" },
+            rays.len() as f64 / t / 1e6,
+            rays.len(),
+            shadow.len() as f64 / ts.max(1e-12) / 1e6,
+            shadow.len()
+        );
+    }
+}
+
+fn whole_process(scene: &Path, runs: usize) -> f64 {
+    let exe = env!("CARGO_BIN_EXE_glint");
+    let out = std::env::temp_dir().join(format!("glint-bench-{}.png", std::process::id()));
+    let t = time(runs, || {
+        let ok = Command::new(exe)
+            .arg(scene)
+            .arg("-q")
+            .arg("-o")
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(ok.success());
+    });
+    let _ = std::fs::remove_file(out);
+    t
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; nothing else is taken.
+    if let Some(dir) = testscenes() {
+        let s7 = dir.join("scene7.test");
+        bench_scene("scene7 (100k triangles)", std::fs::read(&s7).unwrap());
+        println!("\n== whole process, release binary, all cores (median of 7)");
+        for name in ["scene7", "scene6", "scene5", "scene4-specular"] {
+            let t = whole_process(&dir.join(format!("{name}.test")), 7);
+            println!("{name:16}  {:6.3} s", t);
+        }
+    } else {
+        println!("course scenes not found (set GLINT_TESTSCENES); skipping scene7");
+    }
+    let sizes: Vec<usize> = std::env::var("GLINT_BENCH_SIZES")
+        .ok()
+        .map(|s| s.split(',').filter_map(|n| n.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![100_000, 1_000_000]);
+    for n in sizes {
+        let text = glint::generate::terrain(n);
+        bench_scene(
+            &format!("generated terrain, {n} triangles"),
+            text.into_bytes(),
+        );
+    }
+}
