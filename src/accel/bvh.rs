@@ -2,7 +2,7 @@
 //! left child follows it in the array, and an inner node stores the index of its right child.
 //! Primitives are referred to through `order`, which the scene uses to store them leaf by leaf.
 
-use crate::math::{Aabb, Interval, Ray, Vec3};
+use crate::math::{Aabb, Interval, Ray, Vec3, Vec4};
 
 /// 32 bytes: two per cache line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,7 +17,7 @@ pub struct Node {
 }
 
 impl Node {
-    fn bounds(&self) -> Aabb {
+    pub fn aabb(&self) -> Aabb {
         Aabb::new(Vec3::from(self.min), Vec3::from(self.max))
     }
 
@@ -49,8 +49,8 @@ pub struct BvhStats {
 
 const BINS: usize = 16;
 const MAX_LEAF: usize = 8;
-const TRAVERSAL_COST: f32 = 1.0;
-const INTERSECT_COST: f32 = 1.0;
+pub(crate) const TRAVERSAL_COST: f32 = 1.0;
+pub(crate) const INTERSECT_COST: f32 = 1.0;
 /// Below this many primitives a subtree is built on the current thread.
 const PARALLEL_THRESHOLD: usize = 16 * 1024;
 const STACK_SIZE: usize = 64;
@@ -58,40 +58,127 @@ const STACK_SIZE: usize = 64;
 /// (even over pathological inputs) by this plus log2 of the primitive count, within the stack.
 const MEDIAN_DEPTH: usize = 32;
 
+/// A primitive's box during the build, 32 bytes: the primitive's index rides in the `w` lane of
+/// `min`, so that the box stays two SIMD registers. The index is stored with bit 30 set, which
+/// keeps that lane a normal float (a denormal would slow the SIMD arithmetic on it); indices
+/// thus stay below 2^30, far more primitives than fit in memory.
 #[derive(Clone, Copy)]
 struct PrimRef {
-    min: Vec3,
-    max: Vec3,
-    center: Vec3,
-    index: u32,
+    min: Vec4,
+    max: Vec4,
+}
+
+impl PrimRef {
+    fn new(b: &Aabb, index: u32) -> Self {
+        // An empty box becomes a point at the origin: it is then a valid (if useless) leaf entry.
+        let (lo, hi) = if b.is_empty() {
+            (Vec3::ZERO, Vec3::ZERO)
+        } else {
+            (b.min, b.max)
+        };
+        PrimRef {
+            min: lo.extend(f32::from_bits(index | INDEX_TAG)),
+            max: hi.extend(0.0),
+        }
+    }
+
+    #[inline(always)]
+    fn index(&self) -> u32 {
+        self.min.w.to_bits() & !INDEX_TAG
+    }
+
+    /// Twice the centroid (the factor of 2 cancels in every use).
+    #[inline(always)]
+    fn center2(&self) -> Vec4 {
+        (self.min + self.max) * Vec4::new(1.0, 1.0, 1.0, 0.0)
+    }
+}
+
+const INDEX_TAG: u32 = 1 << 30;
+
+/// Box bounds as SIMD vectors (`w` unused).
+#[derive(Clone, Copy)]
+struct Bounds4 {
+    min: Vec4,
+    max: Vec4,
+}
+
+impl Bounds4 {
+    const EMPTY: Bounds4 = Bounds4 {
+        min: Vec4::splat(f32::INFINITY),
+        max: Vec4::splat(f32::NEG_INFINITY),
+    };
+
+    #[inline(always)]
+    fn grow_box(&mut self, r: &PrimRef) {
+        self.min = self.min.min(r.min);
+        self.max = self.max.max(r.max);
+    }
+
+    #[inline(always)]
+    fn grow_point(&mut self, p: Vec4) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    #[inline(always)]
+    fn union(self, o: Bounds4) -> Bounds4 {
+        Bounds4 {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    #[inline(always)]
+    fn half_area(&self) -> f32 {
+        let e = (self.max - self.min).truncate();
+        if e.x < 0.0 {
+            return 0.0;
+        }
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+
+    fn aabb(&self) -> Aabb {
+        Aabb::new(self.min.truncate(), self.max.truncate())
+    }
+
+    fn of(refs: &[PrimRef]) -> (Bounds4, Bounds4) {
+        let mut b = Bounds4::EMPTY;
+        let mut c = Bounds4::EMPTY;
+        for r in refs {
+            b.grow_box(r);
+            c.grow_point(r.center2());
+        }
+        (b, c)
+    }
 }
 
 impl Bvh {
     /// Builds the tree over the given primitive boxes. Empty boxes are allowed and never hit.
     pub fn build(boxes: &[Aabb]) -> Bvh {
+        assert!(
+            boxes.len() < INDEX_TAG as usize,
+            "too many primitives for one BVH"
+        );
         let mut refs: Vec<PrimRef> = boxes
             .iter()
             .enumerate()
-            .map(|(i, b)| PrimRef {
-                min: b.min,
-                max: b.max,
-                center: if b.is_empty() { Vec3::ZERO } else { b.center() },
-                index: i as u32,
-            })
+            .map(|(i, b)| PrimRef::new(b, i as u32))
             .collect();
         if refs.is_empty() {
             return Bvh::default();
         }
         let mut nodes = Vec::with_capacity(2 * refs.len() / 3 + 1);
-        build_into(&mut refs, 0, 0, &mut nodes);
+        let (bounds, cbounds) = Bounds4::of(&refs);
+        build_into(&mut refs, bounds, cbounds, 0, 0, &mut nodes);
         Bvh {
             nodes,
-            order: refs.iter().map(|r| r.index).collect(),
+            order: refs.iter().map(PrimRef::index).collect(),
         }
     }
 
     pub fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or(Aabb::EMPTY, Node::bounds)
+        self.nodes.first().map_or(Aabb::EMPTY, Node::aabb)
     }
 
     /// Finds the nearest hit. `hit(prim, t_max)` tests primitive `prim` (a leaf-order index) and
@@ -233,7 +320,7 @@ impl Bvh {
                 return Err("cycle or depth beyond the traversal stack".into());
             }
             let node = self.nodes.get(i).ok_or(format!("node {i} out of range"))?;
-            let b = node.bounds();
+            let b = node.aabb();
             if node.is_leaf() {
                 let (first, count) = (node.offset as usize, node.count as usize);
                 if first + count > self.order.len() {
@@ -256,7 +343,7 @@ impl Bvh {
                     if c <= i {
                         return Err(format!("child {c} of {i} does not come after it"));
                     }
-                    if !cb.bounds().is_empty() && !b.contains_box(&cb.bounds()) {
+                    if !cb.aabb().is_empty() && !b.contains_box(&cb.aabb()) {
                         return Err(format!("node {i} does not contain child {c}"));
                     }
                     stack.push((c, depth + 1));
@@ -285,7 +372,7 @@ impl Bvh {
         }
         while let Some((i, depth)) = stack.pop() {
             let n = &self.nodes[i];
-            let area = f64::from(n.bounds().half_area()) / root_area;
+            let area = f64::from(n.aabb().half_area()) / root_area;
             max_depth = max_depth.max(depth);
             if n.is_leaf() {
                 leaves += 1;
@@ -316,7 +403,7 @@ impl Bvh {
 /// The reciprocal of a direction with zero components replaced by tiny ones of the same sign,
 /// so that the slab test's products stay finite (a zero would give `inf - inf = NaN`).
 #[inline(always)]
-fn safe_recip(d: Vec3) -> Vec3 {
+pub(crate) fn safe_recip(d: Vec3) -> Vec3 {
     let tiny = |x: f32| x.abs().max(1e-20).copysign(x);
     Vec3::new(tiny(d.x), tiny(d.y), tiny(d.z)).recip()
 }
@@ -335,54 +422,59 @@ fn slab(n: &Node, inv: Vec3, oi: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
     (near <= far).then_some(near)
 }
 
-fn leaf_node(bounds: Aabb, first: usize, count: usize) -> Node {
+fn leaf_node(bounds: Bounds4, first: usize, count: usize) -> Node {
+    let b = bounds.aabb();
     Node {
-        min: bounds.min.into(),
+        min: b.min.into(),
         offset: first as u32,
-        max: bounds.max.into(),
+        max: b.max.into(),
         count: count as u32,
     }
 }
 
-/// Builds the subtree over `refs` (which start at primitive slot `first`) and appends its nodes,
-/// depth first, to `nodes`.
-fn build_into(refs: &mut [PrimRef], first: usize, depth: usize, nodes: &mut Vec<Node>) {
-    let mut bounds = Aabb::EMPTY;
-    let mut cbounds = Aabb::EMPTY;
-    for r in refs.iter() {
-        bounds = bounds.union(Aabb::new(r.min, r.max));
-        cbounds = cbounds.grow(r.center);
-    }
+/// A split of a node's primitives: `refs[..mid]` go left. The children's boxes and centroid
+/// boxes come with it, so the children need not pass over their primitives again.
+struct Split {
+    mid: usize,
+    left: (Bounds4, Bounds4),
+    right: (Bounds4, Bounds4),
+}
+
+/// Builds the subtree over `refs` (which start at primitive slot `first`, with box `bounds` and
+/// centroid box `cbounds`) and appends its nodes, depth first, to `nodes`.
+fn build_into(
+    refs: &mut [PrimRef],
+    bounds: Bounds4,
+    cbounds: Bounds4,
+    first: usize,
+    depth: usize,
+    nodes: &mut Vec<Node>,
+) {
     let n = refs.len();
     if n <= 1 {
         nodes.push(leaf_node(bounds, first, n));
         return;
     }
     let split = if depth < MEDIAN_DEPTH {
-        find_split(refs, &bounds, &cbounds)
+        sah_split(refs, &bounds, &cbounds)
     } else {
         median_split(refs, &cbounds)
     };
-    let mid = match split {
-        Some(mid) => mid,
-        None => {
-            nodes.push(leaf_node(bounds, first, n));
-            return;
-        }
+    let Some(split) = split else {
+        nodes.push(leaf_node(bounds, first, n));
+        return;
     };
     let me = nodes.len();
-    nodes.push(Node {
-        min: bounds.min.into(),
-        offset: 0,
-        max: bounds.max.into(),
-        count: 0,
-    });
+    nodes.push(leaf_node(bounds, 0, 0));
+    let mid = split.mid;
     let (left, right) = refs.split_at_mut(mid);
+    let (lb, lc) = split.left;
+    let (rb, rc) = split.right;
     if n >= PARALLEL_THRESHOLD {
         let (mut ln, mut rn) = (Vec::new(), Vec::new());
         rayon::join(
-            || build_into(left, first, depth + 1, &mut ln),
-            || build_into(right, first + mid, depth + 1, &mut rn),
+            || build_into(left, lb, lc, first, depth + 1, &mut ln),
+            || build_into(right, rb, rc, first + mid, depth + 1, &mut rn),
         );
         let base = nodes.len();
         append_shifted(nodes, &ln, base);
@@ -390,9 +482,9 @@ fn build_into(refs: &mut [PrimRef], first: usize, depth: usize, nodes: &mut Vec<
         append_shifted(nodes, &rn, right_index);
         nodes[me].offset = right_index as u32;
     } else {
-        build_into(left, first, depth + 1, nodes);
+        build_into(left, lb, lc, first, depth + 1, nodes);
         nodes[me].offset = nodes.len() as u32;
-        build_into(right, first + mid, depth + 1, nodes);
+        build_into(right, rb, rc, first + mid, depth + 1, nodes);
     }
 }
 
@@ -407,37 +499,45 @@ fn append_shifted(nodes: &mut Vec<Node>, sub: &[Node], base: usize) {
     }));
 }
 
-/// Chooses a split with binned SAH over all three axes and partitions `refs` around it.
-/// Returns the size of the left part, or `None` when a leaf is cheaper.
-fn find_split(refs: &mut [PrimRef], bounds: &Aabb, cbounds: &Aabb) -> Option<usize> {
+/// Chooses a split with binned SAH over all three axes (one pass over the primitives fills the
+/// bins of every axis) and partitions `refs` around it. `None` when a leaf is cheaper.
+fn sah_split(refs: &mut [PrimRef], bounds: &Bounds4, cbounds: &Bounds4) -> Option<Split> {
     let n = refs.len();
-    let extent = cbounds.extent();
+    let extent = cbounds.max - cbounds.min;
+    let lo = cbounds.min;
+    let safe = |e: f32| if e > 0.0 { BINS as f32 / e } else { 0.0 };
+    let scale = Vec4::new(safe(extent.x), safe(extent.y), safe(extent.z), 0.0);
+    let bin_of = |r: &PrimRef| {
+        let b = ((r.center2() - lo) * scale)
+            .as_uvec4()
+            .min(glam::UVec4::splat(BINS as u32 - 1));
+        [b.x as usize, b.y as usize, b.z as usize]
+    };
+    let mut bin_box = [[Bounds4::EMPTY; BINS]; 3];
+    let mut bin_count = [[0u32; BINS]; 3];
+    for r in refs.iter() {
+        let b = bin_of(r);
+        for axis in 0..3 {
+            bin_box[axis][b[axis]].grow_box(r);
+            bin_count[axis][b[axis]] += 1;
+        }
+    }
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, split bin)
     for axis in 0..3 {
-        let ext = extent[axis];
-        if !(ext > 0.0) {
+        if !(extent[axis] > 0.0) {
             continue;
         }
-        let scale = BINS as f32 / ext;
-        let lo = cbounds.min[axis];
-        let mut bin_box = [Aabb::EMPTY; BINS];
-        let mut bin_count = [0u32; BINS];
-        for r in refs.iter() {
-            let b = (((r.center[axis] - lo) * scale) as usize).min(BINS - 1);
-            bin_count[b] += 1;
-            bin_box[b] = bin_box[b].union(Aabb::new(r.min, r.max));
-        }
         let mut right_area = [0.0f32; BINS];
-        let mut acc = Aabb::EMPTY;
+        let mut acc = Bounds4::EMPTY;
         for i in (1..BINS).rev() {
-            acc = acc.union(bin_box[i]);
+            acc = acc.union(bin_box[axis][i]);
             right_area[i] = acc.half_area();
         }
-        let mut left = Aabb::EMPTY;
+        let mut left = Bounds4::EMPTY;
         let mut left_n = 0u32;
         for i in 1..BINS {
-            left = left.union(bin_box[i - 1]);
-            left_n += bin_count[i - 1];
+            left = left.union(bin_box[axis][i - 1]);
+            left_n += bin_count[axis][i - 1];
             let right_n = n as u32 - left_n;
             if left_n == 0 || right_n == 0 {
                 continue;
@@ -448,48 +548,61 @@ fn find_split(refs: &mut [PrimRef], bounds: &Aabb, cbounds: &Aabb) -> Option<usi
             }
         }
     }
-    let area = bounds.half_area().max(f32::MIN_POSITIVE);
-    let leaf_cost = INTERSECT_COST * n as f32;
-    match best {
-        Some((cost, axis, bin)) => {
-            let split_cost = TRAVERSAL_COST + INTERSECT_COST * cost / area;
-            if split_cost >= leaf_cost && n <= MAX_LEAF {
-                return None;
-            }
-            let lo = cbounds.min[axis];
-            let scale = BINS as f32 / extent[axis];
-            let mid = partition(refs, |r| {
-                (((r.center[axis] - lo) * scale) as usize).min(BINS - 1) < bin
-            });
-            Some(mid)
-        }
+    let Some((cost, axis, bin)) = best else {
         // All centroids coincide: split by count if the leaf would be too big.
-        None if n > MAX_LEAF => Some(n / 2),
-        None => None,
+        return (n > MAX_LEAF).then(|| split_at(refs, n / 2));
+    };
+    let area = bounds.half_area().max(f32::MIN_POSITIVE);
+    let split_cost = TRAVERSAL_COST + INTERSECT_COST * cost / area;
+    if split_cost >= INTERSECT_COST * n as f32 && n <= MAX_LEAF {
+        return None;
+    }
+    // Partition, growing the children's centroid boxes on the way; their boxes are the bins'.
+    let (mut lc, mut rc) = (Bounds4::EMPTY, Bounds4::EMPTY);
+    let mut i = 0;
+    for j in 0..n {
+        let c = refs[j].center2();
+        if bin_of(&refs[j])[axis] < bin {
+            lc.grow_point(c);
+            refs.swap(i, j);
+            i += 1;
+        } else {
+            rc.grow_point(c);
+        }
+    }
+    let lb = bin_box[axis][..bin]
+        .iter()
+        .fold(Bounds4::EMPTY, |a, b| a.union(*b));
+    let rb = bin_box[axis][bin..]
+        .iter()
+        .fold(Bounds4::EMPTY, |a, b| a.union(*b));
+    Some(Split {
+        mid: i,
+        left: (lb, lc),
+        right: (rb, rc),
+    })
+}
+
+/// Splits at `mid` as the primitives lie, working out both sides' boxes.
+fn split_at(refs: &mut [PrimRef], mid: usize) -> Split {
+    let (l, r) = refs.split_at(mid);
+    Split {
+        mid,
+        left: Bounds4::of(l),
+        right: Bounds4::of(r),
     }
 }
 
 /// Splits at the median centroid along the widest axis, or `None` for a small enough leaf.
-fn median_split(refs: &mut [PrimRef], cbounds: &Aabb) -> Option<usize> {
+fn median_split(refs: &mut [PrimRef], cbounds: &Bounds4) -> Option<Split> {
     let n = refs.len();
     if n <= 2 {
         return None;
     }
-    let axis = cbounds.extent().max_position();
+    let axis = (cbounds.max - cbounds.min).truncate().max_position();
     let mid = n / 2;
-    refs.select_nth_unstable_by(mid, |a, b| a.center[axis].total_cmp(&b.center[axis]));
-    Some(mid)
-}
-
-fn partition(refs: &mut [PrimRef], pred: impl Fn(&PrimRef) -> bool) -> usize {
-    let mut i = 0;
-    for j in 0..refs.len() {
-        if pred(&refs[j]) {
-            refs.swap(i, j);
-            i += 1;
-        }
-    }
-    i
+    refs.select_nth_unstable_by(mid, |a, b| a.center2()[axis].total_cmp(&b.center2()[axis]));
+    Some(split_at(refs, mid))
 }
 
 #[cfg(test)]

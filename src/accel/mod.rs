@@ -4,5 +4,7 @@
 
 pub mod brute;
 pub mod bvh;
+pub mod bvh4;
 
 pub use bvh::{Bvh, BvhStats};
+pub use bvh4::Bvh4;

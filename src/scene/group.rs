@@ -1,7 +1,7 @@
 //! A group of shapes of one kind under one BVH, stored in the BVH's leaf order so that a leaf's
 //! shapes lie next to each other in memory.
 
-use crate::accel::Bvh;
+use crate::accel::{Bvh, Bvh4, BvhStats};
 use crate::geometry::Surface;
 use crate::math::{Aabb, Interval, Ray};
 use crate::scene::PrimInfo;
@@ -10,26 +10,28 @@ use crate::scene::PrimInfo;
 pub struct Group<S> {
     pub shapes: Vec<S>,
     pub infos: Vec<PrimInfo>,
-    pub bvh: Bvh,
+    pub bvh: Bvh4,
 }
 
 impl<S: Surface> Group<S> {
     /// Builds the BVH over the shapes and stores them in its leaf order.
     pub fn new(shapes: Vec<S>, infos: Vec<PrimInfo>) -> Self {
         let boxes: Vec<Aabb> = shapes.iter().map(Surface::bounds).collect();
-        let bvh = Bvh::build(&boxes);
-        let shapes = bvh.order.iter().map(|&i| shapes[i as usize]).collect();
-        let infos = bvh.order.iter().map(|&i| infos[i as usize]).collect();
-        Group { shapes, infos, bvh }
+        let binary = Bvh::build(&boxes);
+        let shapes = binary.order.iter().map(|&i| shapes[i as usize]).collect();
+        let infos = binary.order.iter().map(|&i| infos[i as usize]).collect();
+        Group {
+            shapes,
+            infos,
+            bvh: Bvh4::from_binary(&binary),
+        }
     }
 
     /// Checks the BVH's invariants against the shapes' boxes.
     pub fn validate(&self) -> Result<(), String> {
         // The shapes are stored in leaf order, so leaf slot i holds shape i.
         let boxes: Vec<Aabb> = self.shapes.iter().map(Surface::bounds).collect();
-        let mut identity = self.bvh.clone();
-        identity.order = (0..boxes.len() as u32).collect();
-        identity.validate(&boxes)
+        self.bvh.validate(&boxes)
     }
 
     pub fn len(&self) -> usize {
@@ -42,6 +44,10 @@ impl<S: Surface> Group<S> {
 
     pub fn bounds(&self) -> Aabb {
         self.bvh.bounds()
+    }
+
+    pub fn stats(&self) -> BvhStats {
+        self.bvh.stats()
     }
 
     /// The nearest hit `(index, t, u, v)` inside `range`.

@@ -98,10 +98,10 @@ impl Scene {
     pub fn bvh_stats(&self) -> Vec<(&'static str, BvhStats)> {
         let mut v = Vec::new();
         if !self.triangles.is_empty() {
-            v.push(("triangles", self.triangles.bvh.stats()));
+            v.push(("triangles", self.triangles.stats()));
         }
         if !self.spheres.is_empty() {
-            v.push(("spheres", self.spheres.bvh.stats()));
+            v.push(("spheres", self.spheres.stats()));
         }
         v
     }

@@ -1,0 +1,483 @@
+//! A 4-wide BVH for traversal, collapsed from the binary SAH tree: each node holds the boxes of
+//! up to four children in SIMD-friendly layout, so one node visit tests four boxes at once and
+//! touches two cache lines. Children are visited nearest first.
+
+use super::bvh::{safe_recip, Bvh, BvhStats, INTERSECT_COST, TRAVERSAL_COST};
+use crate::math::{Aabb, Interval, Ray, Vec3, Vec4};
+
+/// 128 bytes. Slot `i` of `bounds[2k]` / `bounds[2k+1]` is child i's min / max along axis k.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub struct Node4 {
+    pub bounds: [[f32; 4]; 6],
+    /// Inner child: its node index. Leaf child: its first primitive.
+    pub child: [u32; 4],
+    /// Leaf child: its primitive count; inner child or empty slot: 0.
+    pub count: [u32; 4],
+}
+
+/// Marks an unused child slot (its box is empty, so it is never entered).
+const EMPTY: u32 = u32::MAX;
+
+impl Node4 {
+    const BLANK: Node4 = Node4 {
+        bounds: [
+            [f32::INFINITY; 4],
+            [f32::NEG_INFINITY; 4],
+            [f32::INFINITY; 4],
+            [f32::NEG_INFINITY; 4],
+            [f32::INFINITY; 4],
+            [f32::NEG_INFINITY; 4],
+        ],
+        child: [EMPTY; 4],
+        count: [0; 4],
+    };
+
+    fn set(&mut self, slot: usize, b: &Aabb, child: u32, count: u32) {
+        for axis in 0..3 {
+            self.bounds[2 * axis][slot] = b.min[axis];
+            self.bounds[2 * axis + 1][slot] = b.max[axis];
+        }
+        self.child[slot] = child;
+        self.count[slot] = count;
+    }
+
+    pub fn child_bounds(&self, slot: usize) -> Aabb {
+        let b = &self.bounds;
+        Aabb::new(
+            Vec3::new(b[0][slot], b[2][slot], b[4][slot]),
+            Vec3::new(b[1][slot], b[3][slot], b[5][slot]),
+        )
+    }
+
+    pub fn is_used(&self, slot: usize) -> bool {
+        self.child[slot] != EMPTY
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Bvh4 {
+    pub nodes: Vec<Node4>,
+    bounds: Aabb,
+}
+
+const STACK: usize = 192;
+
+/// One ray's precomputed slab-test terms.
+struct RaySetup {
+    /// Which bounds row is the near plane per axis (min or max, by the direction's sign).
+    near: [usize; 3],
+    inv: [Vec4; 3],
+    oi: [Vec4; 3],
+}
+
+impl RaySetup {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Self {
+        let inv = safe_recip(ray.dir);
+        let oi = ray.origin * inv;
+        let near = |k: usize, d: f32| if d >= 0.0 { 2 * k } else { 2 * k + 1 };
+        RaySetup {
+            near: [near(0, inv.x), near(1, inv.y), near(2, inv.z)],
+            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            oi: [Vec4::splat(oi.x), Vec4::splat(oi.y), Vec4::splat(oi.z)],
+        }
+    }
+
+    /// Entry distances of the four child boxes, and a bit mask of those entered within
+    /// `(t_min, t_max)`.
+    #[inline(always)]
+    fn test(&self, n: &Node4, t_min: f32, t_max: f32) -> (Vec4, u32) {
+        let mut tnear = Vec4::splat(t_min);
+        let mut tfar = Vec4::splat(t_max);
+        for k in 0..3 {
+            let nr = self.near[k];
+            let lo = Vec4::from_array(n.bounds[nr]) * self.inv[k] - self.oi[k];
+            let hi = Vec4::from_array(n.bounds[nr ^ 1]) * self.inv[k] - self.oi[k];
+            tnear = tnear.max(lo);
+            tfar = tfar.min(hi);
+        }
+        (tnear, tnear.cmple(tfar).bitmask())
+    }
+}
+
+impl Bvh4 {
+    /// Collapses a binary BVH: each node takes its children's children until it has four.
+    pub fn from_binary(bvh: &Bvh) -> Bvh4 {
+        let mut out = Bvh4 {
+            nodes: Vec::with_capacity(bvh.nodes.len() / 2 + 1),
+            bounds: bvh.bounds(),
+        };
+        if bvh.nodes.is_empty() {
+            return out;
+        }
+        out.nodes.push(Node4::BLANK);
+        let root = &bvh.nodes[0];
+        if root.is_leaf() {
+            out.nodes[0].set(0, &root.aabb(), root.offset, root.count);
+        } else {
+            collapse(bvh, 0, 0, &mut out.nodes);
+        }
+        out
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The nearest hit: `hit(prim, t_max)` tests a primitive and answers its distance when it is
+    /// nearer than `t_max`.
+    #[inline]
+    pub fn closest_hit(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut hit: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let setup = RaySetup::new(ray);
+        let mut best = None;
+        let mut t_max = range.max;
+        // Entries: (node, entry distance); leaves are handled as soon as their parent is.
+        let mut stack = [(0u32, 0.0f32); STACK];
+        let mut sp = 1usize;
+        stack[0] = (0, range.min);
+        while sp > 0 {
+            sp -= 1;
+            let (node, t_enter) = stack[sp];
+            if t_enter > t_max {
+                continue;
+            }
+            let n = &self.nodes[node as usize];
+            let (tnear, mut mask) = setup.test(n, range.min, t_max);
+            if mask == 0 {
+                continue;
+            }
+            let near = tnear.to_array();
+            // Leaves first, nearest first; inner children go on the stack far first.
+            let mut inner = [(0u32, 0.0f32); 4];
+            let mut ni = 0;
+            let mut leaves = [(0u32, 0.0f32); 4];
+            let mut nl = 0;
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if n.count[i] > 0 {
+                    leaves[nl] = (i as u32, near[i]);
+                    nl += 1;
+                } else {
+                    inner[ni] = (n.child[i], near[i]);
+                    ni += 1;
+                }
+            }
+            sort_by_distance(&mut leaves[..nl]);
+            for &(slot, t) in &leaves[..nl] {
+                if t > t_max {
+                    break;
+                }
+                let (first, count) = (n.child[slot as usize], n.count[slot as usize]);
+                for p in first..first + count {
+                    if let Some(t) = hit(p, t_max) {
+                        t_max = t;
+                        best = Some((p, t));
+                    }
+                }
+            }
+            sort_by_distance(&mut inner[..ni]);
+            for &(child, t) in inner[..ni].iter().rev() {
+                if t <= t_max && sp < STACK {
+                    stack[sp] = (child, t);
+                    sp += 1;
+                }
+            }
+        }
+        best
+    }
+
+    /// Whether any primitive is hit inside `range`; stops at the first.
+    #[inline]
+    pub fn any_hit(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut hit: impl FnMut(u32, f32) -> bool,
+    ) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let setup = RaySetup::new(ray);
+        let mut stack = [0u32; STACK];
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            let n = &self.nodes[stack[sp] as usize];
+            let (_, mut mask) = setup.test(n, range.min, range.max);
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if n.count[i] > 0 {
+                    let first = n.child[i];
+                    if (first..first + n.count[i]).any(|p| hit(p, range.max)) {
+                        return true;
+                    }
+                } else if sp < STACK {
+                    stack[sp] = n.child[i];
+                    sp += 1;
+                }
+            }
+        }
+        false
+    }
+
+    /// Checks the invariants: children inside their parent's slot box, primitives inside their
+    /// leaf's box, every primitive slot in exactly one leaf, links in range.
+    pub fn validate(&self, boxes: &[Aabb]) -> Result<(), String> {
+        if boxes.is_empty() {
+            return if self.nodes.is_empty() {
+                Ok(())
+            } else {
+                Err("nodes without primitives".into())
+            };
+        }
+        let mut covered = vec![false; boxes.len()];
+        let mut visited = 0usize;
+        let mut stack = vec![(0usize, None::<Aabb>, 0usize)];
+        while let Some((i, parent, depth)) = stack.pop() {
+            visited += 1;
+            if visited > self.nodes.len() || depth > STACK / 3 {
+                return Err("cycle, or deeper than the traversal stack allows".into());
+            }
+            let n = self.nodes.get(i).ok_or(format!("node {i} out of range"))?;
+            for slot in 0..4 {
+                if !n.is_used(slot) {
+                    continue;
+                }
+                let b = n.child_bounds(slot);
+                if let Some(pb) = parent {
+                    if !pb.contains_box(&b) {
+                        return Err(format!(
+                            "node {i} slot {slot} sticks out of its parent's box"
+                        ));
+                    }
+                }
+                if n.count[slot] > 0 {
+                    let first = n.child[slot] as usize;
+                    let last = first + n.count[slot] as usize;
+                    if last > boxes.len() {
+                        return Err(format!("leaf primitives {first}..{last} out of range"));
+                    }
+                    for (k, (pb, seen)) in boxes[first..last]
+                        .iter()
+                        .zip(&mut covered[first..last])
+                        .enumerate()
+                    {
+                        let p = first + k;
+                        if *seen {
+                            return Err(format!("primitive {p} in two leaves"));
+                        }
+                        *seen = true;
+                        if !pb.is_empty() && !b.contains_box(pb) {
+                            return Err(format!(
+                                "node {i} slot {slot} does not contain primitive {p}"
+                            ));
+                        }
+                    }
+                } else {
+                    let c = n.child[slot] as usize;
+                    if c <= i {
+                        return Err(format!("child {c} of node {i} does not come after it"));
+                    }
+                    stack.push((c, Some(b), depth + 1));
+                }
+            }
+        }
+        if visited != self.nodes.len() {
+            return Err(format!("{} nodes unreachable", self.nodes.len() - visited));
+        }
+        match covered.iter().position(|c| !c) {
+            Some(p) => Err(format!("primitive {p} in no leaf")),
+            None => Ok(()),
+        }
+    }
+
+    pub fn stats(&self) -> BvhStats {
+        let root_area = f64::from(self.bounds.half_area()).max(f64::MIN_POSITIVE);
+        let (mut leaves, mut prims, mut max_leaf, mut max_depth) = (0usize, 0usize, 0usize, 0usize);
+        let mut cost = if self.nodes.is_empty() {
+            0.0
+        } else {
+            f64::from(TRAVERSAL_COST)
+        };
+        let mut stack = if self.nodes.is_empty() {
+            vec![]
+        } else {
+            vec![(0usize, 1usize)]
+        };
+        while let Some((i, depth)) = stack.pop() {
+            max_depth = max_depth.max(depth);
+            let n = &self.nodes[i];
+            for slot in (0..4).filter(|&s| n.is_used(s)) {
+                let area = f64::from(n.child_bounds(slot).half_area()) / root_area;
+                if n.count[slot] > 0 {
+                    leaves += 1;
+                    prims += n.count[slot] as usize;
+                    max_leaf = max_leaf.max(n.count[slot] as usize);
+                    cost += area * f64::from(n.count[slot]) * f64::from(INTERSECT_COST);
+                } else {
+                    cost += area * f64::from(TRAVERSAL_COST);
+                    stack.push((n.child[slot] as usize, depth + 1));
+                }
+            }
+        }
+        BvhStats {
+            nodes: self.nodes.len(),
+            leaves,
+            max_depth,
+            mean_leaf_size: if leaves > 0 {
+                prims as f64 / leaves as f64
+            } else {
+                0.0
+            },
+            max_leaf_size: max_leaf,
+            sah_cost: cost,
+        }
+    }
+}
+
+#[inline(always)]
+fn sort_by_distance(v: &mut [(u32, f32)]) {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && v[j - 1].1 > v[j].1 {
+            v.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
+/// Fills node `out_index` with the (up to four) descendants of binary inner node `b`: its two
+/// children, then repeatedly the children of the largest inner one among them.
+fn collapse(bvh: &Bvh, b: usize, out_index: usize, out: &mut Vec<Node4>) {
+    let mut kids = [b + 1, bvh.nodes[b].offset as usize, 0, 0];
+    let mut len = 2;
+    while len < 4 {
+        let open = (0..len)
+            .filter(|&i| !bvh.nodes[kids[i]].is_leaf())
+            .max_by(|&i, &j| {
+                bvh.nodes[kids[i]]
+                    .aabb()
+                    .half_area()
+                    .total_cmp(&bvh.nodes[kids[j]].aabb().half_area())
+            });
+        let Some(i) = open else { break };
+        let k = kids[i];
+        kids[i] = k + 1;
+        kids[len] = bvh.nodes[k].offset as usize;
+        len += 1;
+    }
+    for (slot, &k) in kids[..len].iter().enumerate() {
+        let kn = &bvh.nodes[k];
+        if kn.is_leaf() {
+            out[out_index].set(slot, &kn.aabb(), kn.offset, kn.count);
+        } else {
+            let ci = out.len();
+            out.push(Node4::BLANK);
+            out[out_index].set(slot, &kn.aabb(), ci as u32, 0);
+            collapse(bvh, k, ci, out);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::brute;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+        fn vec(&mut self) -> Vec3 {
+            Vec3::new(self.next(), self.next(), self.next())
+        }
+    }
+
+    fn sphere_t(c: Vec3, r: f32, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
+        let oc = ray.origin - c;
+        let b = oc.dot(ray.dir);
+        let disc = b * b - (oc.dot(oc) - r * r);
+        if disc < 0.0 {
+            return None;
+        }
+        let s = disc.sqrt();
+        [-b - s, -b + s]
+            .into_iter()
+            .find(|&t| t > t_min && t < t_max)
+    }
+
+    #[test]
+    fn bvh4_agrees_with_brute_force_on_random_rays() {
+        for (n, seed) in [
+            (1usize, 1u64),
+            (2, 2),
+            (5, 3),
+            (9, 4),
+            (300, 5),
+            (20_000, 6),
+        ] {
+            let mut g = Lcg(seed);
+            let spheres: Vec<(Vec3, f32)> = (0..n)
+                .map(|_| (g.vec() * 20.0 - 10.0, 0.05 + g.next() * 0.5))
+                .collect();
+            let boxes: Vec<Aabb> = spheres
+                .iter()
+                .map(|&(c, r)| Aabb::new(c - r, c + r))
+                .collect();
+            let bvh2 = Bvh::build(&boxes);
+            let bvh = Bvh4::from_binary(&bvh2);
+            let ordered: Vec<Aabb> = bvh2.order.iter().map(|&i| boxes[i as usize]).collect();
+            bvh.validate(&ordered).unwrap();
+            for _ in 0..400 {
+                let o = g.vec() * 30.0 - 15.0;
+                let mut d = g.vec() * 2.0 - 1.0;
+                if g.next() < 0.25 {
+                    d.y = 0.0;
+                }
+                let ray = Ray::new(o, d.normalize());
+                let range = Interval::new(0.0, if g.next() < 0.3 { 6.0 } else { f32::INFINITY });
+                let test = |i: u32, t_max: f32| {
+                    let (c, r) = spheres[i as usize];
+                    sphere_t(c, r, &ray, range.min, t_max)
+                };
+                let expect = brute::closest(n, range, test);
+                let got =
+                    bvh.closest_hit(&ray, range, |p, t_max| test(bvh2.order[p as usize], t_max));
+                assert_eq!(expect.map(|e| e.1), got.map(|g| g.1), "n={n} {ray:?}");
+                let any = bvh.any_hit(&ray, range, |p, t_max| {
+                    test(bvh2.order[p as usize], t_max).is_some()
+                });
+                assert_eq!(any, expect.is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn validate_catches_a_shrunken_box() {
+        let boxes: Vec<Aabb> = (0..100)
+            .map(|i| Aabb::new(Vec3::splat(i as f32), Vec3::splat(i as f32 + 0.5)))
+            .collect();
+        let bvh2 = Bvh::build(&boxes);
+        let ordered: Vec<Aabb> = bvh2.order.iter().map(|&i| boxes[i as usize]).collect();
+        let mut bvh = Bvh4::from_binary(&bvh2);
+        bvh.validate(&ordered).unwrap();
+        bvh.nodes[0].bounds[1][0] = -1e9;
+        assert!(bvh.validate(&ordered).is_err());
+    }
+}
