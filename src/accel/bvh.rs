@@ -49,6 +49,28 @@ pub struct BvhStats {
 
 const BINS: usize = 16;
 const MAX_LEAF: usize = 8;
+
+/// How leaves are costed and bounded. Primitives intersected `width` at a time (SIMD) cost by
+/// the group of `width`, so the SAH prefers leaves that fill whole groups.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LeafPolicy {
+    /// Largest leaf the SAH may choose (a leaf can only be bigger when its primitives cannot be
+    /// told apart).
+    pub max: usize,
+    pub width: usize,
+}
+
+impl LeafPolicy {
+    pub const SCALAR: LeafPolicy = LeafPolicy {
+        max: MAX_LEAF,
+        width: 1,
+    };
+
+    #[inline(always)]
+    fn groups(&self, n: u32) -> f32 {
+        n.div_ceil(self.width as u32) as f32
+    }
+}
 pub(crate) const TRAVERSAL_COST: f32 = 1.0;
 pub(crate) const INTERSECT_COST: f32 = 1.0;
 /// Below this many primitives a subtree is built on the current thread.
@@ -156,6 +178,11 @@ impl Bounds4 {
 impl Bvh {
     /// Builds the tree over the given primitive boxes. Empty boxes are allowed and never hit.
     pub fn build(boxes: &[Aabb]) -> Bvh {
+        Self::build_with(boxes, LeafPolicy::SCALAR)
+    }
+
+    /// Builds the tree with a given leaf policy.
+    pub fn build_with(boxes: &[Aabb], policy: LeafPolicy) -> Bvh {
         assert!(
             boxes.len() < INDEX_TAG as usize,
             "too many primitives for one BVH"
@@ -170,7 +197,7 @@ impl Bvh {
         }
         let mut nodes = Vec::with_capacity(2 * refs.len() / 3 + 1);
         let (bounds, cbounds) = Bounds4::of(&refs);
-        build_into(&mut refs, bounds, cbounds, 0, 0, &mut nodes);
+        build_into(&mut refs, bounds, cbounds, 0, 0, policy, &mut nodes);
         Bvh {
             nodes,
             order: refs.iter().map(PrimRef::index).collect(),
@@ -448,6 +475,7 @@ fn build_into(
     cbounds: Bounds4,
     first: usize,
     depth: usize,
+    policy: LeafPolicy,
     nodes: &mut Vec<Node>,
 ) {
     let n = refs.len();
@@ -456,7 +484,7 @@ fn build_into(
         return;
     }
     let split = if depth < MEDIAN_DEPTH {
-        sah_split(refs, &bounds, &cbounds)
+        sah_split(refs, &bounds, &cbounds, policy)
     } else {
         median_split(refs, &cbounds)
     };
@@ -473,8 +501,8 @@ fn build_into(
     if n >= PARALLEL_THRESHOLD {
         let (mut ln, mut rn) = (Vec::new(), Vec::new());
         rayon::join(
-            || build_into(left, lb, lc, first, depth + 1, &mut ln),
-            || build_into(right, rb, rc, first + mid, depth + 1, &mut rn),
+            || build_into(left, lb, lc, first, depth + 1, policy, &mut ln),
+            || build_into(right, rb, rc, first + mid, depth + 1, policy, &mut rn),
         );
         let base = nodes.len();
         append_shifted(nodes, &ln, base);
@@ -482,9 +510,9 @@ fn build_into(
         append_shifted(nodes, &rn, right_index);
         nodes[me].offset = right_index as u32;
     } else {
-        build_into(left, lb, lc, first, depth + 1, nodes);
+        build_into(left, lb, lc, first, depth + 1, policy, nodes);
         nodes[me].offset = nodes.len() as u32;
-        build_into(right, rb, rc, first + mid, depth + 1, nodes);
+        build_into(right, rb, rc, first + mid, depth + 1, policy, nodes);
     }
 }
 
@@ -501,7 +529,12 @@ fn append_shifted(nodes: &mut Vec<Node>, sub: &[Node], base: usize) {
 
 /// Chooses a split with binned SAH over all three axes (one pass over the primitives fills the
 /// bins of every axis) and partitions `refs` around it. `None` when a leaf is cheaper.
-fn sah_split(refs: &mut [PrimRef], bounds: &Bounds4, cbounds: &Bounds4) -> Option<Split> {
+fn sah_split(
+    refs: &mut [PrimRef],
+    bounds: &Bounds4,
+    cbounds: &Bounds4,
+    policy: LeafPolicy,
+) -> Option<Split> {
     let n = refs.len();
     let extent = cbounds.max - cbounds.min;
     let lo = cbounds.min;
@@ -542,7 +575,8 @@ fn sah_split(refs: &mut [PrimRef], bounds: &Bounds4, cbounds: &Bounds4) -> Optio
             if left_n == 0 || right_n == 0 {
                 continue;
             }
-            let cost = left.half_area() * left_n as f32 + right_area[i] * right_n as f32;
+            let cost =
+                left.half_area() * policy.groups(left_n) + right_area[i] * policy.groups(right_n);
             if best.is_none_or(|(c, _, _)| cost < c) {
                 best = Some((cost, axis, i));
             }
@@ -550,11 +584,11 @@ fn sah_split(refs: &mut [PrimRef], bounds: &Bounds4, cbounds: &Bounds4) -> Optio
     }
     let Some((cost, axis, bin)) = best else {
         // All centroids coincide: split by count if the leaf would be too big.
-        return (n > MAX_LEAF).then(|| split_at(refs, n / 2));
+        return (n > policy.max).then(|| split_at(refs, n / 2));
     };
     let area = bounds.half_area().max(f32::MIN_POSITIVE);
     let split_cost = TRAVERSAL_COST + INTERSECT_COST * cost / area;
-    if split_cost >= INTERSECT_COST * n as f32 && n <= MAX_LEAF {
+    if split_cost >= INTERSECT_COST * policy.groups(n as u32) && n <= policy.max {
         return None;
     }
     // Partition, growing the children's centroid boxes on the way; their boxes are the bins'.

@@ -5,9 +5,11 @@
 
 mod sphere;
 mod triangle;
+mod triangle4;
 
 pub use sphere::Sphere;
 pub use triangle::Triangle;
+pub use triangle4::{Ray4, Triangle4};
 
 use crate::math::{Aabb, Interval, Ray, Vec3};
 

@@ -1,0 +1,415 @@
+//! Glint against Intel Embree 3 on exactly the same rays: `cargo bench --features embree --bench embree`.
+//!
+//! Needs Embree 3 (Debian: `apt-get install libembree-dev`, 3.13.5). Loads scene7 (from the course
+//! scenes, found as the tests find them) through Glint, hands the same world-space triangles to
+//! Embree, and traces the scene7 camera's 307,200 primary rays and the shadow rays from their hits
+//! toward the light through both, on the same thread count. Prints Glint's throughput as a
+//! multiple of Embree's. Bindings are our own: the few functions used are declared below.
+
+use glint::math::{Interval, Ray, RAY_EPSILON};
+use glint::scene::BuildOptions;
+use rayon::prelude::*;
+use std::ffi::{c_char, c_void};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[allow(non_camel_case_types)]
+type RTCDevice = *mut c_void;
+#[allow(non_camel_case_types)]
+type RTCScene = *mut c_void;
+#[allow(non_camel_case_types)]
+type RTCGeometry = *mut c_void;
+
+#[repr(C)]
+struct IntersectContext {
+    flags: u32,
+    filter: *const c_void,
+    inst_id: [u32; 1],
+}
+
+impl IntersectContext {
+    /// What `rtcInitIntersectContext` (an inline function in the header) does.
+    fn new(coherent: bool) -> Self {
+        IntersectContext {
+            flags: u32::from(coherent),
+            filter: std::ptr::null(),
+            inst_id: [u32::MAX],
+        }
+    }
+}
+
+#[repr(C, align(16))]
+#[derive(Clone, Copy)]
+struct RTCRay {
+    org: [f32; 3],
+    tnear: f32,
+    dir: [f32; 3],
+    time: f32,
+    tfar: f32,
+    mask: u32,
+    id: u32,
+    flags: u32,
+}
+
+#[repr(C, align(16))]
+#[derive(Clone, Copy)]
+struct RTCHit {
+    ng: [f32; 3],
+    u: f32,
+    v: f32,
+    prim_id: u32,
+    geom_id: u32,
+    inst_id: [u32; 1],
+}
+
+#[repr(C, align(16))]
+#[derive(Clone, Copy)]
+struct RTCRayHit {
+    ray: RTCRay,
+    hit: RTCHit,
+}
+
+#[repr(C, align(64))]
+struct RTCRayHit16 {
+    org_x: [f32; 16],
+    org_y: [f32; 16],
+    org_z: [f32; 16],
+    tnear: [f32; 16],
+    dir_x: [f32; 16],
+    dir_y: [f32; 16],
+    dir_z: [f32; 16],
+    time: [f32; 16],
+    tfar: [f32; 16],
+    mask: [u32; 16],
+    id: [u32; 16],
+    flags: [u32; 16],
+    ng_x: [f32; 16],
+    ng_y: [f32; 16],
+    ng_z: [f32; 16],
+    u: [f32; 16],
+    v: [f32; 16],
+    prim_id: [u32; 16],
+    geom_id: [u32; 16],
+    inst_id: [u32; 16],
+}
+
+const INVALID: u32 = u32::MAX;
+
+#[link(name = "embree3")]
+extern "C" {
+    fn rtcNewDevice(config: *const c_char) -> RTCDevice;
+    fn rtcReleaseDevice(d: RTCDevice);
+    fn rtcGetDeviceError(d: RTCDevice) -> i32;
+    fn rtcNewScene(d: RTCDevice) -> RTCScene;
+    fn rtcSetSceneBuildQuality(s: RTCScene, q: i32);
+    fn rtcReleaseScene(s: RTCScene);
+    fn rtcNewGeometry(d: RTCDevice, kind: i32) -> RTCGeometry;
+    fn rtcSetNewGeometryBuffer(
+        g: RTCGeometry,
+        kind: i32,
+        slot: u32,
+        format: i32,
+        stride: usize,
+        count: usize,
+    ) -> *mut c_void;
+    fn rtcCommitGeometry(g: RTCGeometry);
+    fn rtcAttachGeometry(s: RTCScene, g: RTCGeometry) -> u32;
+    fn rtcReleaseGeometry(g: RTCGeometry);
+    fn rtcCommitScene(s: RTCScene);
+    fn rtcIntersect1(s: RTCScene, c: *mut IntersectContext, r: *mut RTCRayHit);
+    fn rtcOccluded1(s: RTCScene, c: *mut IntersectContext, r: *mut RTCRay);
+    fn rtcIntersect16(
+        valid: *const i32,
+        s: RTCScene,
+        c: *mut IntersectContext,
+        r: *mut RTCRayHit16,
+    );
+}
+
+struct Embree {
+    device: RTCDevice,
+    scene: RTCScene,
+}
+
+// Embree scenes are safe to trace from many threads once committed.
+unsafe impl Sync for Embree {}
+
+impl Embree {
+    fn new(threads: usize, vertices: &[[f32; 3]], quality_high: bool) -> Embree {
+        let config = format!("threads={threads}\0");
+        unsafe {
+            let device = rtcNewDevice(config.as_ptr().cast());
+            assert!(!device.is_null(), "rtcNewDevice failed");
+            let scene = rtcNewScene(device);
+            if quality_high {
+                rtcSetSceneBuildQuality(scene, 2);
+            }
+            let geom = rtcNewGeometry(device, 0);
+            let n = vertices.len() / 3;
+            let vb =
+                rtcSetNewGeometryBuffer(geom, 1, 0, 0x9003, 12, vertices.len()).cast::<[f32; 3]>();
+            let ib = rtcSetNewGeometryBuffer(geom, 0, 0, 0x5003, 12, n).cast::<[u32; 3]>();
+            std::ptr::copy_nonoverlapping(vertices.as_ptr(), vb, vertices.len());
+            for i in 0..n {
+                let k = 3 * i as u32;
+                *ib.add(i) = [k, k + 1, k + 2];
+            }
+            rtcCommitGeometry(geom);
+            rtcAttachGeometry(scene, geom);
+            rtcReleaseGeometry(geom);
+            rtcCommitScene(scene);
+            assert_eq!(rtcGetDeviceError(device), 0, "Embree reported an error");
+            Embree { device, scene }
+        }
+    }
+
+    fn intersect(&self, r: &Ray, tfar: f32) -> Option<f32> {
+        let mut rh = RTCRayHit {
+            ray: RTCRay {
+                org: r.origin.into(),
+                tnear: 0.0,
+                dir: r.dir.into(),
+                time: 0.0,
+                tfar,
+                mask: u32::MAX,
+                id: 0,
+                flags: 0,
+            },
+            hit: RTCHit {
+                ng: [0.0; 3],
+                u: 0.0,
+                v: 0.0,
+                prim_id: INVALID,
+                geom_id: INVALID,
+                inst_id: [INVALID],
+            },
+        };
+        let mut ctx = IntersectContext::new(false);
+        unsafe { rtcIntersect1(self.scene, &mut ctx, &mut rh) };
+        (rh.hit.geom_id != INVALID).then_some(rh.ray.tfar)
+    }
+
+    fn occluded(&self, r: &Ray, tnear: f32, tfar: f32) -> bool {
+        let mut ray = RTCRay {
+            org: r.origin.into(),
+            tnear,
+            dir: r.dir.into(),
+            time: 0.0,
+            tfar,
+            mask: u32::MAX,
+            id: 0,
+            flags: 0,
+        };
+        let mut ctx = IntersectContext::new(false);
+        unsafe { rtcOccluded1(self.scene, &mut ctx, &mut ray) };
+        ray.tfar < 0.0
+    }
+
+    /// Traces up to 16 rays as one packet; returns how many hit.
+    fn intersect16(&self, rays: &[Ray]) -> usize {
+        let mut p: RTCRayHit16 = unsafe { std::mem::zeroed() };
+        let mut valid = [0i32; 16];
+        for (i, r) in rays.iter().enumerate() {
+            valid[i] = -1;
+            p.org_x[i] = r.origin.x;
+            p.org_y[i] = r.origin.y;
+            p.org_z[i] = r.origin.z;
+            p.dir_x[i] = r.dir.x;
+            p.dir_y[i] = r.dir.y;
+            p.dir_z[i] = r.dir.z;
+            p.tfar[i] = f32::INFINITY;
+            p.mask[i] = u32::MAX;
+            p.geom_id[i] = INVALID;
+            p.prim_id[i] = INVALID;
+            p.inst_id[i] = INVALID;
+        }
+        let mut ctx = IntersectContext::new(true);
+        unsafe { rtcIntersect16(valid.as_ptr(), self.scene, &mut ctx, &mut p) };
+        (0..rays.len()).filter(|&i| p.geom_id[i] != INVALID).count()
+    }
+}
+
+impl Drop for Embree {
+    fn drop(&mut self) {
+        unsafe {
+            rtcReleaseScene(self.scene);
+            rtcReleaseDevice(self.device);
+        }
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn time(runs: usize, mut f: impl FnMut()) -> f64 {
+    median(
+        (0..runs)
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
+}
+
+fn main() {
+    let dir = std::env::var_os("GLINT_TESTSCENES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/testscenes"));
+    let Ok(bytes) = std::fs::read(dir.join("scene7.test")) else {
+        println!(
+            "scene7.test not found under {} (set GLINT_TESTSCENES)",
+            dir.display()
+        );
+        return;
+    };
+    let threads = 2;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let (_, scene, _) = glint::load_str("scene7", bytes.clone(), BuildOptions::default());
+    let scene = scene.expect("scene7 builds");
+    let vertices: Vec<[f32; 3]> = scene
+        .triangles
+        .shapes
+        .iter()
+        .flat_map(|t| t.vertices().map(Into::into))
+        .collect();
+    println!(
+        "scene7: {} triangles, {threads} threads, median of 7 runs",
+        vertices.len() / 3
+    );
+
+    let t_glint_build = pool.install(|| {
+        time(7, || {
+            let (desc, _) = glint::scene_file::parse("s7", bytes.clone());
+            std::hint::black_box(glint::scene::build(&desc, BuildOptions::default()));
+        })
+    });
+    let boxes = scene.primitive_bounds();
+    let t_glint_bvh = pool.install(|| {
+        time(7, || {
+            let b = glint::accel::Bvh::build(&boxes);
+            std::hint::black_box(glint::accel::Bvh4::from_binary(&b));
+        })
+    });
+    let t_embree_build = time(7, || drop(Embree::new(threads, &vertices, true)));
+    println!("BVH build:       Glint {:6.1} ms (parse + whole build {:.1} ms)   Embree (high quality) {:6.1} ms   ratio {:.2}x",
+        t_glint_bvh * 1e3, t_glint_build * 1e3, t_embree_build * 1e3, t_embree_build / t_glint_bvh);
+
+    let embree = Embree::new(threads, &vertices, true);
+    let (w, h) = (scene.width, scene.height);
+    let rays: Vec<Ray> = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h))
+        .collect();
+    // Both must see the same hits.
+    let mut agree = 0usize;
+    let mut hits = Vec::new();
+    for r in &rays {
+        let g = scene.closest_hit(r, Interval::POSITIVE).map(|h| h.t);
+        let e = embree.intersect(r, f32::INFINITY);
+        if g.is_some() == e.is_some() {
+            agree += 1;
+        }
+        if let Some(t) = g {
+            hits.push(r.at(t));
+        }
+    }
+    println!(
+        "camera rays:     {} of {} agree on hit or miss",
+        agree,
+        rays.len()
+    );
+    let light = scene.lights[0];
+    let shadow: Vec<(Ray, f32)> = hits
+        .iter()
+        .map(|&p| {
+            let s = light.sample(p);
+            (Ray::new(p, s.dir), s.distance)
+        })
+        .collect();
+
+    let mrays = |n: usize, t: f64| n as f64 / t / 1e6;
+    let g_cam = pool.install(|| {
+        time(7, || {
+            let n: usize = rays
+                .par_chunks(1024)
+                .map(|c| {
+                    c.iter()
+                        .filter(|r| scene.closest_hit(r, Interval::POSITIVE).is_some())
+                        .count()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
+    let e_cam = pool.install(|| {
+        time(7, || {
+            let n: usize = rays
+                .par_chunks(1024)
+                .map(|c| {
+                    c.iter()
+                        .filter(|r| embree.intersect(r, f32::INFINITY).is_some())
+                        .count()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
+    // 16-wide packets of 4x4 pixel blocks, the coherent layout packets want.
+    let blocks: Vec<Vec<Ray>> = (0..h / 4)
+        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
+        .map(|(bx, by)| {
+            (0..16)
+                .map(|i| rays[((by * 4 + i / 4) * w + bx * 4 + i % 4) as usize])
+                .collect()
+        })
+        .collect();
+    let e_pkt = pool.install(|| {
+        time(7, || {
+            let n: usize = blocks
+                .par_chunks(64)
+                .map(|c| c.iter().map(|b| embree.intersect16(b)).sum::<usize>())
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
+    let g_sh = pool.install(|| {
+        time(7, || {
+            let n: usize = shadow
+                .par_chunks(1024)
+                .map(|c| {
+                    c.iter()
+                        .filter(|(r, d)| scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
+                        .count()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
+    let e_sh = pool.install(|| {
+        time(7, || {
+            let n: usize = shadow
+                .par_chunks(1024)
+                .map(|c| {
+                    c.iter()
+                        .filter(|(r, d)| embree.occluded(r, RAY_EPSILON, *d))
+                        .count()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
+    println!("camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(rays.len(), g_cam), mrays(rays.len(), e_cam), e_cam / g_cam);
+    println!(
+        "                 Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint at {:.2}x of it",
+        mrays(rays.len(), e_pkt),
+        e_pkt / g_cam
+    );
+    println!("shadow rays:     Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x  ({} rays)", mrays(shadow.len(), g_sh), mrays(shadow.len(), e_sh), e_sh / g_sh, shadow.len());
+}

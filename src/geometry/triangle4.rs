@@ -1,0 +1,148 @@
+//! Four triangles in SIMD layout, intersected at once by a 4-wide Möller–Trumbore test. The
+//! arithmetic is the scalar test's, in the same order, so a lane gives bit for bit the answer
+//! `Triangle::intersect` gives for that triangle.
+
+use super::Triangle;
+use crate::math::{Ray, Vec3, Vec4};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+pub struct Triangle4 {
+    p0: [Vec4; 3],
+    e1: [Vec4; 3],
+    e2: [Vec4; 3],
+}
+
+/// Components `(x, y, z)` of four vectors.
+type V4 = [Vec4; 3];
+
+#[inline(always)]
+fn cross(a: &V4, b: &V4) -> V4 {
+    // glam's Vec3::cross, lane by lane.
+    [
+        a[1] * b[2] - b[1] * a[2],
+        a[2] * b[0] - b[2] * a[0],
+        a[0] * b[1] - b[0] * a[1],
+    ]
+}
+
+#[inline(always)]
+fn dot(a: &V4, b: &V4) -> Vec4 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// A ray splatted over four lanes.
+pub struct Ray4 {
+    o: V4,
+    d: V4,
+}
+
+impl Ray4 {
+    #[inline(always)]
+    pub fn new(r: &Ray) -> Self {
+        Ray4 {
+            o: [
+                Vec4::splat(r.origin.x),
+                Vec4::splat(r.origin.y),
+                Vec4::splat(r.origin.z),
+            ],
+            d: [
+                Vec4::splat(r.dir.x),
+                Vec4::splat(r.dir.y),
+                Vec4::splat(r.dir.z),
+            ],
+        }
+    }
+}
+
+impl Triangle4 {
+    /// Packs up to four triangles; missing lanes hold a degenerate triangle, never hit.
+    pub fn pack(tris: &[Triangle]) -> Self {
+        let v = |f: fn(&Triangle) -> Vec3| {
+            let mut c = [[0.0f32; 4]; 3];
+            for (k, t) in tris.iter().take(4).enumerate() {
+                let p = f(t);
+                for (axis, row) in c.iter_mut().enumerate() {
+                    row[k] = p[axis];
+                }
+            }
+            c.map(Vec4::from_array)
+        };
+        Triangle4 {
+            p0: v(|t| t.p0),
+            e1: v(|t| t.e1),
+            e2: v(|t| t.e2),
+        }
+    }
+
+    /// Hit distances and barycentrics of the four lanes, and a mask of the lanes hit inside the
+    /// open interval `(t_min, t_max)`.
+    #[inline(always)]
+    pub fn intersect(&self, r: &Ray4, t_min: f32, t_max: f32) -> (u32, Vec4, Vec4, Vec4) {
+        let pvec = cross(&r.d, &self.e2);
+        let det = dot(&self.e1, &pvec);
+        let inv_det = Vec4::ONE / det;
+        let tvec = [
+            r.o[0] - self.p0[0],
+            r.o[1] - self.p0[1],
+            r.o[2] - self.p0[2],
+        ];
+        let u = dot(&tvec, &pvec) * inv_det;
+        let qvec = cross(&tvec, &self.e1);
+        let v = dot(&r.d, &qvec) * inv_det;
+        let t = dot(&self.e2, &qvec) * inv_det;
+        let zero = Vec4::ZERO;
+        let ok = det.cmpne(zero)
+            & u.cmpge(zero)
+            & u.cmple(Vec4::ONE)
+            & v.cmpge(zero)
+            & (u + v).cmple(Vec4::ONE)
+            & t.cmpgt(Vec4::splat(t_min))
+            & t.cmplt(Vec4::splat(t_max));
+        (ok.bitmask(), t, u, v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Interval;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        }
+        fn vec(&mut self) -> Vec3 {
+            Vec3::new(self.next(), self.next(), self.next())
+        }
+    }
+
+    #[test]
+    fn lanes_match_the_scalar_test_bit_for_bit() {
+        let mut g = Lcg(3);
+        for _ in 0..2000 {
+            let n = 1 + (g.next().abs() * 3.99) as usize;
+            let tris: Vec<Triangle> = (0..n)
+                .map(|_| Triangle::new(g.vec(), g.vec(), g.vec()))
+                .collect();
+            let packed = Triangle4::pack(&tris);
+            let ray = Ray::new(g.vec() * 3.0, g.vec().normalize());
+            let range = Interval::new(0.0, if g.next() > 0.5 { 2.0 } else { f32::INFINITY });
+            let (mask, t, u, v) = packed.intersect(&Ray4::new(&ray), range.min, range.max);
+            for lane in 0..4 {
+                let expect = tris.get(lane).and_then(|tri| tri.intersect(&ray, range));
+                let got = (mask >> lane & 1 == 1).then(|| (t[lane], u[lane], v[lane]));
+                assert_eq!(
+                    expect.map(|(a, b, c)| (a.to_bits(), b.to_bits(), c.to_bits())),
+                    got.map(|(a, b, c)| (a.to_bits(), b.to_bits(), c.to_bits())),
+                    "lane {lane} of {n}"
+                );
+            }
+        }
+    }
+}
