@@ -538,13 +538,25 @@ fn sah_split(
     let n = refs.len();
     let extent = cbounds.max - cbounds.min;
     let lo = cbounds.min;
-    let safe = |e: f32| if e > 0.0 { BINS as f32 / e } else { 0.0 };
+    // Small nodes get fewer bins: clearing and sweeping 3 x 16 bins would cost more than
+    // binning their few primitives.
+    let bins = (2 * n).clamp(4, BINS);
+    let top = bins as f32 - 1.0;
+    let safe = |e: f32| if e > 0.0 { bins as f32 / e } else { 0.0 };
     let scale = Vec4::new(safe(extent.x), safe(extent.y), safe(extent.z), 0.0);
+    // A bin index by rounding (adding 2^23 leaves the rounded integer in the low mantissa bits),
+    // which vectorises where a truncating float-to-int conversion per lane does not. Any
+    // monotone mapping serves, as long as binning and partitioning use the same one.
+    const MAGIC: f32 = 8_388_608.0;
     let bin_of = |r: &PrimRef| {
-        let b = ((r.center2() - lo) * scale)
-            .as_uvec4()
-            .min(glam::UVec4::splat(BINS as u32 - 1));
-        [b.x as usize, b.y as usize, b.z as usize]
+        let f =
+            ((r.center2() - lo) * scale).clamp(Vec4::ZERO, Vec4::splat(top)) + Vec4::splat(MAGIC);
+        let b = f.to_array().map(|x| (x.to_bits() & 0xFF) as usize);
+        [b[0], b[1], b[2]]
+    };
+    let bin_on = |r: &PrimRef, axis: usize| {
+        let f = ((r.center2()[axis] - lo[axis]) * scale[axis]).clamp(0.0, top) + MAGIC;
+        (f.to_bits() & 0xFF) as usize
     };
     let mut bin_box = [[Bounds4::EMPTY; BINS]; 3];
     let mut bin_count = [[0u32; BINS]; 3];
@@ -562,13 +574,13 @@ fn sah_split(
         }
         let mut right_area = [0.0f32; BINS];
         let mut acc = Bounds4::EMPTY;
-        for i in (1..BINS).rev() {
+        for i in (1..bins).rev() {
             acc = acc.union(bin_box[axis][i]);
             right_area[i] = acc.half_area();
         }
         let mut left = Bounds4::EMPTY;
         let mut left_n = 0u32;
-        for i in 1..BINS {
+        for i in 1..bins {
             left = left.union(bin_box[axis][i - 1]);
             left_n += bin_count[axis][i - 1];
             let right_n = n as u32 - left_n;
@@ -596,7 +608,7 @@ fn sah_split(
     let mut i = 0;
     for j in 0..n {
         let c = refs[j].center2();
-        if bin_of(&refs[j])[axis] < bin {
+        if bin_on(&refs[j], axis) < bin {
             lc.grow_point(c);
             refs.swap(i, j);
             i += 1;
