@@ -275,8 +275,7 @@ fn main() {
     let scene = scene.expect("scene7 builds");
     let vertices: Vec<[f32; 3]> = scene
         .triangles
-        .shapes
-        .iter()
+        .triangles()
         .flat_map(|t| t.vertices().map(Into::into))
         .collect();
     println!(

@@ -125,6 +125,18 @@ impl Bvh4 {
         self.bounds
     }
 
+    /// Visits every leaf as `(child, count)` in node order, letting `f` rewrite its child field
+    /// (so a leaf can point at packed primitive data instead of its first primitive).
+    pub fn for_each_leaf_mut(&mut self, mut f: impl FnMut(&mut u32, u32)) {
+        for n in &mut self.nodes {
+            for slot in 0..4 {
+                if n.count[slot] > 0 {
+                    f(&mut n.child[slot], n.count[slot]);
+                }
+            }
+        }
+    }
+
     /// The nearest hit: `hit(prim, t_max)` tests a primitive and answers its distance when it is
     /// nearer than `t_max`.
     #[inline]
@@ -133,6 +145,28 @@ impl Bvh4 {
         ray: &Ray,
         range: Interval,
         mut hit: impl FnMut(u32, f32) -> Option<f32>,
+    ) -> Option<(u32, f32)> {
+        self.closest_leaf(ray, range, |first, count, t_max| {
+            let mut best = None;
+            let mut t_max = t_max;
+            for p in first..first + count {
+                if let Some(t) = hit(p, t_max) {
+                    t_max = t;
+                    best = Some((p, t));
+                }
+            }
+            best
+        })
+    }
+
+    /// The nearest hit, a leaf at a time: `leaf(child, count, t_max)` tests a leaf's primitives
+    /// and answers the nearest one hit before `t_max`, with its distance.
+    #[inline]
+    pub fn closest_leaf(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut leaf: impl FnMut(u32, u32, f32) -> Option<(u32, f32)>,
     ) -> Option<(u32, f32)> {
         if self.nodes.is_empty() {
             return None;
@@ -177,12 +211,9 @@ impl Bvh4 {
                 if t > t_max {
                     break;
                 }
-                let (first, count) = (n.child[slot as usize], n.count[slot as usize]);
-                for p in first..first + count {
-                    if let Some(t) = hit(p, t_max) {
-                        t_max = t;
-                        best = Some((p, t));
-                    }
+                if let Some((p, t)) = leaf(n.child[slot as usize], n.count[slot as usize], t_max) {
+                    t_max = t;
+                    best = Some((p, t));
                 }
             }
             sort_by_distance(&mut inner[..ni]);
@@ -204,6 +235,19 @@ impl Bvh4 {
         range: Interval,
         mut hit: impl FnMut(u32, f32) -> bool,
     ) -> bool {
+        self.any_leaf(ray, range, |first, count| {
+            (first..first + count).any(|p| hit(p, range.max))
+        })
+    }
+
+    /// Whether any leaf reports a hit: `leaf(child, count)` tests a leaf's primitives.
+    #[inline]
+    pub fn any_leaf(
+        &self,
+        ray: &Ray,
+        range: Interval,
+        mut leaf: impl FnMut(u32, u32) -> bool,
+    ) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
@@ -218,8 +262,7 @@ impl Bvh4 {
                 let i = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if n.count[i] > 0 {
-                    let first = n.child[i];
-                    if (first..first + n.count[i]).any(|p| hit(p, range.max)) {
+                    if leaf(n.child[i], n.count[i]) {
                         return true;
                     }
                 } else if sp < STACK {
@@ -234,6 +277,13 @@ impl Bvh4 {
     /// Checks the invariants: children inside their parent's slot box, primitives inside their
     /// leaf's box, every primitive slot in exactly one leaf, links in range.
     pub fn validate(&self, boxes: &[Aabb]) -> Result<(), String> {
+        self.validate_strided(boxes, 1)
+    }
+
+    /// `validate` for leaves whose child field counts blocks of `stride` primitives: leaf
+    /// `(child, count)` holds primitives `child * stride ..+ count`. Empty boxes in `boxes` mark
+    /// padding, which no leaf need cover.
+    pub fn validate_strided(&self, boxes: &[Aabb], stride: usize) -> Result<(), String> {
         if boxes.is_empty() {
             return if self.nodes.is_empty() {
                 Ok(())
@@ -263,7 +313,7 @@ impl Bvh4 {
                     }
                 }
                 if n.count[slot] > 0 {
-                    let first = n.child[slot] as usize;
+                    let first = n.child[slot] as usize * stride;
                     let last = first + n.count[slot] as usize;
                     if last > boxes.len() {
                         return Err(format!("leaf primitives {first}..{last} out of range"));
@@ -296,7 +346,11 @@ impl Bvh4 {
         if visited != self.nodes.len() {
             return Err(format!("{} nodes unreachable", self.nodes.len() - visited));
         }
-        match covered.iter().position(|c| !c) {
+        match covered
+            .iter()
+            .zip(boxes)
+            .position(|(c, b)| !c && !b.is_empty())
+        {
             Some(p) => Err(format!("primitive {p} in no leaf")),
             None => Ok(()),
         }

@@ -6,5 +6,5 @@ pub mod brute;
 pub mod bvh;
 pub mod bvh4;
 
-pub use bvh::{Bvh, BvhStats};
+pub use bvh::{Bvh, BvhStats, LeafPolicy};
 pub use bvh4::Bvh4;

@@ -7,7 +7,7 @@ use crate::geometry::{Sphere, Triangle};
 use crate::lights::Light;
 use crate::materials::Material;
 use crate::math::{transform::rotation, Mat3, Mat4, Transform, Vec3};
-use crate::scene::{Group, PrimInfo, Scene};
+use crate::scene::{Group, Mesh, PrimInfo, Scene};
 use crate::scene_file::{CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
 
 /// The default `maxdepth`.
@@ -436,7 +436,7 @@ impl Builder<'_> {
         let (Some((width, height)), Some(camera)) = (self.size, self.camera) else {
             return (None, self.diags);
         };
-        let triangles = Group::new(self.triangles, self.triangle_infos);
+        let triangles = Mesh::new(self.triangles, self.triangle_infos);
         let spheres = Group::new(self.spheres, self.sphere_infos);
         if options.validate_bvh {
             for (what, check) in [

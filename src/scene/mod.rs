@@ -4,9 +4,11 @@
 
 mod build;
 mod group;
+mod mesh;
 
 pub use build::{build, BuildOptions};
 pub use group::Group;
+pub use mesh::Mesh;
 
 /// The limits `build` applies to scene values.
 pub mod build_limits {
@@ -15,7 +17,7 @@ pub mod build_limits {
 
 use crate::accel::BvhStats;
 use crate::camera::Camera;
-use crate::geometry::{Sphere, Surface, Triangle};
+use crate::geometry::{Sphere, Surface};
 use crate::lights::Light;
 use crate::materials::Material;
 use crate::math::{Aabb, Interval, Ray, Vec3};
@@ -59,7 +61,7 @@ pub struct Scene {
     /// show 4 mirror bounces for the default `maxdepth 5`.
     pub max_bounces: u32,
     pub camera: Camera,
-    pub triangles: Group<Triangle>,
+    pub triangles: Mesh,
     pub spheres: Group<Sphere>,
     /// World-space vertex normals of `trinormal` triangles.
     pub vertex_normals: Vec<[Vec3; 3]>,
@@ -89,7 +91,7 @@ impl Scene {
 
     /// The boxes of all primitives (triangles, then spheres), as the BVHs were built over.
     pub fn primitive_bounds(&self) -> Vec<Aabb> {
-        let t = self.triangles.shapes.iter().map(Surface::bounds);
+        let t = self.triangles.triangles().map(Surface::bounds);
         t.chain(self.spheres.shapes.iter().map(Surface::bounds))
             .collect()
     }

@@ -1,0 +1,137 @@
+//! The triangles of a scene: a 4-wide BVH whose leaves hold up to four triangles packed as one
+//! `Triangle4`, tested at once. Leaf `(block, count)` holds triangles `4 * block ..+ count`; the
+//! per-triangle arrays (`shapes`, `infos`) use the same numbering, padded to whole blocks.
+
+use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy};
+use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
+use crate::math::{Aabb, Interval, Ray};
+use crate::scene::PrimInfo;
+
+/// Leaves of at most one block, costed per block by the SAH.
+const POLICY: LeafPolicy = LeafPolicy { max: 4, width: 4 };
+
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    /// Triangle `i` of block `i / 4`; padding lanes repeat a real triangle and are never hit.
+    pub shapes: Vec<Triangle>,
+    pub infos: Vec<PrimInfo>,
+    pub blocks: Vec<Triangle4>,
+    pub bvh: Bvh4,
+    /// Whether lane `i` holds a real triangle.
+    used: Vec<bool>,
+    count: usize,
+}
+
+impl Mesh {
+    pub fn new(tris: Vec<Triangle>, infos: Vec<PrimInfo>) -> Mesh {
+        let count = tris.len();
+        if count == 0 {
+            return Mesh::default();
+        }
+        let boxes: Vec<Aabb> = tris.iter().map(Surface::bounds).collect();
+        let binary = Bvh::build_with(&boxes, POLICY);
+        let mut bvh = Bvh4::from_binary(&binary);
+        let mut mesh = Mesh {
+            count,
+            ..Mesh::default()
+        };
+        bvh.for_each_leaf_mut(|child, n| {
+            let slots = &binary.order[*child as usize..(*child + n) as usize];
+            let block: Vec<Triangle> = slots.iter().map(|&i| tris[i as usize]).collect();
+            *child = mesh.blocks.len() as u32;
+            mesh.blocks.push(Triangle4::pack(&block));
+            for lane in 0..4 {
+                let src = slots[lane.min(slots.len() - 1)] as usize;
+                mesh.shapes.push(tris[src]);
+                mesh.infos.push(infos[src]);
+                mesh.used.push(lane < slots.len());
+            }
+        });
+        mesh.bvh = bvh;
+        mesh
+    }
+
+    /// Number of triangles (padding not counted).
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// The real triangles, in storage order.
+    pub fn triangles(&self) -> impl Iterator<Item = &Triangle> {
+        self.shapes
+            .iter()
+            .zip(&self.used)
+            .filter(|(_, u)| **u)
+            .map(|(t, _)| t)
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    pub fn stats(&self) -> BvhStats {
+        self.bvh.stats()
+    }
+
+    /// Checks the BVH against the triangles' boxes, and every triangle against its packed block.
+    pub fn validate(&self) -> Result<(), String> {
+        let boxes: Vec<Aabb> = self
+            .shapes
+            .iter()
+            .zip(&self.used)
+            .map(|(t, &u)| if u { t.bounds() } else { Aabb::EMPTY })
+            .collect();
+        self.bvh.validate_strided(&boxes, 4)?;
+        for (b, block) in self.blocks.iter().enumerate() {
+            let lanes: Vec<Triangle> = (0..4)
+                .filter(|&l| self.used[4 * b + l])
+                .map(|l| self.shapes[4 * b + l])
+                .collect();
+            if Triangle4::pack(&lanes) != *block {
+                return Err(format!("block {b} does not hold its triangles"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The nearest hit `(index, t, u, v)` inside `range`.
+    #[inline]
+    pub fn closest(&self, ray: &Ray, range: Interval) -> Option<(u32, f32, f32, f32)> {
+        let r4 = Ray4::new(ray);
+        let blocks = &self.blocks[..];
+        let mut uv = (0.0, 0.0);
+        let (index, t) = self.bvh.closest_leaf(ray, range, |block, _, t_max| {
+            let (mut mask, t, u, v) = blocks[block as usize].intersect(&r4, range.min, t_max);
+            let mut best = None;
+            let mut t_best = t_max;
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if t[lane] < t_best {
+                    t_best = t[lane];
+                    best = Some(lane);
+                }
+            }
+            let lane = best?;
+            uv = (u[lane], v[lane]);
+            Some((4 * block + lane as u32, t_best))
+        })?;
+        Some((index, t, uv.0, uv.1))
+    }
+
+    #[inline]
+    pub fn any(&self, ray: &Ray, range: Interval) -> bool {
+        let r4 = Ray4::new(ray);
+        let blocks = &self.blocks[..];
+        self.bvh.any_leaf(ray, range, |block, _| {
+            blocks[block as usize]
+                .intersect(&r4, range.min, range.max)
+                .0
+                != 0
+        })
+    }
+}
