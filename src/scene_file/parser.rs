@@ -8,6 +8,7 @@ use super::desc::{Command, CommandKind, Loc, SceneDesc};
 use super::diagnostics::{Diagnostic, Diagnostics, Span};
 use super::numbers::{parse_f32, parse_int, NumError};
 use crate::math::Vec3;
+use rayon::prelude::*;
 
 /// Every command of the format with the names of its arguments, in the order they are written.
 pub const COMMANDS: &[(&str, &str)] = &[
@@ -49,42 +50,60 @@ pub(crate) fn is_space(b: u8) -> bool {
 /// reported and skipped, and the rest of the file is still read.
 pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
     let mut diags = Diagnostics::default();
-    let mut commands = Vec::with_capacity(source.len() / 24);
-    let mut errors = 0usize;
-    {
-        let src = &source[..];
-        let mut line_start = 0usize;
-        let mut line_no = 0u32;
-        while line_start < src.len() {
-            line_no += 1;
-            let rest = &src[line_start..];
-            let len = memchr_newline(rest);
-            let line = &rest[..len];
-            let loc = Loc {
-                line: line_no,
-                line_start: line_start as u32,
-            };
-            let mut p = LineParser {
-                line,
-                pos: 0,
-                loc,
-                diags: &mut diags,
-                failed: false,
-                errors: &mut errors,
-                name: "",
-                args: "",
-                index: 0,
-            };
-            if let Some(kind) = p.command() {
-                commands.push(Command { kind, loc });
-            }
-            line_start += len + 1;
+    if source.len() > u32::MAX as usize {
+        diags.push(Diagnostic::file_error(format!(
+            "the file is {} bytes long; scene files are limited to 4 GiB",
+            source.len()
+        )));
+        let desc = SceneDesc {
+            file_name: file_name.to_string(),
+            source,
+            commands: Vec::new(),
+        };
+        return (desc, diags);
+    }
+    // Large files are parsed in chunks of whole lines on all cores; each chunk first learns how
+    // many lines come before it, so locations are the same as a sequential parse gives.
+    let chunks = split_lines(
+        &source,
+        if source.len() >= PARALLEL_BYTES {
+            rayon::current_num_threads() * 4
+        } else {
+            1
+        },
+    );
+    let mut starts = Vec::with_capacity(chunks.len());
+    let mut lines = 0u32;
+    for (k, &(a, b)) in chunks.iter().enumerate() {
+        starts.push(lines);
+        if k + 1 < chunks.len() {
+            lines += source[a..b].iter().filter(|&&c| c == b'\n').count() as u32;
         }
     }
-    if errors > MAX_ERRORS {
+    let parsed: Vec<(Vec<Command>, Diagnostics, usize)> = chunks
+        .par_iter()
+        .zip(starts.par_iter())
+        .map(|(&(a, b), &first_line)| parse_range(&source, a, b, first_line))
+        .collect();
+    let mut commands = Vec::with_capacity(parsed.iter().map(|p| p.0.len()).sum());
+    let (mut errors, mut kept) = (0usize, 0usize);
+    for (cmds, d, e) in parsed {
+        commands.extend(cmds);
+        for item in d.items {
+            if item.is_error() {
+                if kept == MAX_ERRORS {
+                    continue;
+                }
+                kept += 1;
+            }
+            diags.push(item);
+        }
+        errors += e;
+    }
+    if errors > kept {
         diags.push(Diagnostic::file_error(format!(
             "{} more errors not shown",
-            errors - MAX_ERRORS
+            errors - kept
         )));
     }
     if source.iter().all(|b| is_space(*b) || *b == b'\n') {
@@ -100,6 +119,68 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
         },
         diags,
     )
+}
+
+/// Files from this size up are parsed on all cores.
+const PARALLEL_BYTES: usize = 1 << 20;
+
+/// Cuts `[0, len)` into about `parts` ranges that each end just after a newline (or at the end).
+fn split_lines(src: &[u8], parts: usize) -> Vec<(usize, usize)> {
+    let mut out = Vec::with_capacity(parts);
+    let mut start = 0;
+    for k in 1..parts {
+        let target = (src.len() * k / parts).max(start);
+        let end = match src[target..].iter().position(|&b| b == b'\n') {
+            Some(i) => target + i + 1,
+            None => src.len(),
+        };
+        if end > start && end < src.len() {
+            out.push((start, end));
+            start = end;
+        }
+    }
+    out.push((start, src.len()));
+    out
+}
+
+/// Parses the lines in `src[start..end]`, the first of which is line `lines_before + 1`.
+/// Returns the commands, the diagnostics (at most `MAX_ERRORS` errors kept) and the error count.
+fn parse_range(
+    src: &[u8],
+    start: usize,
+    end: usize,
+    lines_before: u32,
+) -> (Vec<Command>, Diagnostics, usize) {
+    let mut diags = Diagnostics::default();
+    let mut commands = Vec::with_capacity((end - start) / 24);
+    let mut errors = 0usize;
+    let mut line_start = start;
+    let mut line_no = lines_before;
+    while line_start < end {
+        line_no += 1;
+        let rest = &src[line_start..end];
+        let len = memchr_newline(rest);
+        let loc = Loc {
+            line: line_no,
+            line_start: line_start as u32,
+        };
+        let mut p = LineParser {
+            line: &rest[..len],
+            pos: 0,
+            loc,
+            diags: &mut diags,
+            failed: false,
+            errors: &mut errors,
+            name: "",
+            args: "",
+            index: 0,
+        };
+        if let Some(kind) = p.command() {
+            commands.push(Command { kind, loc });
+        }
+        line_start += len + 1;
+    }
+    (commands, diags, errors)
 }
 
 #[inline]
@@ -543,6 +624,33 @@ mod tests {
         assert_eq!(
             diags.items.last().unwrap().message,
             "10 more errors not shown"
+        );
+    }
+
+    #[test]
+    fn parallel_parse_gives_the_sequential_result() {
+        // Big enough to be cut into chunks; errors sprinkled through it.
+        let mut text = String::new();
+        for i in 0..120_000 {
+            match i % 1000 {
+                7 => text.push_str("bogus 1 2\n"),
+                500 => text.push_str("vertex 1 x 3\n\n"),
+                _ => text.push_str(&format!("vertex {i} 0.5 -2\n")),
+            }
+        }
+        assert!(text.len() >= PARALLEL_BYTES);
+        let (par, pd) = parse_str(&text);
+        let mut seq_cmds = Vec::new();
+        let (cmds, sd, errors) = parse_range(text.as_bytes(), 0, text.len(), 0);
+        seq_cmds.extend(cmds);
+        assert_eq!(par.commands, seq_cmds);
+        assert_eq!(errors, 240);
+        let kept: Vec<_> = pd.items.iter().take(MAX_ERRORS).collect();
+        let seq: Vec<_> = sd.items.iter().take(MAX_ERRORS).collect();
+        assert_eq!(kept, seq);
+        assert_eq!(
+            pd.items.last().unwrap().message,
+            "190 more errors not shown"
         );
     }
 
