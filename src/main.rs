@@ -106,6 +106,13 @@ fn main() -> ExitCode {
 
 fn run(args: &Args) -> Result<ExitCode, String> {
     let t_start = Instant::now();
+    // One pool for everything (parsing, building, rendering), so `--threads` bounds it all; it
+    // starts its threads while the file is read.
+    let threads = args.threads.map_or(0, usize::from);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global()
+        .map_err(|e| format!("cannot start worker threads: {e}"))?;
     let source = glint::read_scene_file(&args.scene)?;
     let t_read = t_start.elapsed();
     let file_name = args.scene.display().to_string();
@@ -167,7 +174,7 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     let opts = RenderOptions {
         width,
         height,
-        threads: args.threads.map_or(0, usize::from),
+        threads: 0,
         progress: !args.quiet && std::io::stderr().is_terminal(),
         cancel: Some(&INTERRUPTED),
     };

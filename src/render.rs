@@ -15,7 +15,7 @@ pub const TILE: u32 = 16;
 pub struct RenderOptions<'a> {
     pub width: u32,
     pub height: u32,
-    /// Worker threads; 0 means one per core.
+    /// Worker threads; 0 means the current rayon pool (by default one thread per core).
     pub threads: usize,
     /// Draw a progress bar with an ETA on stderr.
     pub progress: bool,
@@ -47,6 +47,9 @@ pub fn render(
     integrator: &dyn Integrator,
     opts: &RenderOptions,
 ) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
+    if opts.threads == 0 {
+        return Ok(render_in_pool(scene, integrator, opts));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()?;

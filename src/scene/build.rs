@@ -9,6 +9,7 @@ use crate::materials::Material;
 use crate::math::{transform::rotation, Mat3, Mat4, Transform, Vec3};
 use crate::scene::{Group, Mesh, PrimInfo, Scene};
 use crate::scene_file::{CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
+use rayon::prelude::*;
 
 /// The default `maxdepth`.
 pub const DEFAULT_MAX_DEPTH: u32 = 5;
@@ -49,6 +50,21 @@ struct Builder<'a> {
     max_depth: u32,
     output: Option<String>,
     degenerate: usize,
+    /// Triangles checked but not yet built (see `resolve_triangles`).
+    pending: Vec<PendingTri>,
+    /// The distinct transforms the pending triangles use, and the current one's index there.
+    transforms: Vec<Mat4>,
+    transform_id: Option<u32>,
+}
+
+/// A checked `tri` or `trinormal`: vertex indices into its pile, the transform and material it
+/// was created under, and where it came from.
+struct PendingTri {
+    v: [u32; 3],
+    smooth: bool,
+    transform: u32,
+    material: u32,
+    loc: Loc,
 }
 
 /// Builds the scene. Returns `None` for the scene when any error was found; the diagnostics
@@ -78,6 +94,9 @@ pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnos
         max_depth: DEFAULT_MAX_DEPTH,
         output: None,
         degenerate: 0,
+        pending: Vec::new(),
+        transforms: Vec::new(),
+        transform_id: None,
     };
     for cmd in &desc.commands {
         b.command(&cmd.kind, cmd.loc);
@@ -135,6 +154,7 @@ impl Builder<'_> {
             return;
         }
         self.current = next;
+        self.transform_id = None;
     }
 
     /// Checks and resolves a vertex index of `tri` (`normals` false) or `trinormal` (true).
@@ -194,46 +214,97 @@ impl Builder<'_> {
         }
     }
 
+    /// Checks a `tri` / `trinormal` now and queues it: the geometry is worked out for all
+    /// triangles at once, in parallel, when the file has been read.
     fn triangle(&mut self, loc: Loc, idx: [i64; 3], smooth: bool) {
-        let mut resolved = [0usize; 3];
+        let mut v = [0u32; 3];
         let mut ok = true;
         for (k, &i) in idx.iter().enumerate() {
             match self.vertex_index(loc, k + 1, i, smooth) {
-                Some(v) => resolved[k] = v,
+                Some(index) => v[k] = index as u32,
                 None => ok = false,
             }
         }
         if !ok {
             return;
         }
-        let m = self.current;
-        let pos = |b: &Self, v: usize| {
-            if smooth {
-                b.vertex_normals[v].0
-            } else {
-                b.vertices[v]
+        let transform = match self.transform_id {
+            Some(id) => id,
+            None => {
+                self.transforms.push(self.current);
+                let id = (self.transforms.len() - 1) as u32;
+                self.transform_id = Some(id);
+                id
             }
         };
-        let [a, bb, c] = resolved.map(|v| m.transform_point3(pos(self, v)));
-        let tri = Triangle::new(a, bb, c);
-        if !(tri.double_area() > 0.0) || !tri.normal().is_finite() {
-            self.degenerate += 1;
-            if self.degenerate <= 10 {
-                self.warn_at(loc, 0, "degenerate triangle (zero area) skipped");
-            }
-            return;
+        let material = self.material_index();
+        self.pending.push(PendingTri {
+            v,
+            smooth,
+            transform,
+            material,
+            loc,
+        });
+    }
+
+    /// World-space geometry of the queued triangles, in file order; degenerate ones are skipped
+    /// with a warning.
+    fn resolve_triangles(&mut self) {
+        let normal_matrices: Vec<Mat3> = self
+            .transforms
+            .iter()
+            .map(|m| Mat3::from_mat4(*m).inverse().transpose())
+            .collect();
+        let (vertices, vertex_normals, transforms) =
+            (&self.vertices, &self.vertex_normals, &self.transforms);
+        let geometry: Vec<Option<(Triangle, Option<[Vec3; 3]>)>> = self
+            .pending
+            .par_iter()
+            .map(|p| {
+                let m = transforms[p.transform as usize];
+                let pos = |v: u32| {
+                    if p.smooth {
+                        vertex_normals[v as usize].0
+                    } else {
+                        vertices[v as usize]
+                    }
+                };
+                let [a, b, c] = p.v.map(|v| m.transform_point3(pos(v)));
+                let tri = Triangle::new(a, b, c);
+                if !(tri.double_area() > 0.0) || !tri.normal().is_finite() {
+                    return None;
+                }
+                let nm = normal_matrices[p.transform as usize];
+                let ns = p.smooth.then(|| {
+                    p.v.map(|v| (nm * vertex_normals[v as usize].1).normalize_or_zero())
+                });
+                Some((tri, ns))
+            })
+            .collect();
+        let pending = std::mem::take(&mut self.pending);
+        self.triangles.reserve(pending.len());
+        self.triangle_infos.reserve(pending.len());
+        for (p, g) in pending.iter().zip(geometry) {
+            let Some((tri, ns)) = g else {
+                self.degenerate += 1;
+                if self.degenerate <= 10 {
+                    self.warn_at(p.loc, 0, "degenerate triangle (zero area) skipped");
+                }
+                continue;
+            };
+            let normals = match ns {
+                Some(ns) => {
+                    self.shading_normals.push(ns);
+                    (self.shading_normals.len() - 1) as u32
+                }
+                None => PrimInfo::FLAT,
+            };
+            self.triangles.push(tri);
+            self.triangle_infos.push(PrimInfo {
+                material: p.material,
+                normals,
+            });
         }
-        let normals = if smooth {
-            let nm = Mat3::from_mat4(m).inverse().transpose();
-            let ns = resolved.map(|v| (nm * self.vertex_normals[v].1).normalize_or_zero());
-            self.shading_normals.push(ns);
-            (self.shading_normals.len() - 1) as u32
-        } else {
-            PrimInfo::FLAT
-        };
-        let info = self.info(normals);
-        self.triangles.push(tri);
-        self.triangle_infos.push(info);
     }
 
     fn command(&mut self, kind: &CommandKind, loc: Loc) {
@@ -336,7 +407,10 @@ impl Builder<'_> {
             K::Scale(s) => self.transform(loc, Mat4::from_scale(s), "scale"),
             K::PushTransform => self.stack.push(self.current),
             K::PopTransform => match self.stack.pop() {
-                Some(m) => self.current = m,
+                Some(m) => {
+                    self.current = m;
+                    self.transform_id = None;
+                }
                 None => self.error_at(loc, 0, "'popTransform' without a matching 'pushTransform'"),
             },
             K::Directional { direction, color } => {
@@ -400,6 +474,7 @@ impl Builder<'_> {
     }
 
     fn finish(mut self, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
+        self.resolve_triangles();
         if self.degenerate > 10 {
             self.diags.push(Diagnostic::file_warning(format!(
                 "{} degenerate triangles skipped in all (the first 10 are shown)",
