@@ -52,6 +52,6 @@ mod tests {
         assert!(!diags.has_errors(), "{:?}", diags.items);
         let scene = scene.unwrap();
         assert_eq!(scene.triangles.len(), 2 * 32 * 32);
-        assert!(scene.triangles.shapes.iter().all(|t| t.normal().y > 0.0));
+        assert!(scene.triangles.triangles().all(|t| t.normal().y > 0.0));
     }
 }

@@ -131,6 +131,9 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     let t_build = t0.elapsed();
     let diags = parse_diags;
     print_diagnostics(&diags, &file_name, &desc.source);
+    // The description has done its work; its memory (about 90 bytes a triangle, for the text
+    // and the commands) goes back before rendering.
+    drop(desc);
     let Some(scene) = scene else {
         let n = diags.error_count();
         eprintln!(

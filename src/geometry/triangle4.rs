@@ -75,6 +75,16 @@ impl Triangle4 {
         }
     }
 
+    /// The triangle in `lane`, exactly as it was packed.
+    pub fn lane(&self, lane: usize) -> Triangle {
+        let v = |c: &[Vec4; 3]| Vec3::new(c[0][lane], c[1][lane], c[2][lane]);
+        Triangle {
+            p0: v(&self.p0),
+            e1: v(&self.e1),
+            e2: v(&self.e2),
+        }
+    }
+
     /// Hit distances and barycentrics of the four lanes, and a mask of the lanes hit inside the
     /// open interval `(t_min, t_max)`.
     #[inline(always)]

@@ -250,61 +250,59 @@ impl Builder<'_> {
     /// World-space geometry of the queued triangles, in file order; degenerate ones are skipped
     /// with a warning.
     fn resolve_triangles(&mut self) {
-        let normal_matrices: Vec<Mat3> = self
-            .transforms
+        let (vertices, vertex_normals, transforms) =
+            (&self.vertices, &self.vertex_normals, &self.transforms);
+        let pending = std::mem::take(&mut self.pending);
+        let position = |p: &PendingTri, v: u32| {
+            let local = if p.smooth {
+                vertex_normals[v as usize].0
+            } else {
+                vertices[v as usize]
+            };
+            transforms[p.transform as usize].transform_point3(local)
+        };
+        let mut tris: Vec<Triangle> = pending
+            .par_iter()
+            .map(|p| {
+                let [a, b, c] = p.v.map(|v| position(p, v));
+                Triangle::new(a, b, c)
+            })
+            .collect();
+        let keep: Vec<bool> = tris
+            .par_iter()
+            .map(|t| t.double_area() > 0.0 && t.normal().is_finite())
+            .collect();
+        let normal_matrices: Vec<Mat3> = transforms
             .iter()
             .map(|m| Mat3::from_mat4(*m).inverse().transpose())
             .collect();
-        let (vertices, vertex_normals, transforms) =
-            (&self.vertices, &self.vertex_normals, &self.transforms);
-        let geometry: Vec<Option<(Triangle, Option<[Vec3; 3]>)>> = self
-            .pending
-            .par_iter()
-            .map(|p| {
-                let m = transforms[p.transform as usize];
-                let pos = |v: u32| {
-                    if p.smooth {
-                        vertex_normals[v as usize].0
-                    } else {
-                        vertices[v as usize]
-                    }
-                };
-                let [a, b, c] = p.v.map(|v| m.transform_point3(pos(v)));
-                let tri = Triangle::new(a, b, c);
-                if !(tri.double_area() > 0.0) || !tri.normal().is_finite() {
-                    return None;
-                }
-                let nm = normal_matrices[p.transform as usize];
-                let ns = p.smooth.then(|| {
-                    p.v.map(|v| (nm * vertex_normals[v as usize].1).normalize_or_zero())
-                });
-                Some((tri, ns))
-            })
-            .collect();
-        let pending = std::mem::take(&mut self.pending);
-        self.triangles.reserve(pending.len());
-        self.triangle_infos.reserve(pending.len());
-        for (p, g) in pending.iter().zip(geometry) {
-            let Some((tri, ns)) = g else {
+        let mut infos = Vec::with_capacity(tris.len());
+        for (p, &ok) in pending.iter().zip(&keep) {
+            if !ok {
                 self.degenerate += 1;
                 if self.degenerate <= 10 {
                     self.warn_at(p.loc, 0, "degenerate triangle (zero area) skipped");
                 }
                 continue;
+            }
+            let normals = if p.smooth {
+                let nm = normal_matrices[p.transform as usize];
+                let ns =
+                    p.v.map(|v| (nm * self.vertex_normals[v as usize].1).normalize_or_zero());
+                self.shading_normals.push(ns);
+                (self.shading_normals.len() - 1) as u32
+            } else {
+                PrimInfo::FLAT
             };
-            let normals = match ns {
-                Some(ns) => {
-                    self.shading_normals.push(ns);
-                    (self.shading_normals.len() - 1) as u32
-                }
-                None => PrimInfo::FLAT,
-            };
-            self.triangles.push(tri);
-            self.triangle_infos.push(PrimInfo {
+            infos.push(PrimInfo {
                 material: p.material,
                 normals,
             });
         }
+        let mut flags = keep.iter();
+        tris.retain(|_| *flags.next().unwrap_or(&false));
+        self.triangles = tris;
+        self.triangle_infos = infos;
     }
 
     fn command(&mut self, kind: &CommandKind, loc: Loc) {
@@ -343,7 +341,7 @@ impl Builder<'_> {
                 }
             }
             K::Output(ref name) => self.output = Some(name.clone()),
-            K::Camera { from, at, up, fovy } => match Camera::look_at(from, at, up, fovy) {
+            K::Camera(ref c) => match Camera::look_at(c.from, c.at, c.up, c.fovy) {
                 Ok(c) => {
                     if self.camera.is_some() {
                         self.warn_at(loc, 0, "a second 'camera'; this one replaces the earlier one");
@@ -355,7 +353,7 @@ impl Builder<'_> {
                     self.error_at(loc, 7, "the camera's up vector is zero or parallel to the view direction, so the image has no 'up'")
                 }
                 Err(CameraError::FieldOfView) => {
-                    self.error_at(loc, 10, format!("the field of view must be between 0 and 180 degrees (exclusive), found {fovy}"))
+                    self.error_at(loc, 10, format!("the field of view must be between 0 and 180 degrees (exclusive), found {}", c.fovy))
                 }
             },
             K::Sphere { center, radius } => {

@@ -1,6 +1,7 @@
 //! The triangles of a scene: a 4-wide BVH whose leaves hold up to four triangles packed as one
 //! `Triangle4`, tested at once. Leaf `(block, count)` holds triangles `4 * block ..+ count`; the
-//! per-triangle arrays (`shapes`, `infos`) use the same numbering, padded to whole blocks.
+//! per-triangle arrays use the same numbering, padded to whole blocks. The blocks are the only
+//! copy of the geometry: about 64 bytes a triangle in all, with the BVH.
 
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
@@ -12,8 +13,7 @@ const POLICY: LeafPolicy = LeafPolicy { max: 4, width: 4 };
 
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
-    /// Triangle `i` of block `i / 4`; padding lanes repeat a real triangle and are never hit.
-    pub shapes: Vec<Triangle>,
+    /// Shading data of triangle `i` (lane `i % 4` of block `i / 4`); padding repeats a neighbour.
     pub infos: Vec<PrimInfo>,
     pub blocks: Vec<Triangle4>,
     pub bvh: Bvh4,
@@ -42,7 +42,6 @@ impl Mesh {
             mesh.blocks.push(Triangle4::pack(&block));
             for lane in 0..4 {
                 let src = slots[lane.min(slots.len() - 1)] as usize;
-                mesh.shapes.push(tris[src]);
                 mesh.infos.push(infos[src]);
                 mesh.used.push(lane < slots.len());
             }
@@ -60,13 +59,17 @@ impl Mesh {
         self.count == 0
     }
 
+    /// Triangle `i` in storage numbering.
+    #[inline]
+    pub fn triangle(&self, i: usize) -> Triangle {
+        self.blocks[i / 4].lane(i % 4)
+    }
+
     /// The real triangles, in storage order.
-    pub fn triangles(&self) -> impl Iterator<Item = &Triangle> {
-        self.shapes
-            .iter()
-            .zip(&self.used)
-            .filter(|(_, u)| **u)
-            .map(|(t, _)| t)
+    pub fn triangles(&self) -> impl Iterator<Item = Triangle> + '_ {
+        (0..self.used.len())
+            .filter(|&i| self.used[i])
+            .map(|i| self.triangle(i))
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -77,22 +80,25 @@ impl Mesh {
         self.bvh.stats()
     }
 
-    /// Checks the BVH against the triangles' boxes, and every triangle against its packed block.
+    /// Checks the BVH against the triangles' boxes, and that padding lanes hold no data.
     pub fn validate(&self) -> Result<(), String> {
-        let boxes: Vec<Aabb> = self
-            .shapes
-            .iter()
-            .zip(&self.used)
-            .map(|(t, &u)| if u { t.bounds() } else { Aabb::EMPTY })
+        let boxes: Vec<Aabb> = (0..self.used.len())
+            .map(|i| {
+                if self.used[i] {
+                    self.triangle(i).bounds()
+                } else {
+                    Aabb::EMPTY
+                }
+            })
             .collect();
         self.bvh.validate_strided(&boxes, 4)?;
         for (b, block) in self.blocks.iter().enumerate() {
             let lanes: Vec<Triangle> = (0..4)
                 .filter(|&l| self.used[4 * b + l])
-                .map(|l| self.shapes[4 * b + l])
+                .map(|l| block.lane(l))
                 .collect();
             if Triangle4::pack(&lanes) != *block {
-                return Err(format!("block {b} does not hold its triangles"));
+                return Err(format!("block {b} has data in its padding lanes"));
             }
         }
         Ok(())

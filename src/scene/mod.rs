@@ -91,7 +91,7 @@ impl Scene {
 
     /// The boxes of all primitives (triangles, then spheres), as the BVHs were built over.
     pub fn primitive_bounds(&self) -> Vec<Aabb> {
-        let t = self.triangles.triangles().map(Surface::bounds);
+        let t = self.triangles.triangles().map(|t| t.bounds());
         t.chain(self.spheres.shapes.iter().map(Surface::bounds))
             .collect()
     }
@@ -147,7 +147,7 @@ impl Scene {
         let p = ray.at(hit.t);
         let i = hit.index as usize;
         let (info, geometric) = match hit.kind {
-            Kind::Triangle => (self.triangles.infos[i], self.triangles.shapes[i].normal()),
+            Kind::Triangle => (self.triangles.infos[i], self.triangles.triangle(i).normal()),
             Kind::Sphere => (self.spheres.infos[i], self.spheres.shapes[i].normal(p)),
         };
         let n = if info.normals == PrimInfo::FLAT {

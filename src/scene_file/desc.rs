@@ -14,12 +14,8 @@ pub enum CommandKind {
     },
     MaxDepth(i64),
     Output(String),
-    Camera {
-        from: Vec3,
-        at: Vec3,
-        up: Vec3,
-        fovy: f32,
-    },
+    /// Boxed: the largest variant, and there is one a file, while there are millions of others.
+    Camera(Box<CameraDesc>),
     Sphere {
         center: Vec3,
         radius: f32,
@@ -59,6 +55,14 @@ pub enum CommandKind {
     Specular(Vec3),
     Shininess(f32),
     Emission(Vec3),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraDesc {
+    pub from: Vec3,
+    pub at: Vec3,
+    pub up: Vec3,
+    pub fovy: f32,
 }
 
 /// Where a command's line starts, so that any of its tokens can be found again for a message.

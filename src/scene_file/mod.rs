@@ -7,7 +7,7 @@ pub mod diagnostics;
 mod numbers;
 pub mod parser;
 
-pub use desc::{Command, CommandKind, Loc, SceneDesc};
+pub use desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc};
 pub use diagnostics::{Diagnostic, Diagnostics, Severity, Span};
 pub use numbers::{parse_f32, parse_int, NumError};
 pub use parser::parse;

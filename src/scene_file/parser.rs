@@ -4,7 +4,7 @@
 //! tab and carriage return (so CRLF files parse); a token starting with `#` begins a comment
 //! that runs to the end of the line.
 
-use super::desc::{Command, CommandKind, Loc, SceneDesc};
+use super::desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc};
 use super::diagnostics::{Diagnostic, Diagnostics, Span};
 use super::numbers::{parse_f32, parse_int, NumError};
 use crate::math::Vec3;
@@ -428,12 +428,12 @@ impl<'a> LineParser<'a, '_> {
                     None => return None,
                 }
             }
-            "camera" => K::Camera {
+            "camera" => K::Camera(Box::new(CameraDesc {
                 from: self.vec3(),
                 at: self.vec3(),
                 up: self.vec3(),
                 fovy: self.float(),
-            },
+            })),
             "sphere" => K::Sphere {
                 center: self.vec3(),
                 radius: self.float(),
