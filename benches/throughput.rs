@@ -47,30 +47,43 @@ fn pool(threads: usize) -> rayon::ThreadPool {
 fn bench_scene(label: &str, bytes: Vec<u8>) {
     let size = bytes.len();
     println!("\n== {label} ({:.1} MB)", size as f64 / 1e6);
-    let t_parse = time(5, || {
-        let (d, _) = glint::scene_file::parse("bench", bytes.clone());
-        std::hint::black_box(d);
+    let t_parse = pool(1).install(|| {
+        time(5, || {
+            let (d, _) = glint::scene_file::parse("bench", bytes.clone());
+            std::hint::black_box(d);
+        })
+    });
+    let t_parse2 = pool(2).install(|| {
+        time(5, || {
+            let (d, _) = glint::scene_file::parse("bench", bytes.clone());
+            std::hint::black_box(d);
+        })
     });
     println!(
-        "parse:            {:8.1} ms  {:7.0} MB/s (1 core)",
+        "parse:            {:8.1} ms  {:7.0} MB/s on 1 core, {:.0} MB/s on 2",
         t_parse * 1e3,
-        size as f64 / t_parse / 1e6
+        size as f64 / t_parse / 1e6,
+        size as f64 / t_parse2 / 1e6
     );
     let (desc, diags) = glint::scene_file::parse("bench", bytes);
     assert!(!diags.has_errors());
-    let t_build = time(5, || {
-        std::hint::black_box(glint::scene::build(&desc, BuildOptions::default()));
+    let t_build = pool(2).install(|| {
+        time(5, || {
+            std::hint::black_box(glint::scene::build(&desc, BuildOptions::default()));
+        })
     });
     let (scene, _) = glint::scene::build(&desc, BuildOptions::default());
     let scene = scene.expect("builds");
     drop(desc);
     let boxes = scene.primitive_bounds();
-    let t_bvh = time(5, || {
-        std::hint::black_box(glint::accel::Bvh::build(&boxes));
+    let t_bvh = pool(2).install(|| {
+        time(5, || {
+            std::hint::black_box(glint::accel::Bvh::build(&boxes));
+        })
     });
     let st = glint::accel::Bvh::build(&boxes).stats();
     println!(
-        "build (scene):    {:8.1} ms   of which BVH {:.1} ms ({} prims, {} nodes, SAH {:.1})",
+        "build, 2 threads: {:8.1} ms   of which BVH {:.1} ms ({} prims, {} binary nodes, SAH {:.1})",
         t_build * 1e3,
         t_bvh * 1e3,
         boxes.len(),

@@ -256,6 +256,12 @@ fn print_stats(
         scene.lights.len(),
         scene.materials.len()
     );
+    let bytes_scene = scene.memory_bytes();
+    eprintln!(
+        "memory:      {:.1} MB of geometry and BVH ({:.0} bytes a primitive)",
+        bytes_scene as f64 / 1e6,
+        bytes_scene as f64 / scene.primitive_count().max(1) as f64
+    );
     for (name, s) in scene.bvh_stats() {
         eprintln!(
             "bvh ({name}): {} nodes, {} leaves, mean leaf size {:.2}, max leaf {}, depth {}, SAH cost {:.2}",

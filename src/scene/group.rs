@@ -50,6 +50,14 @@ impl<S: Surface> Group<S> {
         self.bvh.stats()
     }
 
+    /// Bytes held for the shapes, their shading data and the BVH.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.shapes.len() * size_of::<S>()
+            + self.infos.len() * size_of::<PrimInfo>()
+            + self.bvh.nodes.len() * size_of::<crate::accel::bvh4::Node4>()
+    }
+
     /// The nearest hit `(index, t, u, v)` inside `range`.
     #[inline]
     pub fn closest(&self, ray: &Ray, range: Interval) -> Option<(u32, f32, f32, f32)> {

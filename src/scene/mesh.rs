@@ -80,6 +80,15 @@ impl Mesh {
         self.bvh.stats()
     }
 
+    /// Bytes held for the triangles: packed geometry, shading data and BVH.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.blocks.len() * size_of::<Triangle4>()
+            + self.infos.len() * size_of::<PrimInfo>()
+            + self.used.len()
+            + self.bvh.nodes.len() * size_of::<crate::accel::bvh4::Node4>()
+    }
+
     /// Checks the BVH against the triangles' boxes, and that padding lanes hold no data.
     pub fn validate(&self) -> Result<(), String> {
         let boxes: Vec<Aabb> = (0..self.used.len())

@@ -96,6 +96,13 @@ impl Scene {
             .collect()
     }
 
+    /// Bytes the scene's geometry holds (shapes, shading data, BVHs, vertex normals).
+    pub fn memory_bytes(&self) -> usize {
+        self.triangles.memory_bytes()
+            + self.spheres.memory_bytes()
+            + self.vertex_normals.len() * std::mem::size_of::<[Vec3; 3]>()
+    }
+
     /// BVH figures of each non-empty group, by name.
     pub fn bvh_stats(&self) -> Vec<(&'static str, BvhStats)> {
         let mut v = Vec::new();
