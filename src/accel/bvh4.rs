@@ -174,57 +174,64 @@ impl Bvh4 {
         let setup = RaySetup::new(ray);
         let mut best = None;
         let mut t_max = range.max;
-        // Entries: (node, entry distance); leaves are handled as soon as their parent is.
-        let mut stack = [(0u32, 0.0f32); STACK];
-        let mut sp = 1usize;
-        stack[0] = (0, range.min);
-        while sp > 0 {
-            sp -= 1;
-            let (node, t_enter) = stack[sp];
-            if t_enter > t_max {
-                continue;
-            }
-            let n = &self.nodes[node as usize];
-            let (tnear, mut mask) = setup.test(n, range.min, t_max);
-            if mask == 0 {
-                continue;
-            }
-            let near = tnear.to_array();
-            // Leaves first, nearest first; inner children go on the stack far first.
-            let mut inner = [(0u32, 0.0f32); 4];
-            let mut ni = 0;
-            let mut leaves = [(0u32, 0.0f32); 4];
-            let mut nl = 0;
-            while mask != 0 {
-                let i = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                if n.count[i] > 0 {
-                    leaves[nl] = (i as u32, near[i]);
-                    nl += 1;
-                } else {
-                    inner[ni] = (n.child[i], near[i]);
-                    ni += 1;
-                }
-            }
-            sort_by_distance(&mut leaves[..nl]);
-            for &(slot, t) in &leaves[..nl] {
-                if t > t_max {
-                    break;
-                }
-                if let Some((p, t)) = leaf(n.child[slot as usize], n.count[slot as usize], t_max) {
+        // Strictly front to back: a node's hit children (inner nodes and leaves alike) are
+        // sorted by entry distance; the nearest is taken next, the others wait on the stack, and
+        // a leaf is only intersected when nothing nearer is left to look at.
+        let mut stack = [Entry::default(); STACK];
+        let mut sp = 0usize;
+        let mut cur = Entry {
+            child: 0,
+            count: 0,
+            t: range.min,
+        };
+        loop {
+            if cur.count > 0 {
+                if let Some((p, t)) = leaf(cur.child, cur.count, t_max) {
                     t_max = t;
                     best = Some((p, t));
                 }
+            } else {
+                let n = &self.nodes[cur.child as usize];
+                let (tnear, mut mask) = setup.test(n, range.min, t_max);
+                if mask != 0 {
+                    let near = tnear.to_array();
+                    let mut hits = [Entry::default(); 4];
+                    let mut k = 0;
+                    while mask != 0 {
+                        let i = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        hits[k] = Entry {
+                            child: n.child[i],
+                            count: n.count[i],
+                            t: near[i],
+                        };
+                        k += 1;
+                    }
+                    if k > 1 {
+                        sort_entries(&mut hits[..k]);
+                        for e in hits[1..k].iter().rev() {
+                            if sp < STACK {
+                                stack[sp] = *e;
+                                sp += 1;
+                            }
+                        }
+                    }
+                    cur = hits[0];
+                    continue;
+                }
             }
-            sort_by_distance(&mut inner[..ni]);
-            for &(child, t) in inner[..ni].iter().rev() {
-                if t <= t_max && sp < STACK {
-                    stack[sp] = (child, t);
-                    sp += 1;
+            // Next: the nearest waiting entry that can still hold something nearer than t_max.
+            loop {
+                if sp == 0 {
+                    return best;
+                }
+                sp -= 1;
+                if stack[sp].t <= t_max {
+                    cur = stack[sp];
+                    break;
                 }
             }
         }
-        best
     }
 
     /// Whether any primitive is hit inside `range`; stops at the first.
@@ -400,11 +407,19 @@ impl Bvh4 {
     }
 }
 
+/// A traversal stack entry: an inner node (`count` 0) or a leaf, and where the ray enters it.
+#[derive(Clone, Copy, Default)]
+struct Entry {
+    child: u32,
+    count: u32,
+    t: f32,
+}
+
 #[inline(always)]
-fn sort_by_distance(v: &mut [(u32, f32)]) {
+fn sort_entries(v: &mut [Entry]) {
     for i in 1..v.len() {
         let mut j = i;
-        while j > 0 && v[j - 1].1 > v[j].1 {
+        while j > 0 && v[j - 1].t > v[j].t {
             v.swap(j - 1, j);
             j -= 1;
         }
