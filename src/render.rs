@@ -1,6 +1,7 @@
-//! The render loop: the image is cut into tiles that rayon's workers take in any order; each
-//! tile's pixels depend only on the scene and the pixel position, so the image is the same
-//! bytes whatever the thread count. A cancel flag stops the workers between rows.
+//! The render loop: the image is cut into bands of tile rows that rayon's workers take in any
+//! order and fill in place, tile by tile; each pixel depends only on the scene and its position,
+//! so the image is the same bytes whatever the thread count. A cancel flag stops the workers
+//! between rows; what was not reached stays black.
 
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters};
@@ -31,16 +32,6 @@ pub struct RenderOutput {
     pub interrupted: bool,
 }
 
-struct TileResult {
-    x0: u32,
-    y0: u32,
-    w: u32,
-    h: u32,
-    pixels: Vec<crate::math::Vec3>,
-    counters: RayCounters,
-    complete: bool,
-}
-
 /// Renders the whole image.
 pub fn render(
     scene: &Scene,
@@ -62,9 +53,7 @@ fn render_in_pool(
     opts: &RenderOptions,
 ) -> RenderOutput {
     let (width, height) = (opts.width, opts.height);
-    let tiles_x = width.div_ceil(TILE);
-    let tiles_y = height.div_ceil(TILE);
-    let count = tiles_x as u64 * tiles_y as u64;
+    let count = u64::from(height.div_ceil(TILE));
     let bar = if opts.progress {
         let bar = ProgressBar::with_draw_target(Some(count), ProgressDrawTarget::stderr());
         if let Ok(style) = ProgressStyle::with_template(
@@ -77,56 +66,42 @@ fn render_in_pool(
         ProgressBar::hidden()
     };
     let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    let results: Vec<TileResult> = (0..count)
-        .into_par_iter()
-        .map(|t| {
-            let x0 = (t % tiles_x as u64) as u32 * TILE;
-            let y0 = (t / tiles_x as u64) as u32 * TILE;
-            let w = TILE.min(width - x0);
-            let h = TILE.min(height - y0);
-            let mut pixels = vec![crate::math::Vec3::ZERO; (w * h) as usize];
+    let mut film = Film::new(width, height);
+    // Bands of TILE rows, written in place; inside a band, TILE x TILE tiles left to right, so
+    // neighbouring rays (which touch the same BVH nodes) run together.
+    let results: Vec<(RayCounters, bool)> = film
+        .pixels
+        .par_chunks_mut((width * TILE) as usize)
+        .enumerate()
+        .map(|(band, pixels)| {
+            let y0 = band as u32 * TILE;
+            let h = (pixels.len() / width as usize) as u32;
             let mut counters = RayCounters::default();
-            let mut complete = true;
-            for dy in 0..h {
-                if cancelled() {
-                    complete = false;
-                    break;
+            for x0 in (0..width).step_by(TILE as usize) {
+                for dy in 0..h {
+                    if cancelled() {
+                        return (counters, false);
+                    }
+                    let y = y0 + dy;
+                    for x in x0..(x0 + TILE).min(width) {
+                        let ray = scene
+                            .camera
+                            .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
+                        pixels[(dy * width + x) as usize] =
+                            integrator.radiance(scene, &ray, &mut counters);
+                    }
                 }
-                for dx in 0..w {
-                    let (x, y) = (x0 + dx, y0 + dy);
-                    let ray = scene
-                        .camera
-                        .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
-                    pixels[(dy * w + dx) as usize] =
-                        integrator.radiance(scene, &ray, &mut counters);
-                }
             }
-            if complete {
-                bar.inc(1);
-            }
-            TileResult {
-                x0,
-                y0,
-                w,
-                h,
-                pixels,
-                counters,
-                complete,
-            }
+            bar.inc(1);
+            (counters, true)
         })
         .collect();
     bar.finish_and_clear();
-    let mut film = Film::new(width, height);
     let mut counters = RayCounters::default();
     let mut interrupted = false;
-    for r in results {
-        counters.add(&r.counters);
-        interrupted |= !r.complete;
-        for dy in 0..r.h {
-            let row = ((r.y0 + dy) * width + r.x0) as usize;
-            film.pixels[row..row + r.w as usize]
-                .copy_from_slice(&r.pixels[(dy * r.w) as usize..((dy + 1) * r.w) as usize]);
-        }
+    for (c, complete) in results {
+        counters.add(&c);
+        interrupted |= !complete;
     }
     RenderOutput {
         film,
