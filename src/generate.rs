@@ -47,7 +47,10 @@ mod tests {
         let (_, scene, diags) = crate::load_str(
             "t",
             text.into_bytes(),
-            crate::scene::BuildOptions { validate_bvh: true },
+            crate::scene::BuildOptions {
+                validate_bvh: true,
+                ..Default::default()
+            },
         );
         assert!(!diags.has_errors(), "{:?}", diags.items);
         let scene = scene.unwrap();

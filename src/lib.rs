@@ -43,16 +43,18 @@ pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))
 }
 
-/// Parses and builds scene text: the scene when there was no error, and all diagnostics.
+/// Parses and builds scene text: the scene when there was no error, and all diagnostics (those
+/// of the lines that parsed are checked even when others did not).
 pub fn load_str(
     file_name: &str,
     source: Vec<u8>,
     options: scene::BuildOptions,
 ) -> (SceneDesc, Option<Scene>, Diagnostics) {
     let (desc, mut diags) = scene_file::parse(file_name, source);
-    if diags.has_errors() {
-        return (desc, None, diags);
-    }
+    let options = scene::BuildOptions {
+        incomplete: diags.has_errors(),
+        ..options
+    };
     let (scene, build_diags) = scene::build(&desc, options);
     diags.extend(build_diags);
     (desc, scene, diags)
@@ -64,7 +66,10 @@ pub fn render_str(text: &str) -> Result<film::Film, Vec<Diagnostic>> {
     let (_, scene, diags) = load_str(
         "<string>",
         text.as_bytes().to_vec(),
-        scene::BuildOptions { validate_bvh: true },
+        scene::BuildOptions {
+            validate_bvh: true,
+            ..Default::default()
+        },
     );
     let scene = scene.ok_or(diags.items)?;
     let opts = render::RenderOptions {

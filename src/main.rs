@@ -71,10 +71,10 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 fn print_diagnostics(diags: &Diagnostics, file_name: &str, source: &[u8]) {
-    let color = std::io::stderr().is_terminal();
-    for d in &diags.items {
-        eprint!("{}", d.render(file_name, source, color));
-    }
+    eprint!(
+        "{}",
+        diags.render(file_name, source, std::io::stderr().is_terminal())
+    );
 }
 
 fn secs(d: Duration) -> f64 {
@@ -121,13 +121,12 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     let (desc, mut parse_diags) = glint::scene_file::parse(&file_name, source);
     let t_parse = t0.elapsed();
     let t0 = Instant::now();
-    let scene = if parse_diags.has_errors() {
-        None
-    } else {
-        let (scene, d) = glint::scene::build(&desc, BuildOptions::default());
-        parse_diags.extend(d);
-        scene
+    let options = BuildOptions {
+        incomplete: parse_diags.has_errors(),
+        ..BuildOptions::default()
     };
+    let (scene, build_diags) = glint::scene::build(&desc, options);
+    parse_diags.extend(build_diags);
     let t_build = t0.elapsed();
     let diags = parse_diags;
     print_diagnostics(&diags, &file_name, &desc.source);

@@ -8,13 +8,12 @@ fn diagnostics(text: &[u8]) -> String {
     let (desc, scene, diags) = glint::load_str(
         "bad.test",
         text.to_vec(),
-        BuildOptions { validate_bvh: true },
+        BuildOptions {
+            validate_bvh: true,
+            ..Default::default()
+        },
     );
-    let mut out: String = diags
-        .items
-        .iter()
-        .map(|d| d.render("bad.test", &desc.source, false))
-        .collect();
+    let mut out = diags.render("bad.test", &desc.source, false);
     out.push_str(if scene.is_some() {
         "=> builds\n"
     } else {
@@ -212,5 +211,28 @@ fn zerosize() {
     check(
         b"size 0 10\ncamera 0 0 4 0 0 0 0 1 0 45\n",
         "bad.test:1:1: error: image size must be positive, found 0x10\n 1 | size 0 10\n   | ^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn parse_and_build_errors_in_one_run() {
+    // The line that failed to parse is not there for the build, which still checks the rest.
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nvertex 0 0 0\nvertex 1 x 0\nspher 0 0 0 1\ntri 0 1 2\nscale 0 1 1\n",
+        "bad.test:4:10: error: expected a number for 'y' of 'vertex', found 'x'\n 4 | vertex 1 x 0\n   |          ^\nbad.test:5:1: error: unknown command 'spher'; did you mean 'sphere'?\n 5 | spher 0 0 0 1\n   | ^^^^^\nbad.test:6:7: error: vertex index 1 is out of range for 'tri': only 1 'vertex' entry so far (0 to 0)\n 6 | tri 0 1 2\n   |       ^\nbad.test:6:9: error: vertex index 2 is out of range for 'tri': only 1 'vertex' entry so far (0 to 0)\n 6 | tri 0 1 2\n   |         ^\nbad.test:7:1: error: this scale makes the current transform singular (it flattens space, so nothing under it can be drawn)\n 7 | scale 0 1 1\n   | ^^^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn errors_past_the_cap_are_counted() {
+    let text = format!(
+        "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\n{}",
+        "tri 0 1 2\n".repeat(60)
+    );
+    let out = diagnostics(text.as_bytes());
+    assert_eq!(out.matches(": error: ").count(), 50);
+    assert!(
+        out.ends_with("bad.test: ... and 130 more errors not shown\n=> refused\n"),
+        "{out}"
     );
 }

@@ -21,7 +21,10 @@ fn every_example_in_the_format_reference_builds() {
         let (desc, scene, diags) = glint::load_str(
             "doc",
             text.clone().into_bytes(),
-            BuildOptions { validate_bvh: true },
+            BuildOptions {
+                validate_bvh: true,
+                ..Default::default()
+            },
         );
         let shown: String = diags
             .items

@@ -15,8 +15,14 @@ fn replay(dir: &Path) -> usize {
     let mut n = 0;
     for e in entries.flatten() {
         let bytes = std::fs::read(e.path()).unwrap();
-        let (desc, scene, diags) =
-            glint::load_str("fuzz.test", bytes, BuildOptions { validate_bvh: true });
+        let (desc, scene, diags) = glint::load_str(
+            "fuzz.test",
+            bytes,
+            BuildOptions {
+                validate_bvh: true,
+                ..Default::default()
+            },
+        );
         for d in &diags.items {
             let _ = d.render("fuzz.test", &desc.source, false);
         }

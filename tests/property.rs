@@ -134,7 +134,10 @@ fn random_valid_scenes_parse_build_and_render() {
         let (_, scene, diags) = glint::load_str(
             "gen.test",
             text.clone().into_bytes(),
-            BuildOptions { validate_bvh: true },
+            BuildOptions {
+                validate_bvh: true,
+                ..Default::default()
+            },
         );
         let errors: Vec<_> = diags.items.iter().filter(|d| d.is_error()).collect();
         assert!(
@@ -200,8 +203,14 @@ fn mangled_scenes_never_panic() {
         let mut rng = Rng(seed);
         let text = valid_scene(&mut rng);
         let bytes = mangle(&mut rng, &text);
-        let (desc, scene, diags) =
-            glint::load_str("m.test", bytes, BuildOptions { validate_bvh: true });
+        let (desc, scene, diags) = glint::load_str(
+            "m.test",
+            bytes,
+            BuildOptions {
+                validate_bvh: true,
+                ..Default::default()
+            },
+        );
         // Rendering every diagnostic must not panic either.
         for d in &diags.items {
             let _ = d.render("m.test", &desc.source, true);

@@ -10,7 +10,10 @@ fn build(body: &str) -> Scene {
     let (desc, scene, diags) = glint::load_str(
         "t.test",
         text.into_bytes(),
-        BuildOptions { validate_bvh: true },
+        BuildOptions {
+            validate_bvh: true,
+            ..Default::default()
+        },
     );
     scene.unwrap_or_else(|| {
         let t: String = diags

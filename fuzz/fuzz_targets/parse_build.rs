@@ -9,7 +9,7 @@ use glint::scene::BuildOptions;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let (desc, scene, diags) = glint::load_str("fuzz.test", data.to_vec(), BuildOptions { validate_bvh: true });
+    let (desc, scene, diags) = glint::load_str("fuzz.test", data.to_vec(), BuildOptions { validate_bvh: true, ..Default::default() });
     for d in &diags.items {
         let _ = d.render("fuzz.test", &desc.source, false);
     }

@@ -8,7 +8,7 @@ use crate::lights::Light;
 use crate::materials::Material;
 use crate::math::{transform::rotation, Mat3, Mat4, Transform, Vec3};
 use crate::scene::{Group, Mesh, PrimInfo, Scene};
-use crate::scene_file::{CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
+use crate::scene_file::{parser::MAX_ERRORS, CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
 use rayon::prelude::*;
 
 /// The default `maxdepth`.
@@ -24,6 +24,10 @@ pub const BYTES_PER_PIXEL: u64 = 16;
 pub struct BuildOptions {
     /// Check the BVH's invariants after building it (tests turn this on).
     pub validate_bvh: bool,
+    /// Some lines failed to parse: every line that did is still checked (so one run reports all
+    /// the errors), but the whole-scene checks (a missing `size` or `camera`, a black image) are
+    /// skipped, as they may be about the lines that failed, and no scene is returned.
+    pub incomplete: bool,
 }
 
 struct Builder<'a> {
@@ -52,6 +56,7 @@ struct Builder<'a> {
     degenerate: usize,
     /// Triangles checked but not yet built (see `resolve_triangles`).
     pending: Vec<PendingTri>,
+    errors: usize,
     /// The distinct transforms the pending triangles use, and the current one's index there.
     transforms: Vec<Mat4>,
     transform_id: Option<u32>,
@@ -95,6 +100,7 @@ pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnos
         output: None,
         degenerate: 0,
         pending: Vec::new(),
+        errors: 0,
         transforms: Vec::new(),
         transform_id: None,
     };
@@ -105,9 +111,17 @@ pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnos
 }
 
 impl Builder<'_> {
+    /// Errors past `MAX_ERRORS` are counted, not kept.
+    fn keep_error(&mut self) -> bool {
+        self.errors += 1;
+        self.errors <= MAX_ERRORS
+    }
+
     fn error_at(&mut self, loc: Loc, token: usize, msg: impl Into<String>) {
-        let span = self.desc.token_span(loc, token);
-        self.diags.push(Diagnostic::error(span, msg));
+        if self.keep_error() {
+            let span = self.desc.token_span(loc, token);
+            self.diags.push(Diagnostic::error(span, msg));
+        }
     }
 
     fn warn_at(&mut self, loc: Loc, token: usize, msg: impl Into<String>) {
@@ -116,8 +130,10 @@ impl Builder<'_> {
     }
 
     fn error_line(&mut self, loc: Loc, msg: impl Into<String>) {
-        let span = self.desc.line_span(loc);
-        self.diags.push(Diagnostic::error(span, msg));
+        if self.keep_error() {
+            let span = self.desc.line_span(loc);
+            self.diags.push(Diagnostic::error(span, msg));
+        }
     }
 
     fn material_index(&mut self) -> u32 {
@@ -478,6 +494,10 @@ impl Builder<'_> {
                 "{} degenerate triangles skipped in all (the first 10 are shown)",
                 self.degenerate
             )));
+        }
+        self.diags.hidden_errors += self.errors.saturating_sub(MAX_ERRORS);
+        if options.incomplete {
+            return (None, self.diags);
         }
         if self.size.is_none() && !self.diags.has_errors() {
             self.diags.push(Diagnostic::file_error("no 'size' command: the image size is unknown (add e.g. 'size 640 480' as the first line)"));

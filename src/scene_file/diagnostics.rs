@@ -112,10 +112,12 @@ pub fn line_text(source: &[u8], line: u32) -> Option<&[u8]> {
     Some(text.strip_suffix(b"\r").unwrap_or(text))
 }
 
-/// The whole set of diagnostics for one file, in the order they were found.
+/// The whole set of diagnostics for one file, in the order they were found. Past a cap, errors
+/// are only counted, in `hidden_errors`.
 #[derive(Clone, Debug, Default)]
 pub struct Diagnostics {
     pub items: Vec<Diagnostic>,
+    pub hidden_errors: usize,
 }
 
 impl Diagnostics {
@@ -123,16 +125,35 @@ impl Diagnostics {
         self.items.push(d);
     }
 
+    /// All errors, shown or not.
     pub fn error_count(&self) -> usize {
-        self.items.iter().filter(|d| d.is_error()).count()
+        self.items.iter().filter(|d| d.is_error()).count() + self.hidden_errors
     }
 
     pub fn has_errors(&self) -> bool {
-        self.items.iter().any(Diagnostic::is_error)
+        self.hidden_errors > 0 || self.items.iter().any(Diagnostic::is_error)
     }
 
     pub fn extend(&mut self, other: Diagnostics) {
         self.items.extend(other.items);
+        self.hidden_errors += other.hidden_errors;
+    }
+
+    /// Every diagnostic rendered against its file, then a line for the errors not shown.
+    pub fn render(&self, file_name: &str, source: &[u8], color: bool) -> String {
+        let mut out: String = self
+            .items
+            .iter()
+            .map(|d| d.render(file_name, source, color))
+            .collect();
+        if self.hidden_errors > 0 {
+            let _ = writeln!(
+                out,
+                "{file_name}: ... and {} more errors not shown",
+                self.hidden_errors
+            );
+        }
+        out
     }
 }
 

@@ -100,12 +100,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
         }
         errors += e;
     }
-    if errors > kept {
-        diags.push(Diagnostic::file_error(format!(
-            "{} more errors not shown",
-            errors - kept
-        )));
-    }
+    diags.hidden_errors += errors - kept;
     if source.iter().all(|b| is_space(*b) || *b == b'\n') {
         diags.push(Diagnostic::file_error(
             "the file is empty: a scene needs at least 'size' and 'camera'",
@@ -620,11 +615,9 @@ mod tests {
     fn errors_are_capped() {
         let text = "bogus\n".repeat(MAX_ERRORS + 10);
         let (_, diags) = parse_str(&text);
-        assert_eq!(diags.items.len(), MAX_ERRORS + 1);
-        assert_eq!(
-            diags.items.last().unwrap().message,
-            "10 more errors not shown"
-        );
+        assert_eq!(diags.items.len(), MAX_ERRORS);
+        assert_eq!(diags.hidden_errors, 10);
+        assert_eq!(diags.error_count(), MAX_ERRORS + 10);
     }
 
     #[test]
@@ -648,10 +641,7 @@ mod tests {
         let kept: Vec<_> = pd.items.iter().take(MAX_ERRORS).collect();
         let seq: Vec<_> = sd.items.iter().take(MAX_ERRORS).collect();
         assert_eq!(kept, seq);
-        assert_eq!(
-            pd.items.last().unwrap().message,
-            "190 more errors not shown"
-        );
+        assert_eq!(pd.hidden_errors, 190);
     }
 
     #[test]

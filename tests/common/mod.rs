@@ -34,7 +34,14 @@ pub fn testscenes() -> Option<PathBuf> {
 pub fn render_file(path: &Path, threads: usize) -> Film {
     let source = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let name = path.display().to_string();
-    let (desc, scene, diags) = glint::load_str(&name, source, BuildOptions { validate_bvh: true });
+    let (desc, scene, diags) = glint::load_str(
+        &name,
+        source,
+        BuildOptions {
+            validate_bvh: true,
+            ..Default::default()
+        },
+    );
     let scene = scene.unwrap_or_else(|| {
         let text: String = diags
             .items
