@@ -54,12 +54,6 @@ impl Light {
             },
         }
     }
-
-    pub fn color(&self) -> Vec3 {
-        match *self {
-            Light::Point { color, .. } | Light::Directional { color, .. } => color,
-        }
-    }
 }
 
 #[cfg(test)]

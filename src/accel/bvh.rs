@@ -2,7 +2,7 @@
 //! left child follows it in the array, and an inner node stores the index of its right child.
 //! Primitives are referred to through `order`, which the scene uses to store them leaf by leaf.
 
-use crate::math::{Aabb, Interval, Ray, Vec3, Vec4};
+use crate::math::{Aabb, Vec3, Vec4};
 
 /// 32 bytes: two per cache line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,6 +75,7 @@ pub(crate) const TRAVERSAL_COST: f32 = 1.0;
 pub(crate) const INTERSECT_COST: f32 = 1.0;
 /// Below this many primitives a subtree is built on the current thread.
 const PARALLEL_THRESHOLD: usize = 16 * 1024;
+/// Deepest tree `validate` accepts (the 4-wide traversal's stack is sized from it).
 const STACK_SIZE: usize = 64;
 /// Past this depth, nodes are split at the object median, which bounds the depth of any tree
 /// (even over pathological inputs) by this plus log2 of the primitive count, within the stack.
@@ -208,111 +209,6 @@ impl Bvh {
         self.nodes.first().map_or(Aabb::EMPTY, Node::aabb)
     }
 
-    /// Finds the nearest hit. `hit(prim, t_max)` tests primitive `prim` (a leaf-order index) and
-    /// answers its hit distance when one lies in `(range.min, t_max)`. Returns the nearest.
-    #[inline]
-    pub fn closest_hit(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        mut hit: impl FnMut(u32, f32) -> Option<f32>,
-    ) -> Option<(u32, f32)> {
-        let mut best = None;
-        let mut t_max = range.max;
-        let _ = self.walk(ray, range.min, &mut t_max, |first, count, t_max| {
-            for p in first..first + count {
-                if let Some(t) = hit(p, *t_max) {
-                    *t_max = t;
-                    best = Some((p, t));
-                }
-            }
-            false
-        });
-        best
-    }
-
-    /// Whether any primitive is hit in `range`: stops at the first hit found.
-    #[inline]
-    pub fn any_hit(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        mut hit: impl FnMut(u32, f32) -> bool,
-    ) -> bool {
-        let mut t_max = range.max;
-        self.walk(ray, range.min, &mut t_max, |first, count, t_max| {
-            (first..first + count).any(|p| hit(p, *t_max))
-        })
-    }
-
-    /// Ordered depth-first traversal. `leaf(first, count, t_max)` handles a leaf, may lower
-    /// `t_max`, and returns `true` to stop the walk; the walk then returns `true`.
-    #[inline(always)]
-    fn walk(
-        &self,
-        ray: &Ray,
-        t_min: f32,
-        t_max: &mut f32,
-        mut leaf: impl FnMut(u32, u32, &mut f32) -> bool,
-    ) -> bool {
-        if self.nodes.is_empty() {
-            return false;
-        }
-        let inv = safe_recip(ray.dir);
-        let oi = ray.origin * inv;
-        let nodes = &self.nodes[..];
-        let mut stack = [0u32; STACK_SIZE];
-        let mut sp = 0usize;
-        let mut index = 0usize;
-        if slab(&nodes[0], inv, oi, t_min, *t_max).is_none() {
-            return false;
-        }
-        loop {
-            let node = &nodes[index];
-            if node.is_leaf() {
-                if leaf(node.offset, node.count, t_max) {
-                    return true;
-                }
-            } else {
-                let (l, r) = (index + 1, node.offset as usize);
-                let tl = slab(&nodes[l], inv, oi, t_min, *t_max);
-                let tr = slab(&nodes[r], inv, oi, t_min, *t_max);
-                match (tl, tr) {
-                    (Some(a), Some(b)) => {
-                        let (near, far) = if a <= b { (l, r) } else { (r, l) };
-                        if sp < STACK_SIZE {
-                            stack[sp] = far as u32;
-                            sp += 1;
-                        }
-                        index = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        index = l;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        index = r;
-                        continue;
-                    }
-                    (None, None) => {}
-                }
-            }
-            // Pop, skipping nodes that the nearer hits found since have made too far.
-            loop {
-                if sp == 0 {
-                    return false;
-                }
-                sp -= 1;
-                let n = stack[sp] as usize;
-                if slab(&nodes[n], inv, oi, t_min, *t_max).is_some() {
-                    index = n;
-                    break;
-                }
-            }
-        }
-    }
-
     /// Checks the tree's invariants: every primitive in exactly one leaf, children inside their
     /// parent's box, primitives inside their leaf's box, links in range. Returns what is wrong.
     pub fn validate(&self, boxes: &[Aabb]) -> Result<(), String> {
@@ -425,28 +321,6 @@ impl Bvh {
             sah_cost: cost,
         }
     }
-}
-
-/// The reciprocal of a direction with zero components replaced by tiny ones of the same sign,
-/// so that the slab test's products stay finite (a zero would give `inf - inf = NaN`).
-#[inline(always)]
-pub(crate) fn safe_recip(d: Vec3) -> Vec3 {
-    let tiny = |x: f32| x.abs().max(1e-20).copysign(x);
-    Vec3::new(tiny(d.x), tiny(d.y), tiny(d.z)).recip()
-}
-
-/// The entry distance of the ray into the node's box, if it enters before `t_max`.
-#[inline(always)]
-fn slab(n: &Node, inv: Vec3, oi: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
-    let t0x = n.min[0] * inv.x - oi.x;
-    let t1x = n.max[0] * inv.x - oi.x;
-    let t0y = n.min[1] * inv.y - oi.y;
-    let t1y = n.max[1] * inv.y - oi.y;
-    let t0z = n.min[2] * inv.z - oi.z;
-    let t1z = n.max[2] * inv.z - oi.z;
-    let near = t0x.min(t1x).max(t0y.min(t1y)).max(t0z.min(t1z)).max(t_min);
-    let far = t0x.max(t1x).min(t0y.max(t1y)).min(t0z.max(t1z)).min(t_max);
-    (near <= far).then_some(near)
 }
 
 fn leaf_node(bounds: Bounds4, first: usize, count: usize) -> Node {
@@ -654,7 +528,6 @@ fn median_split(refs: &mut [PrimRef], cbounds: &Bounds4) -> Option<Split> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::brute;
 
     /// A small deterministic generator for test data.
     struct Lcg(u64);
@@ -671,71 +544,25 @@ mod tests {
         }
     }
 
-    /// Random spheres (as centre, radius) and their boxes.
-    fn scene(n: usize, seed: u64) -> (Vec<(Vec3, f32)>, Vec<Aabb>) {
+    /// Boxes of random spheres.
+    fn boxes(n: usize, seed: u64) -> Vec<Aabb> {
         let mut g = Lcg(seed);
-        let spheres: Vec<_> = (0..n)
-            .map(|_| (g.vec() * 20.0 - 10.0, 0.05 + g.next() * 0.5))
-            .collect();
-        let boxes = spheres
-            .iter()
-            .map(|&(c, r)| Aabb::new(c - r, c + r))
-            .collect();
-        (spheres, boxes)
-    }
-
-    fn sphere_t(c: Vec3, r: f32, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
-        let oc = ray.origin - c;
-        let b = oc.dot(ray.dir);
-        let cc = oc.dot(oc) - r * r;
-        let disc = b * b - cc;
-        if disc < 0.0 {
-            return None;
-        }
-        let s = disc.sqrt();
-        [-b - s, -b + s]
-            .into_iter()
-            .find(|&t| t > t_min && t < t_max)
+        (0..n)
+            .map(|_| {
+                let (c, r) = (g.vec() * 20.0 - 10.0, 0.05 + g.next() * 0.5);
+                Aabb::new(c - r, c + r)
+            })
+            .collect()
     }
 
     #[test]
-    fn bvh_agrees_with_brute_force_on_random_rays() {
+    fn random_inputs_build_valid_trees() {
         for (n, seed) in [(1, 1), (2, 2), (7, 3), (100, 4), (3000, 5), (40_000, 6)] {
-            let (spheres, boxes) = scene(n, seed);
-            let bvh = Bvh::build(&boxes);
-            bvh.validate(&boxes).unwrap();
-            let mut g = Lcg(seed * 77);
-            for _ in 0..500 {
-                let o = g.vec() * 30.0 - 15.0;
-                let mut d = g.vec() * 2.0 - 1.0;
-                // Axis-parallel rays (zero direction components) are common in real scenes.
-                let k = g.next();
-                if k < 0.2 {
-                    d.x = 0.0;
-                } else if k < 0.3 {
-                    d.y = 0.0;
-                    d.z = 0.0;
-                }
-                let d = d.normalize();
-                let ray = Ray::new(o, d);
-                let range = Interval::new(0.0, if g.next() < 0.3 { 5.0 } else { f32::INFINITY });
-                let expect = brute::closest(n, range, |i, t_max| {
-                    let (c, r) = spheres[i as usize];
-                    sphere_t(c, r, &ray, range.min, t_max)
-                });
-                let got = bvh.closest_hit(&ray, range, |p, t_max| {
-                    let (c, r) = spheres[bvh.order[p as usize] as usize];
-                    sphere_t(c, r, &ray, range.min, t_max)
-                });
-                assert_eq!(expect.map(|e| e.1), got.map(|g| g.1), "n={n}, ray {ray:?}");
-                if let (Some(e), Some(g)) = (expect, got) {
-                    assert_eq!(e.0, bvh.order[g.0 as usize]);
-                }
-                let any = bvh.any_hit(&ray, range, |p, t_max| {
-                    let (c, r) = spheres[bvh.order[p as usize] as usize];
-                    sphere_t(c, r, &ray, range.min, t_max).is_some()
-                });
-                assert_eq!(any, expect.is_some());
+            let b = boxes(n, seed);
+            for policy in [LeafPolicy::SCALAR, LeafPolicy { max: 4, width: 4 }] {
+                let bvh = Bvh::build_with(&b, policy);
+                bvh.validate(&b).unwrap();
+                assert!(bvh.stats().max_leaf_size <= policy.max, "n={n}");
             }
         }
     }
@@ -752,24 +579,20 @@ mod tests {
     fn empty_input_gives_empty_tree() {
         let bvh = Bvh::build(&[]);
         bvh.validate(&[]).unwrap();
-        let ray = Ray::new(Vec3::ZERO, Vec3::X);
-        assert!(bvh
-            .closest_hit(&ray, Interval::POSITIVE, |_, _| Some(1.0))
-            .is_none());
+        assert!(bvh.nodes.is_empty() && bvh.bounds().is_empty());
     }
 
     #[test]
     fn validate_catches_a_broken_tree() {
-        let (_, boxes) = scene(100, 9);
-        let mut bvh = Bvh::build(&boxes);
+        let b = boxes(100, 9);
+        let mut bvh = Bvh::build(&b);
         bvh.nodes[0].max = [0.0; 3];
-        assert!(bvh.validate(&boxes).is_err());
+        assert!(bvh.validate(&b).is_err());
     }
 
     #[test]
     fn sah_tree_is_better_than_one_leaf() {
-        let (_, boxes) = scene(5000, 11);
-        let s = Bvh::build(&boxes).stats();
+        let s = Bvh::build(&boxes(5000, 11)).stats();
         assert!(s.sah_cost < 5000.0 / 10.0, "{s:?}");
         assert!(s.mean_leaf_size <= MAX_LEAF as f64);
     }

@@ -2,7 +2,7 @@
 //! up to four children in SIMD-friendly layout, so one node visit tests four boxes at once and
 //! touches two cache lines. Children are visited nearest first.
 
-use super::bvh::{safe_recip, Bvh, BvhStats, INTERSECT_COST, TRAVERSAL_COST};
+use super::bvh::{Bvh, BvhStats, INTERSECT_COST, TRAVERSAL_COST};
 use crate::math::{Aabb, Interval, Ray, Vec3, Vec4};
 
 /// 128 bytes. Slot `i` of `bounds[2k]` / `bounds[2k+1]` is child i's min / max along axis k.
@@ -62,6 +62,14 @@ pub struct Bvh4 {
 }
 
 const STACK: usize = 192;
+
+/// The reciprocal of a direction with zero components replaced by tiny ones of the same sign,
+/// so that the slab test's products stay finite (a zero would give `inf - inf = NaN`).
+#[inline(always)]
+fn safe_recip(d: Vec3) -> Vec3 {
+    let tiny = |x: f32| x.abs().max(1e-20).copysign(x);
+    Vec3::new(tiny(d.x), tiny(d.y), tiny(d.z)).recip()
+}
 
 /// One ray's precomputed slab-test terms.
 struct RaySetup {
@@ -516,8 +524,13 @@ mod tests {
             for _ in 0..400 {
                 let o = g.vec() * 30.0 - 15.0;
                 let mut d = g.vec() * 2.0 - 1.0;
-                if g.next() < 0.25 {
+                // Axis-parallel rays (zero direction components) are common in real scenes.
+                let k = g.next();
+                if k < 0.2 {
                     d.y = 0.0;
+                } else if k < 0.3 {
+                    d.x = 0.0;
+                    d.z = 0.0;
                 }
                 let ray = Ray::new(o, d.normalize());
                 let range = Interval::new(0.0, if g.next() < 0.3 { 6.0 } else { f32::INFINITY });
