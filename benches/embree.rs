@@ -10,8 +10,9 @@ use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::BuildOptions;
 use rayon::prelude::*;
 use std::ffi::{c_char, c_void};
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+mod common;
+
+use common::{pool, testscenes, time};
 
 #[allow(non_camel_case_types)]
 type RTCDevice = *mut c_void;
@@ -238,39 +239,14 @@ impl Drop for Embree {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn time(runs: usize, mut f: impl FnMut()) -> f64 {
-    median(
-        (0..runs)
-            .map(|_| {
-                let t = Instant::now();
-                f();
-                t.elapsed().as_secs_f64()
-            })
-            .collect(),
-    )
-}
-
 fn main() {
-    let dir = std::env::var_os("GLINT_TESTSCENES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/testscenes"));
-    let Ok(bytes) = std::fs::read(dir.join("scene7.test")) else {
-        println!(
-            "scene7.test not found under {} (set GLINT_TESTSCENES)",
-            dir.display()
-        );
+    let Some(dir) = testscenes() else {
+        println!("the course scenes were not found (set GLINT_TESTSCENES)");
         return;
     };
+    let bytes = std::fs::read(dir.join("scene7.test")).expect("scene7.test");
     let threads = 2;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
+    let pool = pool(threads);
     let (_, scene, _) = glint::load_str("scene7", bytes.clone(), BuildOptions::default());
     let scene = scene.expect("scene7 builds");
     let vertices: Vec<[f32; 3]> = scene

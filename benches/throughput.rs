@@ -8,41 +8,11 @@
 use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::BuildOptions;
 use rayon::prelude::*;
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{pool, testscenes, time};
+use std::path::Path;
 use std::process::Command;
-use std::time::Instant;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-/// Median seconds of `runs` calls of `f`.
-fn time(runs: usize, mut f: impl FnMut()) -> f64 {
-    median(
-        (0..runs)
-            .map(|_| {
-                let t = Instant::now();
-                f();
-                t.elapsed().as_secs_f64()
-            })
-            .collect(),
-    )
-}
-
-fn testscenes() -> Option<PathBuf> {
-    let dir = std::env::var_os("GLINT_TESTSCENES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/testscenes"));
-    dir.join("scene7.test").is_file().then_some(dir)
-}
-
-fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-}
 
 fn bench_scene(label: &str, bytes: Vec<u8>) {
     let size = bytes.len();

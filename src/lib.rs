@@ -25,6 +25,8 @@ pub mod output;
 pub mod render;
 pub mod scene;
 pub mod scene_file;
+#[cfg(test)]
+mod test_rng;
 
 pub use scene::Scene;
 pub use scene_file::SceneDesc;

@@ -1,20 +1,13 @@
 //! The command line, run as a user would: output naming and formats, flags, exit codes.
 
+mod common;
+
+use common::scratch;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn glint() -> Command {
     Command::new(env!("CARGO_BIN_EXE_glint"))
-}
-
-/// A fresh scratch directory under target/ for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("target/cli-tests")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 const SMALL: &str = "size 32 24\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 2 2 4 1 1 1\ndiffuse 0.8 0.2 0.2\nsphere 0 0 0 1\n";

@@ -528,22 +528,9 @@ fn median_split(refs: &mut [PrimRef], cbounds: &Bounds4) -> Option<Split> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Lcg;
 
     /// A small deterministic generator for test data.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f32 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
-        fn vec(&mut self) -> Vec3 {
-            Vec3::new(self.next(), self.next(), self.next())
-        }
-    }
-
     /// Boxes of random spheres.
     fn boxes(n: usize, seed: u64) -> Vec<Aabb> {
         let mut g = Lcg(seed);

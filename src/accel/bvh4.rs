@@ -471,20 +471,7 @@ fn collapse(bvh: &Bvh, b: usize, out_index: usize, out: &mut Vec<Node4>) {
 mod tests {
     use super::*;
     use crate::accel::brute;
-
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f32 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
-        fn vec(&mut self) -> Vec3 {
-            Vec3::new(self.next(), self.next(), self.next())
-        }
-    }
+    use crate::test_rng::Lcg;
 
     fn sphere_t(c: Vec3, r: f32, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
         let oc = ray.origin - c;
