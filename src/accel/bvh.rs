@@ -3,6 +3,7 @@
 //! Primitives are referred to through `order`, which the scene uses to store them leaf by leaf.
 
 use crate::math::{Aabb, Vec3, Vec4};
+use rayon::prelude::*;
 
 /// 32 bytes: two per cache line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -333,6 +334,37 @@ fn leaf_node(bounds: Bounds4, first: usize, count: usize) -> Node {
     }
 }
 
+/// Below this many primitives a node is binned on one thread.
+const PARALLEL_BINNING: usize = 64 * 1024;
+
+/// Per-axis bins: their boxes and primitive counts.
+#[derive(Clone, Copy)]
+struct Bins {
+    bounds: [[Bounds4; BINS]; 3],
+    count: [[u32; BINS]; 3],
+}
+
+impl Default for Bins {
+    fn default() -> Self {
+        Bins {
+            bounds: [[Bounds4::EMPTY; BINS]; 3],
+            count: [[0; BINS]; 3],
+        }
+    }
+}
+
+impl Bins {
+    fn merge(mut self, o: Bins) -> Bins {
+        for axis in 0..3 {
+            for i in 0..BINS {
+                self.bounds[axis][i] = self.bounds[axis][i].union(o.bounds[axis][i]);
+                self.count[axis][i] += o.count[axis][i];
+            }
+        }
+        self
+    }
+}
+
 /// A split of a node's primitives: `refs[..mid]` go left. The children's boxes and centroid
 /// boxes come with it, so the children need not pass over their primitives again.
 struct Split {
@@ -432,15 +464,27 @@ fn sah_split(
         let f = ((r.center2()[axis] - lo[axis]) * scale[axis]).clamp(0.0, top) + MAGIC;
         (f.to_bits() & 0xFF) as usize
     };
-    let mut bin_box = [[Bounds4::EMPTY; BINS]; 3];
-    let mut bin_count = [[0u32; BINS]; 3];
-    for r in refs.iter() {
-        let b = bin_of(r);
-        for axis in 0..3 {
-            bin_box[axis][b[axis]].grow_box(r);
-            bin_count[axis][b[axis]] += 1;
+    let fill = |refs: &[PrimRef]| {
+        let mut bins = Bins::default();
+        for r in refs {
+            for (axis, b) in bin_of(r).into_iter().enumerate() {
+                bins.bounds[axis][b].grow_box(r);
+                bins.count[axis][b] += 1;
+            }
         }
-    }
+        bins
+    };
+    // Near the root, nodes are big and the other threads idle: bin chunks in parallel.
+    let Bins {
+        bounds: bin_box,
+        count: bin_count,
+    } = if n >= PARALLEL_BINNING {
+        refs.par_chunks(PARALLEL_BINNING / 4)
+            .map(fill)
+            .reduce(Bins::default, Bins::merge)
+    } else {
+        fill(refs)
+    };
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, split bin)
     for axis in 0..3 {
         if !(extent[axis] > 0.0) {
