@@ -9,7 +9,7 @@ use glint::integrators::Whitted;
 use glint::output::{check_writable, write_image};
 use glint::render::{render, RenderOptions};
 use glint::scene::BuildOptions;
-use glint::scene_file::Diagnostics;
+use glint::scene_file::{Diagnostics, SceneDesc};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -125,14 +125,20 @@ fn run(args: &Args) -> Result<ExitCode, String> {
         incomplete: parse_diags.has_errors(),
         ..BuildOptions::default()
     };
-    let (scene, build_diags) = glint::scene::build(&desc, options);
+    let (interpreted, build_diags) = glint::scene::interpret(&desc, options);
     parse_diags.extend(build_diags);
+    // The commands have done their work; their memory goes back before the BVHs are built (the
+    // text stays, for the messages).
+    let SceneDesc { source, .. } = desc;
+    let scene = interpreted.and_then(|i| {
+        let (scene, more) = i.assemble(options);
+        parse_diags.extend(more);
+        scene
+    });
     let t_build = t0.elapsed();
     let diags = parse_diags;
-    print_diagnostics(&diags, &file_name, &desc.source);
-    // The description has done its work; its memory (about 90 bytes a triangle, for the text
-    // and the commands) goes back before rendering.
-    drop(desc);
+    print_diagnostics(&diags, &file_name, &source);
+    drop(source);
     let Some(scene) = scene else {
         let n = diags.error_count();
         eprintln!(

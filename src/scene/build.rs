@@ -72,9 +72,9 @@ struct PendingTri {
     loc: Loc,
 }
 
-/// Builds the scene. Returns `None` for the scene when any error was found; the diagnostics
-/// hold every error and warning either way.
-pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
+/// The first half of `build`: replays the commands and checks them. `None` when any error was
+/// found.
+pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted>, Diagnostics) {
     let mut b = Builder {
         desc,
         diags: Diagnostics::default(),
@@ -108,6 +108,18 @@ pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnos
         b.command(&cmd.kind, cmd.loc);
     }
     b.finish(options)
+}
+
+/// Builds the scene. Returns `None` for the scene when any error was found; the diagnostics
+/// hold every error and warning either way.
+pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
+    let (interpreted, mut diags) = interpret(desc, options);
+    let Some(interpreted) = interpreted else {
+        return (None, diags);
+    };
+    let (scene, more) = interpreted.assemble(options);
+    diags.extend(more);
+    (scene, diags)
 }
 
 impl Builder<'_> {
@@ -487,7 +499,7 @@ impl Builder<'_> {
         }
     }
 
-    fn finish(mut self, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
+    fn finish(mut self, options: BuildOptions) -> (Option<Interpreted>, Diagnostics) {
         self.resolve_triangles();
         if self.degenerate > 10 {
             self.diags.push(Diagnostic::file_warning(format!(
@@ -529,6 +541,45 @@ impl Builder<'_> {
         let (Some((width, height)), Some(camera)) = (self.size, self.camera) else {
             return (None, self.diags);
         };
+        let interpreted = Interpreted {
+            width,
+            height,
+            camera,
+            max_depth: self.max_depth,
+            output: self.output,
+            triangles: self.triangles,
+            triangle_infos: self.triangle_infos,
+            spheres: self.spheres,
+            sphere_infos: self.sphere_infos,
+            shading_normals: self.shading_normals,
+            materials: self.materials,
+            lights: self.lights,
+        };
+        (Some(interpreted), self.diags)
+    }
+}
+
+/// A scene as the description gave it, checked, in world space, before its acceleration
+/// structures are built. It holds nothing of the description, which can be freed first.
+pub struct Interpreted {
+    width: u32,
+    height: u32,
+    camera: Camera,
+    max_depth: u32,
+    output: Option<String>,
+    triangles: Vec<Triangle>,
+    triangle_infos: Vec<PrimInfo>,
+    spheres: Vec<Sphere>,
+    sphere_infos: Vec<PrimInfo>,
+    shading_normals: Vec<[Vec3; 3]>,
+    materials: Vec<Material>,
+    lights: Vec<Light>,
+}
+
+impl Interpreted {
+    /// Builds the BVHs. The diagnostics are new ones only (an internal error, a warning).
+    pub fn assemble(self, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
+        let mut diags = Diagnostics::default();
         let triangles = Mesh::new(self.triangles, self.triangle_infos);
         let spheres = Group::new(self.spheres, self.sphere_infos);
         if options.validate_bvh {
@@ -537,19 +588,19 @@ impl Builder<'_> {
                 ("sphere", spheres.validate()),
             ] {
                 if let Err(e) = check {
-                    self.diags.push(Diagnostic::file_error(format!(
+                    diags.push(Diagnostic::file_error(format!(
                         "internal error: invalid {what} BVH: {e}"
                     )));
-                    return (None, self.diags);
+                    return (None, diags);
                 }
             }
         }
         let scene = Scene {
-            width,
-            height,
+            width: self.width,
+            height: self.height,
             // `maxdepth` counts the rays of a path, the camera ray included.
             max_bounces: self.max_depth.saturating_sub(1),
-            camera,
+            camera: self.camera,
             triangles,
             spheres,
             vertex_normals: self.shading_normals,
@@ -558,11 +609,11 @@ impl Builder<'_> {
             output: self.output,
         };
         if scene.primitive_count() > 0 && behind_camera(&scene) {
-            self.diags.push(Diagnostic::file_warning(
+            diags.push(Diagnostic::file_warning(
                 "all geometry lies behind the camera: the image will show none of it",
             ));
         }
-        (Some(scene), self.diags)
+        (Some(scene), diags)
     }
 }
 

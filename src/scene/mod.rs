@@ -6,7 +6,7 @@ mod build;
 mod group;
 mod mesh;
 
-pub use build::{build, BuildOptions};
+pub use build::{build, interpret, BuildOptions, Interpreted};
 pub use group::Group;
 pub use mesh::Mesh;
 
