@@ -104,6 +104,18 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         transforms: Vec::new(),
         transform_id: None,
     };
+    // Size the big piles once: growing them by doubling copies hundreds of megabytes for
+    // scenes of millions of triangles.
+    let (mut verts, mut tris) = (0, 0);
+    for cmd in &desc.commands {
+        match cmd.kind {
+            CommandKind::Vertex(_) | CommandKind::VertexNormal { .. } => verts += 1,
+            CommandKind::Tri(_) | CommandKind::TriNormal(_) => tris += 1,
+            _ => {}
+        }
+    }
+    b.vertices.reserve(verts);
+    b.pending.reserve(tris);
     for cmd in &desc.commands {
         b.command(&cmd.kind, cmd.loc);
     }
