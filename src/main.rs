@@ -11,7 +11,7 @@ use glint::render::{render, RenderOptions};
 use glint::scene::BuildOptions;
 use glint::scene_file::{Diagnostics, SceneDesc};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -93,7 +93,65 @@ fn arguments() -> Vec<std::ffi::OsString> {
     args
 }
 
+/// `glint compare A B`: the course grader's comparison of two images.
+#[derive(Parser, Debug)]
+#[command(
+    name = "glint compare",
+    bin_name = "glint compare",
+    about = "Compare two images as the course grader does: per pixel, the largest channel difference in 8-bit levels"
+)]
+struct CompareArgs {
+    /// Your render.
+    image: PathBuf,
+    /// The reference.
+    reference: PathBuf,
+    /// Also write a picture of where they differ (grey: within 8 levels, red: beyond).
+    #[arg(long, value_name = "FILE")]
+    diff: Option<PathBuf>,
+}
+
+fn compare(args: &CompareArgs) -> Result<ExitCode, String> {
+    let load = |p: &Path| {
+        image::open(p)
+            .map(|i| i.to_rgb8())
+            .map_err(|e| format!("cannot read '{}': {e}", p.display()))
+    };
+    let (a, b) = (load(&args.image)?, load(&args.reference)?);
+    let c = glint::compare::compare(&a, &b)?;
+    println!(
+        "{} pixels; share differing by more than 0 / 1 / 2 / 8 levels: {:.3}% / {:.3}% / {:.3}% / {:.3}%; largest difference {}",
+        c.pixels(),
+        c.percent_over(0),
+        c.percent_over(1),
+        c.percent_over(2),
+        c.percent_over(8),
+        c.max_difference()
+    );
+    println!(
+        "course grader's bar (at most 0.5% of pixels more than 8 levels off): {}",
+        if c.percent_over(8) <= 0.5 {
+            "passed"
+        } else {
+            "failed"
+        }
+    );
+    if let Some(path) = &args.diff {
+        let picture = glint::compare::difference_image(&a, &b, 8);
+        glint::output::write_rgb8(picture.as_raw(), picture.width(), picture.height(), path)
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn main() -> ExitCode {
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if argv.get(1).is_some_and(|a| a == "compare") {
+        let args = CompareArgs::parse_from(argv.iter().skip(1));
+        return compare(&args).unwrap_or_else(|msg| {
+            eprintln!("glint: error: {msg}");
+            ExitCode::from(1)
+        });
+    }
     let args = Args::parse_from(arguments());
     match run(&args) {
         Ok(code) => code,

@@ -82,22 +82,36 @@ pub fn encode(
     format: ImageFormat,
     out: &mut dyn Write,
 ) -> Result<(), image::ImageError> {
-    let rgb = film.to_rgb8();
-    let (w, h) = (film.width, film.height);
+    encode_rgb8(&film.to_rgb8(), film.width, film.height, format, out)
+}
+
+/// Encodes 8-bit RGB pixels (row-major from the top-left) in `format`.
+pub fn encode_rgb8(
+    rgb: &[u8],
+    w: u32,
+    h: u32,
+    format: ImageFormat,
+    out: &mut dyn Write,
+) -> Result<(), image::ImageError> {
     match format {
         ImageFormat::Png => {
             PngEncoder::new_with_quality(out, CompressionType::Fast, FilterType::Adaptive)
-                .write_image(&rgb, w, h, ExtendedColorType::Rgb8)
+                .write_image(rgb, w, h, ExtendedColorType::Rgb8)
         }
         ImageFormat::Ppm => PnmEncoder::new(out)
             .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
-            .write_image(&rgb, w, h, ExtendedColorType::Rgb8),
-        ImageFormat::Tga => TgaEncoder::new(out).write_image(&rgb, w, h, ExtendedColorType::Rgb8),
+            .write_image(rgb, w, h, ExtendedColorType::Rgb8),
+        ImageFormat::Tga => TgaEncoder::new(out).write_image(rgb, w, h, ExtendedColorType::Rgb8),
     }
 }
 
 /// Writes the film to `path` atomically: a complete image replaces the old file or nothing does.
 pub fn write_image(film: &Film, path: &Path) -> Result<(), OutputError> {
+    write_rgb8(&film.to_rgb8(), film.width, film.height, path)
+}
+
+/// Writes 8-bit RGB pixels to `path` atomically, in the format its extension names.
+pub fn write_rgb8(rgb: &[u8], w: u32, h: u32, path: &Path) -> Result<(), OutputError> {
     let format = ImageFormat::from_path(path)?;
     let tmp = temp_path(path);
     let io = |source| OutputError::Io {
@@ -106,12 +120,12 @@ pub fn write_image(film: &Film, path: &Path) -> Result<(), OutputError> {
     };
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(io)?;
-        let mut w = BufWriter::new(file);
-        encode(film, format, &mut w).map_err(|source| OutputError::Encode {
+        let mut writer = BufWriter::new(file);
+        encode_rgb8(rgb, w, h, format, &mut writer).map_err(|source| OutputError::Encode {
             path: path.to_path_buf(),
             source,
         })?;
-        let file = w.into_inner().map_err(|e| io(e.into_error()))?;
+        let file = writer.into_inner().map_err(|e| io(e.into_error()))?;
         file.sync_all().map_err(io)?;
         fs::rename(&tmp, path).map_err(io)
     })();

@@ -182,3 +182,25 @@ fn check_subcommand_spelling() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("ok"));
     assert!(!dir.join("s.png").exists());
 }
+
+#[test]
+fn compare_subcommand_reports_grader_figures() {
+    let dir = scratch("compare");
+    let a = image::RgbImage::from_raw(2, 1, vec![10, 10, 10, 0, 0, 0]).unwrap();
+    let b = image::RgbImage::from_raw(2, 1, vec![12, 5, 10, 0, 0, 9]).unwrap();
+    a.save(dir.join("a.png")).unwrap();
+    b.save(dir.join("b.png")).unwrap();
+    let o = run_in(&dir, &["compare", "a.png", "b.png", "--diff", "d.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("2 pixels; share differing by more than 0 / 1 / 2 / 8 levels: 100.000% / 100.000% / 100.000% / 50.000%; largest difference 9"),
+        "{out}"
+    );
+    assert!(out.contains("failed"), "{out}");
+    let d = image::open(dir.join("d.png")).unwrap().to_rgb8();
+    assert_eq!(d.get_pixel(0, 0).0, [60, 60, 60], "within 8 levels: grey");
+    assert_eq!(d.get_pixel(1, 0)[0], 132, "beyond 8 levels: red");
+    let o = run_in(&dir, &["compare", "a.png", "missing.png"]);
+    assert_eq!(o.status.code(), Some(1));
+}
