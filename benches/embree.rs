@@ -345,6 +345,33 @@ fn main() {
                 .collect()
         })
         .collect();
+    // Glint's own packets: 2x2 pixel blocks, as its render loop traces camera rays.
+    let quads: Vec<[Ray; 4]> = (0..h / 2)
+        .flat_map(|by| (0..w / 2).map(move |bx| (bx, by)))
+        .map(|(bx, by)| {
+            let at = |dx: u32, dy: u32| rays[((2 * by + dy) * w + 2 * bx + dx) as usize];
+            [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
+        })
+        .collect();
+    let g_quad = pool.install(|| {
+        time(7, || {
+            let n: usize = quads
+                .par_chunks(256)
+                .map(|c| {
+                    c.iter()
+                        .map(|q| {
+                            scene
+                                .closest_hit4(q, Interval::POSITIVE)
+                                .iter()
+                                .filter(|h| h.is_some())
+                                .count()
+                        })
+                        .sum::<usize>()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
     let e_pkt = pool.install(|| {
         time(7, || {
             let n: usize = blocks
@@ -382,9 +409,11 @@ fn main() {
     });
     println!("camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(rays.len(), g_cam), mrays(rays.len(), e_cam), e_cam / g_cam);
     println!(
-        "                 Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint at {:.2}x of it",
+        "                 Glint 2x2 packets {:6.2} Mrays/s ({:.2}x of rtcIntersect1)   Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint packets at {:.2}x of it",
+        mrays(rays.len(), g_quad),
+        e_cam / g_quad,
         mrays(rays.len(), e_pkt),
-        e_pkt / g_cam
+        e_pkt / g_quad
     );
     println!("shadow rays:     Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x  ({} rays)", mrays(shadow.len(), g_sh), mrays(shadow.len(), e_sh), e_sh / g_sh, shadow.len());
 }

@@ -5,6 +5,7 @@
 
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters};
+use crate::math::Interval;
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -77,18 +78,37 @@ fn render_in_pool(
             let y0 = band as u32 * TILE;
             let h = (pixels.len() / width as usize) as u32;
             let mut counters = RayCounters::default();
+            let ray = |x: u32, y: u32| {
+                scene
+                    .camera
+                    .ray(x as f32 + 0.5, y as f32 + 0.5, width, height)
+            };
             for x0 in (0..width).step_by(TILE as usize) {
-                for dy in 0..h {
+                let x1 = (x0 + TILE).min(width);
+                // Camera rays go four at a time, as 2x2 pixel blocks (one packet); an odd row or
+                // column left at the image's edge goes one ray at a time.
+                for dy in (0..h).step_by(2) {
                     if cancelled() {
                         return (counters, false);
                     }
-                    let y = y0 + dy;
-                    for x in x0..(x0 + TILE).min(width) {
-                        let ray = scene
-                            .camera
-                            .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
-                        pixels[(dy * width + x) as usize] =
-                            integrator.radiance(scene, &ray, &mut counters);
+                    let mut x = x0;
+                    while x < x1 {
+                        if x + 1 < x1 && dy + 1 < h {
+                            let at = [(x, dy), (x + 1, dy), (x, dy + 1), (x + 1, dy + 1)];
+                            let rays = at.map(|(px, pdy)| ray(px, y0 + pdy));
+                            let hits = scene.closest_hit4(&rays, Interval::POSITIVE);
+                            for ((px, pdy), (r, hit)) in at.into_iter().zip(rays.iter().zip(hits)) {
+                                pixels[(pdy * width + px) as usize] =
+                                    integrator.radiance_from(scene, r, hit, &mut counters);
+                            }
+                            x += 2;
+                        } else {
+                            for pdy in dy..(dy + 2).min(h) {
+                                pixels[(pdy * width + x) as usize] =
+                                    integrator.radiance(scene, &ray(x, y0 + pdy), &mut counters);
+                            }
+                            x += 1;
+                        }
                     }
                 }
             }

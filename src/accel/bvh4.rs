@@ -242,6 +242,89 @@ impl Bvh4 {
         }
     }
 
+    /// Traverses for four rays at once (a packet whose directions share their signs, so that
+    /// they share near planes): `leaf(child, count, rays)` handles a leaf for the rays in the
+    /// bit mask `rays` and may lower their bounds in `t_max`. A leaf is visited for exactly the
+    /// rays that enter its box, so per-ray results equal the single-ray walk's (up to ties,
+    /// which the leaf callback must break by itself).
+    #[inline]
+    pub fn walk_packet(
+        &self,
+        p: &Packet4,
+        t_min: f32,
+        t_max: &mut Vec4,
+        mut leaf: impl FnMut(u32, u32, u32, &mut Vec4),
+    ) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = [PacketEntry::default(); STACK];
+        let mut sp = 0usize;
+        let mut cur = PacketEntry {
+            child: 0,
+            count: 0,
+            rays: 0b1111,
+            t: t_min,
+        };
+        loop {
+            if cur.count > 0 {
+                leaf(cur.child, cur.count, cur.rays, t_max);
+            } else {
+                let n = &self.nodes[cur.child as usize];
+                let mut hits = [PacketEntry::default(); 4];
+                let mut k = 0;
+                for slot in 0..4 {
+                    if !n.is_used(slot) {
+                        continue;
+                    }
+                    let (tnear, mask) = p.test(n, slot, t_min, *t_max);
+                    let rays = mask & cur.rays;
+                    if rays != 0 {
+                        let mut t = f32::INFINITY;
+                        for lane in 0..4 {
+                            if rays >> lane & 1 == 1 {
+                                t = t.min(tnear[lane]);
+                            }
+                        }
+                        hits[k] = PacketEntry {
+                            child: n.child[slot],
+                            count: n.count[slot],
+                            rays,
+                            t,
+                        };
+                        k += 1;
+                    }
+                }
+                if k > 0 {
+                    sort_packet_entries(&mut hits[..k]);
+                    for e in hits[1..k].iter().rev() {
+                        if sp < STACK {
+                            stack[sp] = *e;
+                            sp += 1;
+                        }
+                    }
+                    cur = hits[0];
+                    continue;
+                }
+            }
+            loop {
+                if sp == 0 {
+                    return;
+                }
+                sp -= 1;
+                let e = stack[sp];
+                // Worth visiting while some of its rays may still find something nearer.
+                let bound = (0..4)
+                    .filter(|&l| e.rays >> l & 1 == 1)
+                    .fold(f32::NEG_INFINITY, |m, l| m.max(t_max[l]));
+                if e.t <= bound {
+                    cur = e;
+                    break;
+                }
+            }
+        }
+    }
+
     /// Whether any primitive is hit inside `range`; stops at the first.
     #[inline]
     pub fn any_hit(
@@ -411,6 +494,73 @@ impl Bvh4 {
             },
             max_leaf_size: max_leaf,
             sah_cost: cost,
+        }
+    }
+}
+
+/// Four rays' slab-test terms, lane `i` for ray `i`.
+pub struct Packet4 {
+    near: [usize; 3],
+    inv: [Vec4; 3],
+    oi: [Vec4; 3],
+}
+
+impl Packet4 {
+    /// `None` when the rays' directions differ in sign on some axis.
+    pub fn new(rays: &[Ray; 4]) -> Option<Packet4> {
+        let inv = rays.map(|r| safe_recip(r.dir));
+        let mut near = [0usize; 3];
+        for (k, slot) in near.iter_mut().enumerate() {
+            let positive = inv.map(|i| i[k] >= 0.0);
+            if positive.iter().any(|&p| p != positive[0]) {
+                return None;
+            }
+            *slot = if positive[0] { 2 * k } else { 2 * k + 1 };
+        }
+        let lanes = |f: &dyn Fn(usize) -> f32| Vec4::new(f(0), f(1), f(2), f(3));
+        let axis = |k: usize| lanes(&|i| inv[i][k]);
+        let oi = |k: usize| lanes(&|i| rays[i].origin[k] * inv[i][k]);
+        Some(Packet4 {
+            near,
+            inv: [axis(0), axis(1), axis(2)],
+            oi: [oi(0), oi(1), oi(2)],
+        })
+    }
+
+    /// Entry distances of the four rays into child `slot`'s box, and a mask of the rays that
+    /// enter it within `(t_min, t_max)`. Per lane, the same arithmetic as `RaySetup::test`.
+    #[inline(always)]
+    fn test(&self, n: &Node4, slot: usize, t_min: f32, t_max: Vec4) -> (Vec4, u32) {
+        let mut tnear = Vec4::splat(t_min);
+        let mut tfar = t_max;
+        for k in 0..3 {
+            let nr = self.near[k];
+            let lo = Vec4::splat(n.bounds[nr][slot]) * self.inv[k] - self.oi[k];
+            let hi = Vec4::splat(n.bounds[nr ^ 1][slot]) * self.inv[k] - self.oi[k];
+            tnear = tnear.max(lo);
+            tfar = tfar.min(hi);
+        }
+        (tnear, tnear.cmple(tfar).bitmask())
+    }
+}
+
+#[derive(Clone, Copy, Default)]
+struct PacketEntry {
+    child: u32,
+    count: u32,
+    /// The rays that enter it.
+    rays: u32,
+    /// The nearest of their entry distances.
+    t: f32,
+}
+
+#[inline(always)]
+fn sort_packet_entries(v: &mut [PacketEntry]) {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && v[j - 1].t > v[j].t {
+            v.swap(j - 1, j);
+            j -= 1;
         }
     }
 }

@@ -5,8 +5,8 @@ mod whitted;
 
 pub use whitted::Whitted;
 
-use crate::math::{Ray, Vec3};
-use crate::scene::Scene;
+use crate::math::{Interval, Ray, Vec3};
+use crate::scene::{Hit, Scene};
 
 /// Counts of rays traced, by kind, for `--stats` and the summary line.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -29,6 +29,19 @@ impl RayCounters {
 }
 
 pub trait Integrator: Sync {
-    /// The colour seen along camera ray `ray` (unit direction).
-    fn radiance(&self, scene: &Scene, ray: &Ray, counters: &mut RayCounters) -> Vec3;
+    /// The colour seen along camera ray `ray` (unit direction), whose nearest hit in front of the
+    /// camera is `hit` (the render loop finds camera hits four at a time).
+    fn radiance_from(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        hit: Option<Hit>,
+        counters: &mut RayCounters,
+    ) -> Vec3;
+
+    /// The colour seen along camera ray `ray`.
+    fn radiance(&self, scene: &Scene, ray: &Ray, counters: &mut RayCounters) -> Vec3 {
+        let hit = scene.closest_hit(ray, Interval::POSITIVE);
+        self.radiance_from(scene, ray, hit, counters)
+    }
 }

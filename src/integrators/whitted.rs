@@ -14,7 +14,7 @@
 
 use super::{Integrator, RayCounters};
 use crate::math::{reflect, Interval, Ray, Vec3, RAY_EPSILON};
-use crate::scene::Scene;
+use crate::scene::{Hit, Scene};
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Whitted {
@@ -37,7 +37,19 @@ impl Whitted {
         bounce: u32,
         counters: &mut RayCounters,
     ) -> Vec3 {
-        let Some(hit) = scene.closest_hit(ray, range) else {
+        self.shade(scene, ray, scene.closest_hit(ray, range), bounce, counters)
+    }
+
+    /// The colour of `ray`'s nearest hit `hit`, found by the caller.
+    fn shade(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        hit: Option<Hit>,
+        bounce: u32,
+        counters: &mut RayCounters,
+    ) -> Vec3 {
+        let Some(hit) = hit else {
             return Vec3::ZERO;
         };
         let sp = scene.surface(ray, &hit);
@@ -87,8 +99,14 @@ impl Whitted {
 }
 
 impl Integrator for Whitted {
-    fn radiance(&self, scene: &Scene, ray: &Ray, counters: &mut RayCounters) -> Vec3 {
+    fn radiance_from(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        hit: Option<Hit>,
+        counters: &mut RayCounters,
+    ) -> Vec3 {
         counters.camera += 1;
-        self.trace(scene, ray, Interval::POSITIVE, 0, counters)
+        self.shade(scene, ray, hit, 0, counters)
     }
 }

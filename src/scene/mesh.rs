@@ -3,10 +3,36 @@
 //! per-triangle arrays use the same numbering, padded to whole blocks. The blocks are the only
 //! copy of the geometry: about 64 bytes a triangle in all, with the BVH.
 
+use crate::accel::bvh4::Packet4;
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
-use crate::math::{Aabb, Interval, Ray};
+use crate::math::{Aabb, Interval, Ray, Vec4};
 use crate::scene::PrimInfo;
+
+/// A hit on the mesh: triangle index, distance, and barycentrics `u`, `v`.
+pub type MeshHit = (u32, f32, f32, f32);
+
+/// The nearest hit so far of one ray.
+#[derive(Clone, Copy, Debug)]
+struct Best {
+    index: u32,
+    t: f32,
+    u: f32,
+    v: f32,
+}
+
+const NO_HIT: u32 = u32::MAX;
+
+impl Best {
+    fn none(t_max: f32) -> Best {
+        Best {
+            index: NO_HIT,
+            t: t_max,
+            u: 0.0,
+            v: 0.0,
+        }
+    }
+}
 
 /// Leaves of at most one block, costed per block by the SAH.
 const POLICY: LeafPolicy = LeafPolicy { max: 4, width: 4 };
@@ -113,29 +139,70 @@ impl Mesh {
         Ok(())
     }
 
-    /// The nearest hit `(index, t, u, v)` inside `range`.
+    /// The nearest hit `(index, t, u, v)` inside `range`. Of hits at the same distance the
+    /// lowest index wins, so the answer does not depend on the order leaves are visited in.
     #[inline]
-    pub fn closest(&self, ray: &Ray, range: Interval) -> Option<(u32, f32, f32, f32)> {
+    pub fn closest(&self, ray: &Ray, range: Interval) -> Option<MeshHit> {
         let r4 = Ray4::new(ray);
-        let blocks = &self.blocks[..];
-        let mut uv = (0.0, 0.0);
-        let (index, t) = self.bvh.closest_leaf(ray, range, |block, _, t_max| {
-            let (mut mask, t, u, v) = blocks[block as usize].intersect(&r4, range.min, t_max);
-            let mut best = None;
-            let mut t_best = t_max;
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                if t[lane] < t_best {
-                    t_best = t[lane];
-                    best = Some(lane);
-                }
-            }
-            let lane = best?;
-            uv = (u[lane], v[lane]);
-            Some((4 * block + lane as u32, t_best))
+        let mut best = Best::none(range.max);
+        self.bvh.closest_leaf(ray, range, |block, _, _| {
+            self.leaf_hit(block, &r4, range.min, &mut best)
+                .then_some((best.index, best.t))
         })?;
-        Some((index, t, uv.0, uv.1))
+        Some((best.index, best.t, best.u, best.v))
+    }
+
+    /// The nearest hits of four rays at once, each as `closest` would give it; `None` when the
+    /// rays do not make a packet (their directions differ in sign).
+    #[inline]
+    pub fn closest4(&self, rays: &[Ray; 4], range: Interval) -> Option<[Option<MeshHit>; 4]> {
+        let packet = Packet4::new(rays)?;
+        let r4 = rays.map(|r| Ray4::new(&r));
+        let mut best = [Best::none(range.max); 4];
+        let mut t_max = Vec4::splat(range.max);
+        self.bvh.walk_packet(
+            &packet,
+            range.min,
+            &mut t_max,
+            |block, _, mut lanes, t_max| {
+                while lanes != 0 {
+                    let i = lanes.trailing_zeros() as usize;
+                    lanes &= lanes - 1;
+                    if self.leaf_hit(block, &r4[i], range.min, &mut best[i]) {
+                        t_max[i] = best[i].t;
+                    }
+                }
+            },
+        );
+        Some(best.map(|b| (b.index != NO_HIT).then_some((b.index, b.t, b.u, b.v))))
+    }
+
+    /// Tests block `block` against one ray, improving `best`; whether it did.
+    #[inline(always)]
+    fn leaf_hit(&self, block: u32, r4: &Ray4, t_min: f32, best: &mut Best) -> bool {
+        // Inclusive of the best distance so far, for the tie rule; open while there is none.
+        let bound = if best.index == NO_HIT {
+            best.t
+        } else {
+            best.t.next_up()
+        };
+        let (mut mask, t, u, v) = self.blocks[block as usize].intersect(r4, t_min, bound);
+        let mut improved = false;
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let index = 4 * block + lane as u32;
+            if t[lane] < best.t || (t[lane] == best.t && index < best.index) {
+                *best = Best {
+                    index,
+                    t: t[lane],
+                    u: u[lane],
+                    v: v[lane],
+                };
+                improved = true;
+            }
+        }
+        improved
     }
 
     #[inline]

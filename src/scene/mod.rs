@@ -142,6 +142,39 @@ impl Scene {
         best
     }
 
+    /// The nearest hits of four rays, each exactly as `closest_hit` gives it; traced as one
+    /// packet when their directions share signs (coherent camera rays do).
+    #[inline]
+    pub fn closest_hit4(&self, rays: &[Ray; 4], range: Interval) -> [Option<Hit>; 4] {
+        let Some(tris) = self.triangles.closest4(rays, range) else {
+            return rays.map(|r| self.closest_hit(&r, range));
+        };
+        let mut out = [None; 4];
+        for i in 0..4 {
+            let mut range = range;
+            if let Some((index, t, u, v)) = tris[i] {
+                range.max = t;
+                out[i] = Some(Hit {
+                    t,
+                    kind: Kind::Triangle,
+                    index,
+                    u,
+                    v,
+                });
+            }
+            if let Some((index, t, u, v)) = self.spheres.closest(&rays[i], range) {
+                out[i] = Some(Hit {
+                    t,
+                    kind: Kind::Sphere,
+                    index,
+                    u,
+                    v,
+                });
+            }
+        }
+        out
+    }
+
     /// Whether anything blocks the ray inside `range`.
     #[inline]
     pub fn occluded(&self, ray: &Ray, range: Interval) -> bool {

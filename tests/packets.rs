@@ -1,0 +1,91 @@
+//! Camera rays traced four at a time give exactly what one at a time gives: same primitive,
+//! same distance, same barycentrics, bit for bit.
+
+use glint::math::{Interval, Ray, Vec3};
+use glint::scene::BuildOptions;
+
+fn scene(text: &str) -> glint::Scene {
+    let (_, scene, diags) = glint::load_str(
+        "p.test",
+        text.as_bytes().to_vec(),
+        BuildOptions {
+            validate_bvh: true,
+            ..Default::default()
+        },
+    );
+    scene.unwrap_or_else(|| panic!("{:?}", diags.items))
+}
+
+fn check(scene: &glint::Scene, quads: &[[Ray; 4]]) {
+    for (k, q) in quads.iter().enumerate() {
+        let four = scene.closest_hit4(q, Interval::POSITIVE);
+        for i in 0..4 {
+            let one = scene.closest_hit(&q[i], Interval::POSITIVE);
+            let key = |h: Option<glint::scene::Hit>| {
+                h.map(|h| (h.kind, h.index, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))
+            };
+            assert_eq!(key(four[i]), key(one), "quad {k}, ray {i}");
+        }
+    }
+}
+
+/// 2x2 pixel blocks over the whole image, as the render loop makes them.
+fn camera_quads(s: &glint::Scene, w: u32, h: u32) -> Vec<[Ray; 4]> {
+    let r = |x: u32, y: u32| s.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h);
+    (0..h / 2)
+        .flat_map(|by| (0..w / 2).map(move |bx| (bx, by)))
+        .map(|(bx, by)| {
+            [
+                r(2 * bx, 2 * by),
+                r(2 * bx + 1, 2 * by),
+                r(2 * bx, 2 * by + 1),
+                r(2 * bx + 1, 2 * by + 1),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn terrain_camera_packets_match_single_rays() {
+    let s = scene(&glint::generate::terrain(20_000));
+    check(&s, &camera_quads(&s, 160, 120));
+}
+
+#[test]
+fn mixed_scene_with_spheres_and_incoherent_packets() {
+    let mut text = String::from("size 64 48\ncamera 0 0 6 0 0 0 0 1 0 50\n");
+    text.push_str(
+        &glint::generate::terrain(2_000)
+            .lines()
+            .skip(3)
+            .filter(|l| !l.starts_with("size") && !l.starts_with("camera"))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    );
+    text.push_str("\nsphere 0 1 0 1.5\nsphere 2 0.5 1 0.7\nscale 2 1 1\nsphere -2 1 -1 0.8\n");
+    let s = scene(&text);
+    check(&s, &camera_quads(&s, 64, 48));
+    // Packets whose rays point every which way (they fall back to single rays) and packets of
+    // parallel rays from different origins.
+    let mut seed = 7u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+    };
+    let quads: Vec<[Ray; 4]> = (0..500)
+        .map(|_| {
+            let d = Vec3::new(next(), next() - 1.0, next()).normalize();
+            let o = Vec3::new(next() * 5.0, 6.0, next() * 5.0);
+            [0, 1, 2, 3].map(|i| {
+                if i == 3 && next() > 0.5 {
+                    Ray::new(o, Vec3::new(next(), next(), next()).normalize())
+                } else {
+                    Ray::new(o + Vec3::new(0.1 * i as f32, 0.0, 0.05 * i as f32), d)
+                }
+            })
+        })
+        .collect();
+    check(&s, &quads);
+}
