@@ -345,24 +345,33 @@ fn main() {
                 .collect()
         })
         .collect();
-    // Glint's own packets: 2x2 pixel blocks, as its render loop traces camera rays.
-    let quads: Vec<[Ray; 4]> = (0..h / 2)
-        .flat_map(|by| (0..w / 2).map(move |bx| (bx, by)))
+    // Glint's own packets: 4x4 pixel blocks of four 2x2 quads, as its render loop traces them.
+    let packets: Vec<[[Ray; 4]; 4]> = (0..h / 4)
+        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
         .map(|(bx, by)| {
-            let at = |dx: u32, dy: u32| rays[((2 * by + dy) * w + 2 * bx + dx) as usize];
-            [at(0, 0), at(1, 0), at(0, 1), at(1, 1)]
+            let at = |dx: u32, dy: u32| rays[((4 * by + dy) * w + 4 * bx + dx) as usize];
+            let quad = |qx: u32, qy: u32| {
+                [
+                    at(qx, qy),
+                    at(qx + 1, qy),
+                    at(qx, qy + 1),
+                    at(qx + 1, qy + 1),
+                ]
+            };
+            [quad(0, 0), quad(2, 0), quad(0, 2), quad(2, 2)]
         })
         .collect();
     let g_quad = pool.install(|| {
         time(7, || {
-            let n: usize = quads
-                .par_chunks(256)
+            let n: usize = packets
+                .par_chunks(64)
                 .map(|c| {
                     c.iter()
-                        .map(|q| {
+                        .map(|p| {
                             scene
-                                .closest_hit4(q, Interval::POSITIVE)
+                                .closest_hits(p, Interval::POSITIVE)
                                 .iter()
+                                .flatten()
                                 .filter(|h| h.is_some())
                                 .count()
                         })
@@ -409,7 +418,7 @@ fn main() {
     });
     println!("camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(rays.len(), g_cam), mrays(rays.len(), e_cam), e_cam / g_cam);
     println!(
-        "                 Glint 2x2 packets {:6.2} Mrays/s ({:.2}x of rtcIntersect1)   Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint packets at {:.2}x of it",
+        "                 Glint 4x4 packets {:6.2} Mrays/s ({:.2}x of rtcIntersect1)   Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint packets at {:.2}x of it",
         mrays(rays.len(), g_quad),
         e_cam / g_quad,
         mrays(rays.len(), e_pkt),

@@ -85,25 +85,39 @@ fn render_in_pool(
             };
             for x0 in (0..width).step_by(TILE as usize) {
                 let x1 = (x0 + TILE).min(width);
-                // Camera rays go four at a time, as 2x2 pixel blocks (one packet); an odd row or
-                // column left at the image's edge goes one ray at a time.
-                for dy in (0..h).step_by(2) {
+                // Camera rays go sixteen at a time, as 4x4 pixel blocks of four 2x2 quads (one
+                // packet); what is left at the image's edges goes one ray at a time.
+                for dy in (0..h).step_by(4) {
                     if cancelled() {
                         return (counters, false);
                     }
                     let mut x = x0;
                     while x < x1 {
-                        if x + 1 < x1 && dy + 1 < h {
-                            let at = [(x, dy), (x + 1, dy), (x, dy + 1), (x + 1, dy + 1)];
-                            let rays = at.map(|(px, pdy)| ray(px, y0 + pdy));
-                            let hits = scene.closest_hit4(&rays, Interval::POSITIVE);
-                            for ((px, pdy), (r, hit)) in at.into_iter().zip(rays.iter().zip(hits)) {
-                                pixels[(pdy * width + px) as usize] =
-                                    integrator.radiance_from(scene, r, hit, &mut counters);
+                        if dy + 4 <= h && x + 4 <= x1 {
+                            let origins = [(x, dy), (x + 2, dy), (x, dy + 2), (x + 2, dy + 2)];
+                            let quads = origins.map(|(qx, qy)| {
+                                [
+                                    ray(qx, y0 + qy),
+                                    ray(qx + 1, y0 + qy),
+                                    ray(qx, y0 + qy + 1),
+                                    ray(qx + 1, y0 + qy + 1),
+                                ]
+                            });
+                            let hits = scene.closest_hits(&quads, Interval::POSITIVE);
+                            for (q, &(qx, qy)) in origins.iter().enumerate() {
+                                for i in 0..4u32 {
+                                    let (px, py) = (qx + i % 2, qy + i / 2);
+                                    pixels[(py * width + px) as usize] = integrator.radiance_from(
+                                        scene,
+                                        &quads[q][i as usize],
+                                        hits[q][i as usize],
+                                        &mut counters,
+                                    );
+                                }
                             }
-                            x += 2;
+                            x += 4;
                         } else {
-                            for pdy in dy..(dy + 2).min(h) {
+                            for pdy in dy..(dy + 4).min(h) {
                                 pixels[(pdy * width + x) as usize] =
                                     integrator.radiance(scene, &ray(x, y0 + pdy), &mut counters);
                             }

@@ -16,15 +16,27 @@ fn scene(text: &str) -> glint::Scene {
     scene.unwrap_or_else(|| panic!("{:?}", diags.items))
 }
 
+fn key(h: Option<glint::scene::Hit>) -> Option<(glint::scene::Kind, u32, u32, u32, u32)> {
+    h.map(|h| (h.kind, h.index, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))
+}
+
+/// Each quad alone as a packet, and runs of four quads as one packet, against single rays.
 fn check(scene: &glint::Scene, quads: &[[Ray; 4]]) {
     for (k, q) in quads.iter().enumerate() {
-        let four = scene.closest_hit4(q, Interval::POSITIVE);
+        let packet = scene.closest_hits(&[*q], Interval::POSITIVE);
         for i in 0..4 {
             let one = scene.closest_hit(&q[i], Interval::POSITIVE);
-            let key = |h: Option<glint::scene::Hit>| {
-                h.map(|h| (h.kind, h.index, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))
-            };
-            assert_eq!(key(four[i]), key(one), "quad {k}, ray {i}");
+            assert_eq!(key(packet[0][i]), key(one), "quad {k}, ray {i}");
+        }
+    }
+    for (k, group) in quads.chunks_exact(4).enumerate() {
+        let group = [group[0], group[1], group[2], group[3]];
+        let packet = scene.closest_hits(&group, Interval::POSITIVE);
+        for q in 0..4 {
+            for i in 0..4 {
+                let one = scene.closest_hit(&group[q][i], Interval::POSITIVE);
+                assert_eq!(key(packet[q][i]), key(one), "group {k}, quad {q}, ray {i}");
+            }
         }
     }
 }

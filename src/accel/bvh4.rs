@@ -242,20 +242,22 @@ impl Bvh4 {
         }
     }
 
-    /// Traverses for four rays at once (a packet whose directions share their signs, so that
-    /// they share near planes): `leaf(child, count, rays)` handles a leaf for the rays in the
-    /// bit mask `rays` and may lower their bounds in `t_max`. A leaf is visited for exactly the
-    /// rays that enter its box, so per-ray results equal the single-ray walk's (up to ties,
-    /// which the leaf callback must break by itself).
+    /// Traverses for a packet of `N` quads of rays at once: `leaf(child, count, rays, t_max)`
+    /// handles a leaf for the rays in the bit mask `rays` (bit `4 * q + i` is ray `i` of quad
+    /// `q`) and may lower their bounds in `t_max`. `rays` starts as the rays to trace. A leaf is
+    /// visited for exactly the rays that enter its box, with the same arithmetic per ray as the
+    /// single-ray walk, so per-ray results are the single-ray ones (up to ties between equally
+    /// near primitives, which the leaf callback must break by itself).
     #[inline]
-    pub fn walk_packet(
+    pub fn walk_packet<const N: usize>(
         &self,
-        p: &Packet4,
+        p: &[Quad; N],
+        rays: u32,
         t_min: f32,
-        t_max: &mut Vec4,
-        mut leaf: impl FnMut(u32, u32, u32, &mut Vec4),
+        t_max: &mut [Vec4; N],
+        mut leaf: impl FnMut(u32, u32, u32, &mut [Vec4; N]),
     ) {
-        if self.nodes.is_empty() {
+        if self.nodes.is_empty() || rays == 0 {
             return;
         }
         let mut stack = [PacketEntry::default(); STACK];
@@ -263,7 +265,7 @@ impl Bvh4 {
         let mut cur = PacketEntry {
             child: 0,
             count: 0,
-            rays: 0b1111,
+            rays,
             t: t_min,
         };
         loop {
@@ -277,15 +279,32 @@ impl Bvh4 {
                     if !n.is_used(slot) {
                         continue;
                     }
-                    let (tnear, mask) = p.test(n, slot, t_min, *t_max);
+                    let mut mask = 0u32;
+                    let mut t = f32::INFINITY;
+                    for (q, quad) in p.iter().enumerate() {
+                        if cur.rays >> (4 * q) & 0xF == 0 {
+                            continue;
+                        }
+                        let (tnear, hit) = quad.test(n, slot, t_min, t_max[q]);
+                        mask |= hit << (4 * q);
+                        if hit != 0 {
+                            t = t.min(
+                                Vec4::select(
+                                    glam::BVec4A::from_array([
+                                        hit & 1 != 0,
+                                        hit & 2 != 0,
+                                        hit & 4 != 0,
+                                        hit & 8 != 0,
+                                    ]),
+                                    tnear,
+                                    Vec4::INFINITY,
+                                )
+                                .min_element(),
+                            );
+                        }
+                    }
                     let rays = mask & cur.rays;
                     if rays != 0 {
-                        let mut t = f32::INFINITY;
-                        for lane in 0..4 {
-                            if rays >> lane & 1 == 1 {
-                                t = t.min(tnear[lane]);
-                            }
-                        }
                         hits[k] = PacketEntry {
                             child: n.child[slot],
                             count: n.count[slot],
@@ -314,9 +333,13 @@ impl Bvh4 {
                 sp -= 1;
                 let e = stack[sp];
                 // Worth visiting while some of its rays may still find something nearer.
-                let bound = (0..4)
-                    .filter(|&l| e.rays >> l & 1 == 1)
-                    .fold(f32::NEG_INFINITY, |m, l| m.max(t_max[l]));
+                let mut bound = f32::NEG_INFINITY;
+                let mut m = e.rays;
+                while m != 0 {
+                    let r = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    bound = bound.max(t_max[r / 4][r % 4]);
+                }
                 if e.t <= bound {
                     cur = e;
                     break;
@@ -498,16 +521,17 @@ impl Bvh4 {
     }
 }
 
-/// Four rays' slab-test terms, lane `i` for ray `i`.
-pub struct Packet4 {
+/// Four rays' slab-test terms, lane `i` for ray `i`: a quad of a packet.
+#[derive(Clone, Copy, Debug)]
+pub struct Quad {
     near: [usize; 3],
     inv: [Vec4; 3],
     oi: [Vec4; 3],
 }
 
-impl Packet4 {
+impl Quad {
     /// `None` when the rays' directions differ in sign on some axis.
-    pub fn new(rays: &[Ray; 4]) -> Option<Packet4> {
+    pub fn new(rays: &[Ray; 4]) -> Option<Quad> {
         let inv = rays.map(|r| safe_recip(r.dir));
         let mut near = [0usize; 3];
         for (k, slot) in near.iter_mut().enumerate() {
@@ -520,7 +544,7 @@ impl Packet4 {
         let lanes = |f: &dyn Fn(usize) -> f32| Vec4::new(f(0), f(1), f(2), f(3));
         let axis = |k: usize| lanes(&|i| inv[i][k]);
         let oi = |k: usize| lanes(&|i| rays[i].origin[k] * inv[i][k]);
-        Some(Packet4 {
+        Some(Quad {
             near,
             inv: [axis(0), axis(1), axis(2)],
             oi: [oi(0), oi(1), oi(2)],

@@ -3,10 +3,10 @@
 //! per-triangle arrays use the same numbering, padded to whole blocks. The blocks are the only
 //! copy of the geometry: about 64 bytes a triangle in all, with the BVH.
 
-use crate::accel::bvh4::Packet4;
+use crate::accel::bvh4::Quad;
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
-use crate::math::{Aabb, Interval, Ray, Vec4};
+use crate::math::{Aabb, Interval, Ray, Vec3, Vec4};
 use crate::scene::PrimInfo;
 
 /// A hit on the mesh: triangle index, distance, and barycentrics `u`, `v`.
@@ -152,29 +152,52 @@ impl Mesh {
         Some((best.index, best.t, best.u, best.v))
     }
 
-    /// The nearest hits of four rays at once, each as `closest` would give it; `None` when the
-    /// rays do not make a packet (their directions differ in sign).
+    /// The nearest hits of `4 * N` rays at once (quad `q` holds rays `4q..4q + 4`), each as
+    /// `closest` would give it. A quad whose directions differ in sign is traced ray by ray.
     #[inline]
-    pub fn closest4(&self, rays: &[Ray; 4], range: Interval) -> Option<[Option<MeshHit>; 4]> {
-        let packet = Packet4::new(rays)?;
-        let r4 = rays.map(|r| Ray4::new(&r));
-        let mut best = [Best::none(range.max); 4];
-        let mut t_max = Vec4::splat(range.max);
+    pub fn closest_packet<const N: usize>(
+        &self,
+        quads: &[[Ray; 4]; N],
+        range: Interval,
+    ) -> [[Option<MeshHit>; 4]; N] {
+        let placeholder = Quad::new(&[Ray::new(Vec3::ZERO, Vec3::ONE); 4]).expect("one direction");
+        let mut packet = [placeholder; N];
+        let mut rays = 0u32;
+        let mut out = [[None; 4]; N];
+        for (q, quad) in quads.iter().enumerate() {
+            match Quad::new(quad) {
+                Some(p) => {
+                    packet[q] = p;
+                    rays |= 0xF << (4 * q);
+                }
+                None => out[q] = quad.map(|r| self.closest(&r, range)),
+            }
+        }
+        let r4 = quads.map(|q| q.map(|r| Ray4::new(&r)));
+        let mut best = [[Best::none(range.max); 4]; N];
+        let mut t_max = [Vec4::splat(range.max); N];
         self.bvh.walk_packet(
             &packet,
+            rays,
             range.min,
             &mut t_max,
             |block, _, mut lanes, t_max| {
                 while lanes != 0 {
-                    let i = lanes.trailing_zeros() as usize;
+                    let r = lanes.trailing_zeros() as usize;
                     lanes &= lanes - 1;
-                    if self.leaf_hit(block, &r4[i], range.min, &mut best[i]) {
-                        t_max[i] = best[i].t;
+                    let (q, i) = (r / 4, r % 4);
+                    if self.leaf_hit(block, &r4[q][i], range.min, &mut best[q][i]) {
+                        t_max[q][i] = best[q][i].t;
                     }
                 }
             },
         );
-        Some(best.map(|b| (b.index != NO_HIT).then_some((b.index, b.t, b.u, b.v))))
+        for q in 0..N {
+            if rays >> (4 * q) & 0xF != 0 {
+                out[q] = best[q].map(|b| (b.index != NO_HIT).then_some((b.index, b.t, b.u, b.v)));
+            }
+        }
+        out
     }
 
     /// Tests block `block` against one ray, improving `best`; whether it did.

@@ -142,34 +142,38 @@ impl Scene {
         best
     }
 
-    /// The nearest hits of four rays, each exactly as `closest_hit` gives it; traced as one
-    /// packet when their directions share signs (coherent camera rays do).
+    /// The nearest hits of `N` quads of rays, each exactly as `closest_hit` gives it; traced
+    /// as one packet (coherent camera rays make good ones).
     #[inline]
-    pub fn closest_hit4(&self, rays: &[Ray; 4], range: Interval) -> [Option<Hit>; 4] {
-        let Some(tris) = self.triangles.closest4(rays, range) else {
-            return rays.map(|r| self.closest_hit(&r, range));
-        };
-        let mut out = [None; 4];
-        for i in 0..4 {
-            let mut range = range;
-            if let Some((index, t, u, v)) = tris[i] {
-                range.max = t;
-                out[i] = Some(Hit {
-                    t,
-                    kind: Kind::Triangle,
-                    index,
-                    u,
-                    v,
-                });
-            }
-            if let Some((index, t, u, v)) = self.spheres.closest(&rays[i], range) {
-                out[i] = Some(Hit {
-                    t,
-                    kind: Kind::Sphere,
-                    index,
-                    u,
-                    v,
-                });
+    pub fn closest_hits<const N: usize>(
+        &self,
+        quads: &[[Ray; 4]; N],
+        range: Interval,
+    ) -> [[Option<Hit>; 4]; N] {
+        let tris = self.triangles.closest_packet(quads, range);
+        let mut out = [[None; 4]; N];
+        for q in 0..N {
+            for i in 0..4 {
+                let mut range = range;
+                if let Some((index, t, u, v)) = tris[q][i] {
+                    range.max = t;
+                    out[q][i] = Some(Hit {
+                        t,
+                        kind: Kind::Triangle,
+                        index,
+                        u,
+                        v,
+                    });
+                }
+                if let Some((index, t, u, v)) = self.spheres.closest(&quads[q][i], range) {
+                    out[q][i] = Some(Hit {
+                        t,
+                        kind: Kind::Sphere,
+                        index,
+                        u,
+                        v,
+                    });
+                }
             }
         }
         out
