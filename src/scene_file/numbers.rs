@@ -139,7 +139,27 @@ pub fn parse_int(s: &[u8]) -> Result<i64, NumError> {
         Some(b'+') => (false, &s[1..]),
         _ => (false, s),
     };
-    if digits.is_empty() || !digits.iter().all(u8::is_ascii_digit) {
+    if digits.is_empty() {
+        return Err(NumError::NotAnInteger);
+    }
+    // Up to 18 digits cannot overflow an i64: one pass, no checked arithmetic.
+    let mut v: i64 = 0;
+    for (k, &d) in digits.iter().enumerate() {
+        let digit = d.wrapping_sub(b'0');
+        if digit > 9 {
+            return Err(NumError::NotAnInteger);
+        }
+        if k == 18 {
+            return parse_long(digits, neg);
+        }
+        v = v * 10 + i64::from(digit);
+    }
+    Ok(if neg { -v } else { v })
+}
+
+/// The careful path for integers of 19 digits or more.
+fn parse_long(digits: &[u8], neg: bool) -> Result<i64, NumError> {
+    if !digits.iter().all(u8::is_ascii_digit) {
         return Err(NumError::NotAnInteger);
     }
     let mut v: i64 = 0;

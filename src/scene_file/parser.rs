@@ -38,6 +38,39 @@ pub const COMMANDS: &[(&str, &str)] = &[
     ("emission", "r g b"),
 ];
 
+/// The index in `COMMANDS` of a command name (a `match` compiles to a switch on the length
+/// and a few comparisons, where a scan would compare against every name).
+#[inline]
+fn lookup(word: &[u8]) -> Option<usize> {
+    Some(match word {
+        b"size" => 0,
+        b"maxdepth" => 1,
+        b"output" => 2,
+        b"camera" => 3,
+        b"sphere" => 4,
+        b"maxverts" => 5,
+        b"maxvertnorms" => 6,
+        b"vertex" => 7,
+        b"vertexnormal" => 8,
+        b"tri" => 9,
+        b"trinormal" => 10,
+        b"translate" => 11,
+        b"rotate" => 12,
+        b"scale" => 13,
+        b"pushTransform" => 14,
+        b"popTransform" => 15,
+        b"directional" => 16,
+        b"point" => 17,
+        b"attenuation" => 18,
+        b"ambient" => 19,
+        b"diffuse" => 20,
+        b"specular" => 21,
+        b"shininess" => 22,
+        b"emission" => 23,
+        _ => return None,
+    })
+}
+
 /// Errors beyond this many are counted but not kept.
 pub const MAX_ERRORS: usize = 50;
 
@@ -66,7 +99,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
     // many lines come before it, so locations are the same as a sequential parse gives.
     let chunks = split_lines(
         &source,
-        if source.len() >= PARALLEL_BYTES {
+        if source.len() >= PARALLEL_BYTES && rayon::current_num_threads() > 1 {
             rayon::current_num_threads() * 4
         } else {
             1
@@ -85,10 +118,17 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
         .zip(starts.par_iter())
         .map(|(&(a, b), &first_line)| parse_range(&source, a, b, first_line))
         .collect();
-    let mut commands = Vec::with_capacity(parsed.iter().map(|p| p.0.len()).sum());
+    let total: usize = parsed.iter().map(|p| p.0.len()).sum();
+    let mut commands: Vec<Command> = Vec::new();
     let (mut errors, mut kept) = (0usize, 0usize);
     for (cmds, d, e) in parsed {
-        commands.extend(cmds);
+        if commands.is_empty() {
+            // The first chunk's commands stay where they are.
+            commands = cmds;
+            commands.reserve(total - commands.len());
+        } else {
+            commands.extend(cmds);
+        }
         for item in d.items {
             if item.is_error() {
                 if kept == MAX_ERRORS {
@@ -384,7 +424,7 @@ impl<'a> LineParser<'a, '_> {
     fn command(&mut self) -> Option<CommandKind> {
         let tok = self.next_token()?;
         let word = &self.line[tok.0..tok.1];
-        let Some(&(name, args)) = COMMANDS.iter().find(|(n, _)| n.as_bytes() == word) else {
+        let Some(&(name, args)) = lookup(word).map(|i| &COMMANDS[i]) else {
             let Ok(shown) = std::str::from_utf8(word) else {
                 let span = self.span(tok);
                 let msg = format!(
@@ -557,6 +597,14 @@ mod tests {
                 len: 1
             }
         );
+    }
+
+    #[test]
+    fn lookup_knows_every_command_by_its_place() {
+        for (i, (name, _)) in COMMANDS.iter().enumerate() {
+            assert_eq!(lookup(name.as_bytes()), Some(i), "{name}");
+        }
+        assert_eq!(lookup(b"Sphere"), None);
     }
 
     #[test]
