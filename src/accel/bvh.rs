@@ -48,6 +48,30 @@ pub struct BvhStats {
     pub sah_cost: f64,
 }
 
+impl BvhStats {
+    pub(crate) fn new(
+        nodes: usize,
+        leaves: usize,
+        prims: usize,
+        max_leaf_size: usize,
+        max_depth: usize,
+        sah_cost: f64,
+    ) -> Self {
+        BvhStats {
+            nodes,
+            leaves,
+            max_depth,
+            mean_leaf_size: if leaves > 0 {
+                prims as f64 / leaves as f64
+            } else {
+                0.0
+            },
+            max_leaf_size,
+            sah_cost,
+        }
+    }
+}
+
 const BINS: usize = 16;
 const MAX_LEAF: usize = 8;
 
@@ -309,18 +333,7 @@ impl Bvh {
                 stack.push((n.offset as usize, depth + 1));
             }
         }
-        BvhStats {
-            nodes: self.nodes.len(),
-            leaves,
-            max_depth,
-            mean_leaf_size: if leaves > 0 {
-                prims as f64 / leaves as f64
-            } else {
-                0.0
-            },
-            max_leaf_size: max_leaf,
-            sah_cost: cost,
-        }
+        BvhStats::new(self.nodes.len(), leaves, prims, max_leaf, max_depth, cost)
     }
 }
 

@@ -215,16 +215,7 @@ impl Bvh4 {
                         };
                         k += 1;
                     }
-                    if k > 1 {
-                        sort_entries(&mut hits[..k]);
-                        for e in hits[1..k].iter().rev() {
-                            if sp < STACK {
-                                stack[sp] = *e;
-                                sp += 1;
-                            }
-                        }
-                    }
-                    cur = hits[0];
+                    cur = descend(&mut hits[..k], &mut stack, &mut sp, |e| e.t);
                     continue;
                 }
             }
@@ -315,14 +306,7 @@ impl Bvh4 {
                     }
                 }
                 if k > 0 {
-                    sort_packet_entries(&mut hits[..k]);
-                    for e in hits[1..k].iter().rev() {
-                        if sp < STACK {
-                            stack[sp] = *e;
-                            sp += 1;
-                        }
-                    }
-                    cur = hits[0];
+                    cur = descend(&mut hits[..k], &mut stack, &mut sp, |e| e.t);
                     continue;
                 }
             }
@@ -506,18 +490,7 @@ impl Bvh4 {
                 }
             }
         }
-        BvhStats {
-            nodes: self.nodes.len(),
-            leaves,
-            max_depth,
-            mean_leaf_size: if leaves > 0 {
-                prims as f64 / leaves as f64
-            } else {
-                0.0
-            },
-            max_leaf_size: max_leaf,
-            sah_cost: cost,
-        }
+        BvhStats::new(self.nodes.len(), leaves, prims, max_leaf, max_depth, cost)
     }
 }
 
@@ -578,17 +551,6 @@ struct PacketEntry {
     t: f32,
 }
 
-#[inline(always)]
-fn sort_packet_entries(v: &mut [PacketEntry]) {
-    for i in 1..v.len() {
-        let mut j = i;
-        while j > 0 && v[j - 1].t > v[j].t {
-            v.swap(j - 1, j);
-            j -= 1;
-        }
-    }
-}
-
 /// A traversal stack entry: an inner node (`count` 0) or a leaf, and where the ray enters it.
 #[derive(Clone, Copy, Default)]
 struct Entry {
@@ -597,15 +559,25 @@ struct Entry {
     t: f32,
 }
 
+/// The step both traversals take at an inner node: sorts the children hit (`hits`, not empty)
+/// nearest first by `t`, leaves all but the nearest on the stack (the farthest deepest), and
+/// returns the nearest, to be visited next.
 #[inline(always)]
-fn sort_entries(v: &mut [Entry]) {
-    for i in 1..v.len() {
+fn descend<T: Copy>(hits: &mut [T], stack: &mut [T], sp: &mut usize, t: impl Fn(&T) -> f32) -> T {
+    for i in 1..hits.len() {
         let mut j = i;
-        while j > 0 && v[j - 1].t > v[j].t {
-            v.swap(j - 1, j);
+        while j > 0 && t(&hits[j - 1]) > t(&hits[j]) {
+            hits.swap(j - 1, j);
             j -= 1;
         }
     }
+    for e in hits[1..].iter().rev() {
+        if *sp < stack.len() {
+            stack[*sp] = *e;
+            *sp += 1;
+        }
+    }
+    hits[0]
 }
 
 /// Fills node `out_index` with the (up to four) descendants of binary inner node `b`: its two
