@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use std::ffi::{c_char, c_void};
 mod common;
 
-use common::{pool, testscenes, time};
+use common::{count_parallel, pool, testscenes, time};
 
 #[allow(non_camel_case_types)]
 type RTCDevice = *mut c_void;
@@ -312,27 +312,15 @@ fn main() {
     let mrays = |n: usize, t: f64| n as f64 / t / 1e6;
     let g_cam = pool.install(|| {
         time(7, || {
-            let n: usize = rays
-                .par_chunks(1024)
-                .map(|c| {
-                    c.iter()
-                        .filter(|r| scene.closest_hit(r, Interval::POSITIVE).is_some())
-                        .count()
-                })
-                .sum();
+            let n = count_parallel(&rays, |r| {
+                scene.closest_hit(r, Interval::POSITIVE).is_some()
+            });
             std::hint::black_box(n);
         })
     });
     let e_cam = pool.install(|| {
         time(7, || {
-            let n: usize = rays
-                .par_chunks(1024)
-                .map(|c| {
-                    c.iter()
-                        .filter(|r| embree.intersect(r, f32::INFINITY).is_some())
-                        .count()
-                })
-                .sum();
+            let n = count_parallel(&rays, |r| embree.intersect(r, f32::INFINITY).is_some());
             std::hint::black_box(n);
         })
     });
@@ -392,27 +380,15 @@ fn main() {
     });
     let g_sh = pool.install(|| {
         time(7, || {
-            let n: usize = shadow
-                .par_chunks(1024)
-                .map(|c| {
-                    c.iter()
-                        .filter(|(r, d)| scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
-                        .count()
-                })
-                .sum();
+            let n = count_parallel(&shadow, |(r, d)| {
+                scene.occluded(r, Interval::new(RAY_EPSILON, *d))
+            });
             std::hint::black_box(n);
         })
     });
     let e_sh = pool.install(|| {
         time(7, || {
-            let n: usize = shadow
-                .par_chunks(1024)
-                .map(|c| {
-                    c.iter()
-                        .filter(|(r, d)| embree.occluded(r, RAY_EPSILON, *d))
-                        .count()
-                })
-                .sum();
+            let n = count_parallel(&shadow, |(r, d)| embree.occluded(r, RAY_EPSILON, *d));
             std::hint::black_box(n);
         })
     });

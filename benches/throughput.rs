@@ -7,10 +7,9 @@
 
 use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::BuildOptions;
-use rayon::prelude::*;
 mod common;
 
-use common::{pool, testscenes, time};
+use common::{count_parallel, pool, testscenes, time};
 use std::path::Path;
 use std::process::Command;
 
@@ -86,27 +85,17 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
         let pool = pool(threads);
         let t = pool.install(|| {
             time(5, || {
-                let n: usize = rays
-                    .par_chunks(1024)
-                    .map(|c| {
-                        c.iter()
-                            .filter(|r| scene.closest_hit(r, Interval::POSITIVE).is_some())
-                            .count()
-                    })
-                    .sum();
+                let n = count_parallel(&rays, |r| {
+                    scene.closest_hit(r, Interval::POSITIVE).is_some()
+                });
                 std::hint::black_box(n);
             })
         });
         let ts = pool.install(|| {
             time(5, || {
-                let n: usize = shadow
-                    .par_chunks(1024)
-                    .map(|c| {
-                        c.iter()
-                            .filter(|(r, d)| scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
-                            .count()
-                    })
-                    .sum();
+                let n = count_parallel(&shadow, |(r, d)| {
+                    scene.occluded(r, Interval::new(RAY_EPSILON, *d))
+                });
                 std::hint::black_box(n);
             })
         });

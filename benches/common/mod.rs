@@ -37,3 +37,12 @@ pub fn pool(threads: usize) -> rayon::ThreadPool {
         .build()
         .unwrap()
 }
+
+/// How many of `items` satisfy `f`, counted in parallel on the current pool.
+pub fn count_parallel<T: Sync>(items: &[T], f: impl Fn(&T) -> bool + Sync) -> usize {
+    use rayon::prelude::*;
+    items
+        .par_chunks(1024)
+        .map(|c| c.iter().filter(|x| f(x)).count())
+        .sum()
+}

@@ -30,6 +30,19 @@ pub struct BuildOptions {
     pub incomplete: bool,
 }
 
+/// What the commands create, in world space and file order.
+#[derive(Default)]
+struct Geometry {
+    triangles: Vec<Triangle>,
+    triangle_infos: Vec<PrimInfo>,
+    spheres: Vec<Sphere>,
+    sphere_infos: Vec<PrimInfo>,
+    /// World-space vertex normals of `trinormal` triangles.
+    shading_normals: Vec<[Vec3; 3]>,
+    materials: Vec<Material>,
+    lights: Vec<Light>,
+}
+
 struct Builder<'a> {
     desc: &'a SceneDesc,
     diags: Diagnostics,
@@ -42,13 +55,7 @@ struct Builder<'a> {
     vertex_normals: Vec<(Vec3, Vec3)>,
     max_verts: Option<(usize, bool)>,
     max_vert_norms: Option<(usize, bool)>,
-    triangles: Vec<Triangle>,
-    triangle_infos: Vec<PrimInfo>,
-    spheres: Vec<Sphere>,
-    sphere_infos: Vec<PrimInfo>,
-    shading_normals: Vec<[Vec3; 3]>,
-    materials: Vec<Material>,
-    lights: Vec<Light>,
+    geo: Geometry,
     size: Option<(u32, u32)>,
     camera: Option<Camera>,
     max_depth: u32,
@@ -87,13 +94,7 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         vertex_normals: Vec::new(),
         max_verts: None,
         max_vert_norms: None,
-        triangles: Vec::new(),
-        triangle_infos: Vec::new(),
-        spheres: Vec::new(),
-        sphere_infos: Vec::new(),
-        shading_normals: Vec::new(),
-        materials: Vec::new(),
-        lights: Vec::new(),
+        geo: Geometry::default(),
         size: None,
         camera: None,
         max_depth: DEFAULT_MAX_DEPTH,
@@ -162,10 +163,10 @@ impl Builder<'_> {
 
     fn material_index(&mut self) -> u32 {
         if self.material_dirty {
-            self.materials.push(self.material);
+            self.geo.materials.push(self.material);
             self.material_dirty = false;
         }
-        (self.materials.len() - 1) as u32
+        (self.geo.materials.len() - 1) as u32
     }
 
     fn set_material(&mut self, f: impl FnOnce(&mut Material)) {
@@ -329,8 +330,8 @@ impl Builder<'_> {
                 let nm = normal_matrices[p.transform as usize];
                 let ns =
                     p.v.map(|v| (nm * self.vertex_normals[v as usize].1).normalize_or_zero());
-                self.shading_normals.push(ns);
-                (self.shading_normals.len() - 1) as u32
+                self.geo.shading_normals.push(ns);
+                (self.geo.shading_normals.len() - 1) as u32
             } else {
                 PrimInfo::FLAT
             };
@@ -341,8 +342,8 @@ impl Builder<'_> {
         }
         let mut flags = keep.iter();
         tris.retain(|_| *flags.next().unwrap_or(&false));
-        self.triangles = tris;
-        self.triangle_infos = infos;
+        self.geo.triangles = tris;
+        self.geo.triangle_infos = infos;
     }
 
     fn command(&mut self, kind: &CommandKind, loc: Loc) {
@@ -404,8 +405,8 @@ impl Builder<'_> {
                 match Sphere::new(self.current, center, radius) {
                     Some(s) => {
                         let info = self.info(PrimInfo::FLAT);
-                        self.spheres.push(s);
-                        self.sphere_infos.push(info);
+                        self.geo.spheres.push(s);
+                        self.geo.sphere_infos.push(info);
                     }
                     None => self.error_line(loc, "this sphere's transform cannot be inverted"),
                 }
@@ -457,11 +458,11 @@ impl Builder<'_> {
                     self.error_line(loc, "a directional light needs a non-zero direction");
                     return;
                 }
-                self.lights.push(Light::Directional { direction: d.normalize(), color });
+                self.geo.lights.push(Light::Directional { direction: d.normalize(), color });
             }
             K::Point { position, color } => {
                 let position = self.current.transform_point3(position);
-                self.lights.push(Light::Point { position, color, attenuation: self.attenuation });
+                self.geo.lights.push(Light::Point { position, color, attenuation: self.attenuation });
             }
             K::Attenuation { constant, linear, quadratic } => {
                 if constant < 0.0 || linear < 0.0 || quadratic < 0.0 {
@@ -531,12 +532,13 @@ impl Builder<'_> {
                 "no 'camera' command: add 'camera fromx fromy fromz atx aty atz upx upy upz fovy'",
             ));
         }
-        let lit = !self.lights.is_empty()
+        let lit = !self.geo.lights.is_empty()
             || self
+                .geo
                 .materials
                 .iter()
                 .any(|m| m.emission.max_element() > 0.0 || m.ambient.max_element() > 0.0);
-        let empty = self.triangles.is_empty() && self.spheres.is_empty();
+        let empty = self.geo.triangles.is_empty() && self.geo.spheres.is_empty();
         if !lit && !empty {
             self.diags.push(Diagnostic::file_warning(
                 "the scene has no light and nothing emissive or ambient: the image will be black",
@@ -559,13 +561,7 @@ impl Builder<'_> {
             camera,
             max_depth: self.max_depth,
             output: self.output,
-            triangles: self.triangles,
-            triangle_infos: self.triangle_infos,
-            spheres: self.spheres,
-            sphere_infos: self.sphere_infos,
-            shading_normals: self.shading_normals,
-            materials: self.materials,
-            lights: self.lights,
+            geo: self.geo,
         };
         (Some(interpreted), self.diags)
     }
@@ -579,21 +575,15 @@ pub struct Interpreted {
     camera: Camera,
     max_depth: u32,
     output: Option<String>,
-    triangles: Vec<Triangle>,
-    triangle_infos: Vec<PrimInfo>,
-    spheres: Vec<Sphere>,
-    sphere_infos: Vec<PrimInfo>,
-    shading_normals: Vec<[Vec3; 3]>,
-    materials: Vec<Material>,
-    lights: Vec<Light>,
+    geo: Geometry,
 }
 
 impl Interpreted {
     /// Builds the BVHs. The diagnostics are new ones only (an internal error, a warning).
     pub fn assemble(self, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
         let mut diags = Diagnostics::default();
-        let triangles = Mesh::new(self.triangles, self.triangle_infos);
-        let spheres = Group::new(self.spheres, self.sphere_infos);
+        let triangles = Mesh::new(self.geo.triangles, self.geo.triangle_infos);
+        let spheres = Group::new(self.geo.spheres, self.geo.sphere_infos);
         if options.validate_bvh {
             for (what, check) in [
                 ("triangle", triangles.validate()),
@@ -615,9 +605,9 @@ impl Interpreted {
             camera: self.camera,
             triangles,
             spheres,
-            vertex_normals: self.shading_normals,
-            materials: self.materials,
-            lights: self.lights,
+            vertex_normals: self.geo.shading_normals,
+            materials: self.geo.materials,
+            lights: self.geo.lights,
             output: self.output,
         };
         if scene.primitive_count() > 0 && behind_camera(&scene) {
