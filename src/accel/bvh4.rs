@@ -281,26 +281,18 @@ impl Bvh4 {
                     }
                     let mut mask = 0u32;
                     let mut t = f32::INFINITY;
+                    // The child's six planes, splatted once for all quads.
+                    let planes: [Vec4; 6] =
+                        std::array::from_fn(|row| Vec4::splat(n.bounds[row][slot]));
                     for (q, quad) in p.iter().enumerate() {
                         if cur.rays >> (4 * q) & 0xF == 0 {
                             continue;
                         }
-                        let (tnear, hit) = quad.test(n, slot, t_min, t_max[q]);
-                        mask |= hit << (4 * q);
+                        let (tnear, enters) = quad.test(&planes, t_min, t_max[q]);
+                        let hit = enters.bitmask();
                         if hit != 0 {
-                            t = t.min(
-                                Vec4::select(
-                                    glam::BVec4A::from_array([
-                                        hit & 1 != 0,
-                                        hit & 2 != 0,
-                                        hit & 4 != 0,
-                                        hit & 8 != 0,
-                                    ]),
-                                    tnear,
-                                    Vec4::INFINITY,
-                                )
-                                .min_element(),
-                            );
+                            mask |= hit << (4 * q);
+                            t = t.min(Vec4::select(enters, tnear, Vec4::INFINITY).min_element());
                         }
                     }
                     let rays = mask & cur.rays;
@@ -540,20 +532,21 @@ impl Quad {
         })
     }
 
-    /// Entry distances of the four rays into child `slot`'s box, and a mask of the rays that
-    /// enter it within `(t_min, t_max)`. Per lane, the same arithmetic as `RaySetup::test`.
+    /// Entry distances of the four rays into a child box given by its six planes (splatted, in
+    /// `Node4::bounds` row order), and which of the rays enter it within `(t_min, t_max)`. Per
+    /// lane, the same arithmetic as `RaySetup::test`.
     #[inline(always)]
-    fn test(&self, n: &Node4, slot: usize, t_min: f32, t_max: Vec4) -> (Vec4, u32) {
+    fn test(&self, planes: &[Vec4; 6], t_min: f32, t_max: Vec4) -> (Vec4, glam::BVec4A) {
         let mut tnear = Vec4::splat(t_min);
         let mut tfar = t_max;
         for k in 0..3 {
             let nr = self.near[k];
-            let lo = Vec4::splat(n.bounds[nr][slot]) * self.inv[k] - self.oi[k];
-            let hi = Vec4::splat(n.bounds[nr ^ 1][slot]) * self.inv[k] - self.oi[k];
+            let lo = planes[nr] * self.inv[k] - self.oi[k];
+            let hi = planes[nr ^ 1] * self.inv[k] - self.oi[k];
             tnear = tnear.max(lo);
             tfar = tfar.min(hi);
         }
-        (tnear, tnear.cmple(tfar).bitmask())
+        (tnear, tnear.cmple(tfar))
     }
 }
 
