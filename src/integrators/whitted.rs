@@ -4,7 +4,8 @@
 //!           + Ks · colour(mirror ray)`
 //!
 //! where the mirror recursion stops after `maxdepth` bounces. Normals are not flipped towards the
-//! viewer: the back of a surface is lit as its front would be from that light.
+//! viewer: a surface is lit by the lights on its front side (counter-clockwise for triangles),
+//! from whichever side it is seen.
 //!
 //! In its default, reference-compatible mode the colour returned by a mirror ray is taken in
 //! 8-bit levels (clamped and truncated), and its product with `Ks` is truncated again, before it
