@@ -81,8 +81,32 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
             .collect(),
         None => Vec::new(),
     };
+    // 4x4 pixel blocks of four 2x2 quads, as the render loop traces camera rays.
+    let packets: Vec<[[Ray; 4]; 4]> = (0..h / 4)
+        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
+        .map(|(bx, by)| {
+            let at = |dx: u32, dy: u32| rays[((4 * by + dy) * w + 4 * bx + dx) as usize];
+            let quad = |qx: u32, qy: u32| {
+                [
+                    at(qx, qy),
+                    at(qx + 1, qy),
+                    at(qx, qy + 1),
+                    at(qx + 1, qy + 1),
+                ]
+            };
+            [quad(0, 0), quad(2, 0), quad(0, 2), quad(2, 2)]
+        })
+        .collect();
     for threads in [1, 2] {
         let pool = pool(threads);
+        let tp = pool.install(|| {
+            time(5, || {
+                let n = count_parallel(&packets, |p| {
+                    scene.closest_hits(p, Interval::POSITIVE)[0][0].is_some()
+                });
+                std::hint::black_box(n);
+            })
+        });
         let t = pool.install(|| {
             time(5, || {
                 let n = count_parallel(&rays, |r| {
@@ -100,9 +124,10 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
             })
         });
         println!(
-            "{threads} thread{}:        camera {:6.2} Mrays/s ({} rays), shadow {:6.2} Mrays/s ({} rays)",
+            "{threads} thread{}:        camera {:6.2} Mrays/s one at a time, {:6.2} in 4x4 packets ({} rays); shadow {:6.2} Mrays/s ({} rays)",
             if threads == 1 { " " } else { "s" },
             rays.len() as f64 / t / 1e6,
+            (packets.len() * 16) as f64 / tp / 1e6,
             rays.len(),
             shadow.len() as f64 / ts.max(1e-12) / 1e6,
             shadow.len()
