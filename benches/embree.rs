@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use std::ffi::{c_char, c_void};
 mod common;
 
-use common::{count_parallel, pool, testscenes, time};
+use common::{camera_packets, camera_rays, count_parallel, pool, testscenes, time};
 
 #[allow(non_camel_case_types)]
 type RTCDevice = *mut c_void;
@@ -135,6 +135,21 @@ struct Embree {
 // Embree scenes are safe to trace from many threads once committed.
 unsafe impl Sync for Embree {}
 
+impl RTCRay {
+    fn new(r: &Ray, tnear: f32, tfar: f32) -> Self {
+        RTCRay {
+            org: r.origin.into(),
+            tnear,
+            dir: r.dir.into(),
+            time: 0.0,
+            tfar,
+            mask: u32::MAX,
+            id: 0,
+            flags: 0,
+        }
+    }
+}
+
 impl Embree {
     fn new(threads: usize, vertices: &[[f32; 3]], quality_high: bool) -> Embree {
         let config = format!("threads={threads}\0");
@@ -166,16 +181,7 @@ impl Embree {
 
     fn intersect(&self, r: &Ray, tfar: f32) -> Option<f32> {
         let mut rh = RTCRayHit {
-            ray: RTCRay {
-                org: r.origin.into(),
-                tnear: 0.0,
-                dir: r.dir.into(),
-                time: 0.0,
-                tfar,
-                mask: u32::MAX,
-                id: 0,
-                flags: 0,
-            },
+            ray: RTCRay::new(r, 0.0, tfar),
             hit: RTCHit {
                 ng: [0.0; 3],
                 u: 0.0,
@@ -191,16 +197,7 @@ impl Embree {
     }
 
     fn occluded(&self, r: &Ray, tnear: f32, tfar: f32) -> bool {
-        let mut ray = RTCRay {
-            org: r.origin.into(),
-            tnear,
-            dir: r.dir.into(),
-            time: 0.0,
-            tfar,
-            mask: u32::MAX,
-            id: 0,
-            flags: 0,
-        };
+        let mut ray = RTCRay::new(r, tnear, tfar);
         let mut ctx = IntersectContext::new(false);
         unsafe { rtcOccluded1(self.scene, &mut ctx, &mut ray) };
         ray.tfar < 0.0
@@ -278,10 +275,7 @@ fn main() {
 
     let embree = Embree::new(threads, &vertices, true);
     let (w, h) = (scene.width, scene.height);
-    let rays: Vec<Ray> = (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h))
-        .collect();
+    let rays = camera_rays(&scene);
     // Both must see the same hits.
     let mut agree = 0usize;
     let mut hits = Vec::new();
@@ -333,22 +327,7 @@ fn main() {
                 .collect()
         })
         .collect();
-    // Glint's own packets: 4x4 pixel blocks of four 2x2 quads, as its render loop traces them.
-    let packets: Vec<[[Ray; 4]; 4]> = (0..h / 4)
-        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
-        .map(|(bx, by)| {
-            let at = |dx: u32, dy: u32| rays[((4 * by + dy) * w + 4 * bx + dx) as usize];
-            let quad = |qx: u32, qy: u32| {
-                [
-                    at(qx, qy),
-                    at(qx + 1, qy),
-                    at(qx, qy + 1),
-                    at(qx + 1, qy + 1),
-                ]
-            };
-            [quad(0, 0), quad(2, 0), quad(0, 2), quad(2, 2)]
-        })
-        .collect();
+    let packets = camera_packets(&rays, w, h);
     let g_quad = pool.install(|| {
         time(7, || {
             let n: usize = packets

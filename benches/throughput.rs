@@ -9,7 +9,7 @@ use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::BuildOptions;
 mod common;
 
-use common::{count_parallel, pool, testscenes, time};
+use common::{camera_packets, camera_rays, count_parallel, pool, testscenes, time};
 use std::path::Path;
 use std::process::Command;
 
@@ -60,10 +60,7 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
         st.sah_cost
     );
     let (w, h) = (scene.width, scene.height);
-    let rays: Vec<Ray> = (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h))
-        .collect();
+    let rays = camera_rays(&scene);
     let hits: Vec<Option<f32>> = rays
         .iter()
         .map(|r| scene.closest_hit(r, Interval::POSITIVE).map(|h| h.t))
@@ -81,22 +78,7 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
             .collect(),
         None => Vec::new(),
     };
-    // 4x4 pixel blocks of four 2x2 quads, as the render loop traces camera rays.
-    let packets: Vec<[[Ray; 4]; 4]> = (0..h / 4)
-        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
-        .map(|(bx, by)| {
-            let at = |dx: u32, dy: u32| rays[((4 * by + dy) * w + 4 * bx + dx) as usize];
-            let quad = |qx: u32, qy: u32| {
-                [
-                    at(qx, qy),
-                    at(qx + 1, qy),
-                    at(qx, qy + 1),
-                    at(qx + 1, qy + 1),
-                ]
-            };
-            [quad(0, 0), quad(2, 0), quad(0, 2), quad(2, 2)]
-        })
-        .collect();
+    let packets = camera_packets(&rays, w, h);
     for threads in [1, 2] {
         let pool = pool(threads);
         let tp = pool.install(|| {

@@ -85,3 +85,29 @@ pub fn render_str(text: &str) -> Result<film::Film, Vec<Diagnostic>> {
         .map_err(|e| vec![Diagnostic::file_error(e.to_string())])?;
     Ok(out.film)
 }
+
+/// What the fuzz target runs on arbitrary bytes, and the tests that replay its corpus: parse,
+/// build with BVH validation, render every diagnostic, and render a 3x2 image when the scene
+/// builds. Nothing in it may panic or hang. Returns whether the scene built.
+pub fn exercise(data: &[u8]) -> bool {
+    let (desc, scene, diags) = load_str(
+        "fuzz.test",
+        data.to_vec(),
+        scene::BuildOptions {
+            validate_bvh: true,
+            ..Default::default()
+        },
+    );
+    let _ = diags.render("fuzz.test", &desc.source, true);
+    let Some(scene) = scene else { return false };
+    assert!(!diags.has_errors(), "a scene with errors was built");
+    let opts = render::RenderOptions {
+        width: 3,
+        height: 2,
+        threads: 1,
+        progress: false,
+        cancel: None,
+    };
+    render::render(&scene, &integrators::Whitted::default(), &opts).expect("a one-thread pool");
+    true
+}

@@ -3,9 +3,6 @@
 //! The fuzz target itself is `fuzz/fuzz_targets/parse_build.rs` (run it with
 //! `cargo +nightly fuzz run parse_build`).
 
-use glint::integrators::Whitted;
-use glint::render::{render, RenderOptions};
-use glint::scene::BuildOptions;
 use std::path::Path;
 
 fn replay(dir: &Path) -> usize {
@@ -14,29 +11,7 @@ fn replay(dir: &Path) -> usize {
     };
     let mut n = 0;
     for e in entries.flatten() {
-        let bytes = std::fs::read(e.path()).unwrap();
-        let (desc, scene, diags) = glint::load_str(
-            "fuzz.test",
-            bytes,
-            BuildOptions {
-                validate_bvh: true,
-                ..Default::default()
-            },
-        );
-        for d in &diags.items {
-            let _ = d.render("fuzz.test", &desc.source, false);
-        }
-        if let Some(scene) = scene {
-            assert!(!diags.has_errors(), "{}", e.path().display());
-            let opts = RenderOptions {
-                width: 3,
-                height: 2,
-                threads: 1,
-                progress: false,
-                cancel: None,
-            };
-            render(&scene, &Whitted::default(), &opts).unwrap();
-        }
+        glint::exercise(&std::fs::read(e.path()).unwrap());
         n += 1;
     }
     n

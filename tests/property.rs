@@ -202,33 +202,7 @@ fn mangled_scenes_never_panic() {
     for seed in 0..3000 {
         let mut rng = Rng(seed);
         let text = valid_scene(&mut rng);
-        let bytes = mangle(&mut rng, &text);
-        let (desc, scene, diags) = glint::load_str(
-            "m.test",
-            bytes,
-            BuildOptions {
-                validate_bvh: true,
-                ..Default::default()
-            },
-        );
-        // Rendering every diagnostic must not panic either.
-        for d in &diags.items {
-            let _ = d.render("m.test", &desc.source, true);
-        }
-        if let Some(scene) = scene {
-            assert!(
-                !diags.has_errors(),
-                "seed {seed}: a scene with errors was built"
-            );
-            // Keep the render tiny: mangling can produce large sizes.
-            let opts = glint::render::RenderOptions {
-                width: 4,
-                height: 3,
-                threads: 1,
-                progress: false,
-                cancel: None,
-            };
-            glint::render::render(&scene, &glint::integrators::Whitted::default(), &opts).unwrap();
-        }
+        // Parse, build, diagnostics and a tiny render: what the fuzz target runs.
+        glint::exercise(&mangle(&mut rng, &text));
     }
 }

@@ -2,6 +2,7 @@
 
 #![allow(dead_code)]
 
+use glint::math::Ray;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -45,4 +46,32 @@ pub fn count_parallel<T: Sync>(items: &[T], f: impl Fn(&T) -> bool + Sync) -> us
         .par_chunks(1024)
         .map(|c| c.iter().filter(|x| f(x)).count())
         .sum()
+}
+
+/// The scene camera's primary rays through every pixel centre, row by row.
+pub fn camera_rays(scene: &glint::Scene) -> Vec<Ray> {
+    let (w, h) = (scene.width, scene.height);
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h))
+        .collect()
+}
+
+/// Those rays as the render loop traces them: 4x4 pixel blocks of four 2x2 quads.
+pub fn camera_packets(rays: &[Ray], w: u32, h: u32) -> Vec<[[Ray; 4]; 4]> {
+    (0..h / 4)
+        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
+        .map(|(bx, by)| {
+            let at = |dx: u32, dy: u32| rays[((4 * by + dy) * w + 4 * bx + dx) as usize];
+            let quad = |qx: u32, qy: u32| {
+                [
+                    at(qx, qy),
+                    at(qx + 1, qy),
+                    at(qx, qy + 1),
+                    at(qx + 1, qy + 1),
+                ]
+            };
+            [quad(0, 0), quad(2, 0), quad(0, 2), quad(2, 2)]
+        })
+        .collect()
 }

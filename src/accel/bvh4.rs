@@ -133,6 +133,11 @@ impl Bvh4 {
         self.bounds
     }
 
+    /// Bytes its nodes take.
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.len() * std::mem::size_of::<Node4>()
+    }
+
     /// Visits every leaf as `(child, count)` in node order, letting `f` rewrite its child field
     /// (so a leaf can point at packed primitive data instead of its first primitive).
     pub fn for_each_leaf_mut(&mut self, mut f: impl FnMut(&mut u32, u32)) {

@@ -55,7 +55,7 @@ impl<S: Surface> Group<S> {
         use std::mem::size_of;
         self.shapes.len() * size_of::<S>()
             + self.infos.len() * size_of::<PrimInfo>()
-            + self.bvh.nodes.len() * size_of::<crate::accel::bvh4::Node4>()
+            + self.bvh.memory_bytes()
     }
 
     /// The nearest hit `(index, t, u, v)` inside `range`.

@@ -112,7 +112,7 @@ impl Mesh {
         self.blocks.len() * size_of::<Triangle4>()
             + self.infos.len() * size_of::<PrimInfo>()
             + self.used.len()
-            + self.bvh.nodes.len() * size_of::<crate::accel::bvh4::Node4>()
+            + self.bvh.memory_bytes()
     }
 
     /// Checks the BVH against the triangles' boxes, and that padding lanes hold no data.
