@@ -61,15 +61,23 @@ pub struct Bvh4 {
     bounds: Aabb,
 }
 
-const STACK: usize = 192;
+pub(crate) const STACK: usize = 192;
 
 /// The reciprocal of a direction with zero components replaced by tiny ones of the same sign,
 /// so that the slab test's products stay finite (a zero would give `inf - inf = NaN`).
 #[inline(always)]
-fn safe_recip(d: Vec3) -> Vec3 {
+pub(crate) fn safe_recip(d: Vec3) -> Vec3 {
     let tiny = |x: f32| x.abs().max(1e-20).copysign(x);
     Vec3::new(tiny(d.x), tiny(d.y), tiny(d.z)).recip()
 }
+
+/// How far beyond its nearest hit so far a ray still enters boxes: a little, because a box's
+/// entry distance and a triangle's hit distance come from different arithmetic, and a
+/// triangle hit at exactly the current distance (a duplicate, say) may sit in a box whose
+/// computed entry is an ulp later. With the slack such a box is still visited whatever the
+/// walk's order, so the lowest-index rule for ties sees every equally near triangle, and
+/// packets and single rays agree. Distances are never negative, so scaling is enough.
+pub(crate) const CULL_SLACK: f32 = 1.0 + 1.0 / 1024.0;
 
 /// One ray's precomputed slab-test terms.
 struct RaySetup {
@@ -205,7 +213,7 @@ impl Bvh4 {
                 }
             } else {
                 let n = &self.nodes[cur.child as usize];
-                let (tnear, mut mask) = setup.test(n, range.min, t_max);
+                let (tnear, mut mask) = setup.test(n, range.min, t_max * CULL_SLACK);
                 if mask != 0 {
                     let near = tnear.to_array();
                     let mut hits = [Entry::default(); 4];
@@ -239,7 +247,7 @@ impl Bvh4 {
                     return best;
                 }
                 sp -= 1;
-                if stack[sp].t <= t_max {
+                if stack[sp].t <= t_max * CULL_SLACK {
                     cur = stack[sp];
                     break;
                 }
@@ -293,7 +301,7 @@ impl Bvh4 {
                         if cur.rays >> (4 * q) & 0xF == 0 {
                             continue;
                         }
-                        let (tnear, enters) = quad.test(&planes, t_min, t_max[q]);
+                        let (tnear, enters) = quad.test(&planes, t_min, t_max[q] * CULL_SLACK);
                         let hit = enters.bitmask();
                         if hit != 0 {
                             mask |= hit << (4 * q);
@@ -337,7 +345,7 @@ impl Bvh4 {
                     m &= m - 1;
                     bound = bound.max(t_max[r / 4][r % 4]);
                 }
-                if e.t <= bound {
+                if e.t <= bound * CULL_SLACK {
                     cur = e;
                     break;
                 }

@@ -8,9 +8,9 @@ use crate::math::{Ray, Vec3, Vec4};
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
 pub struct Triangle4 {
-    p0: [Vec4; 3],
-    e1: [Vec4; 3],
-    e2: [Vec4; 3],
+    pub(crate) p0: [Vec4; 3],
+    pub(crate) e1: [Vec4; 3],
+    pub(crate) e2: [Vec4; 3],
 }
 
 /// Components `(x, y, z)` of four vectors.

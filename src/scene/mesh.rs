@@ -160,6 +160,12 @@ impl Mesh {
         quads: &[[Ray; 4]; N],
         range: Interval,
     ) -> [[Option<MeshHit>; 4]; N] {
+        if N == 4 {
+            let flat: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
+            if let Some(hits) = super::packet16::closest16(&self.bvh, &self.blocks, &flat, range) {
+                return std::array::from_fn(|q| std::array::from_fn(|i| hits[4 * q + i]));
+            }
+        }
         let placeholder = Quad::new(&[Ray::new(Vec3::ZERO, Vec3::ONE); 4]).expect("one direction");
         let mut packet = [placeholder; N];
         let mut rays = 0u32;

@@ -5,6 +5,7 @@
 mod build;
 mod group;
 mod mesh;
+pub mod packet16;
 
 pub use build::{build, interpret, BuildOptions, Interpreted};
 pub use group::Group;
