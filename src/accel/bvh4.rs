@@ -4,6 +4,7 @@
 
 use super::bvh::{Bvh, BvhStats, INTERSECT_COST, TRAVERSAL_COST};
 use crate::math::{Aabb, Interval, Ray, Vec3, Vec4};
+use std::mem::MaybeUninit;
 
 /// 128 bytes. Slot `i` of `bounds[2k]` / `bounds[2k+1]` is child i's min / max along axis k.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -198,7 +199,8 @@ impl Bvh4 {
         // Strictly front to back: a node's hit children (inner nodes and leaves alike) are
         // sorted by entry distance; the nearest is taken next, the others wait on the stack, and
         // a leaf is only intersected when nothing nearer is left to look at.
-        let mut stack = [Entry::default(); STACK];
+        // Uninitialised: zeroing it would cost more than a short walk.
+        let mut stack = [MaybeUninit::<Entry>::uninit(); STACK];
         let mut sp = 0usize;
         let mut cur = Entry {
             child: 0,
@@ -232,7 +234,7 @@ impl Bvh4 {
                         sort_entries(&mut hits[..k]);
                         for e in hits[1..k].iter().rev() {
                             if sp < STACK {
-                                stack[sp] = *e;
+                                stack[sp] = MaybeUninit::new(*e);
                                 sp += 1;
                             }
                         }
@@ -247,8 +249,10 @@ impl Bvh4 {
                     return best;
                 }
                 sp -= 1;
-                if stack[sp].t <= t_max * CULL_SLACK {
-                    cur = stack[sp];
+                // SAFETY: the entries below `sp` were all written.
+                let e = unsafe { stack[sp].assume_init() };
+                if e.t <= t_max * CULL_SLACK {
+                    cur = e;
                     break;
                 }
             }
@@ -273,7 +277,7 @@ impl Bvh4 {
         if self.nodes.is_empty() || rays == 0 {
             return;
         }
-        let mut stack = [PacketEntry::default(); STACK];
+        let mut stack = [MaybeUninit::<PacketEntry>::uninit(); STACK];
         let mut sp = 0usize;
         let mut cur = PacketEntry {
             child: 0,
@@ -323,7 +327,7 @@ impl Bvh4 {
                     sort_packet_entries(&mut hits[..k]);
                     for e in hits[1..k].iter().rev() {
                         if sp < STACK {
-                            stack[sp] = *e;
+                            stack[sp] = MaybeUninit::new(*e);
                             sp += 1;
                         }
                     }
@@ -336,7 +340,8 @@ impl Bvh4 {
                     return;
                 }
                 sp -= 1;
-                let e = stack[sp];
+                // SAFETY: the entries below `sp` were all written.
+                let e = unsafe { stack[sp].assume_init() };
                 // Worth visiting while some of its rays may still find something nearer.
                 let mut bound = f32::NEG_INFINITY;
                 let mut m = e.rays;
@@ -378,11 +383,13 @@ impl Bvh4 {
             return false;
         }
         let setup = RaySetup::new(ray);
-        let mut stack = [0u32; STACK];
+        let mut stack = [MaybeUninit::<u32>::uninit(); STACK];
+        stack[0] = MaybeUninit::new(0);
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;
-            let n = &self.nodes[stack[sp] as usize];
+            // SAFETY: the entries below `sp` were all written.
+            let n = &self.nodes[unsafe { stack[sp].assume_init() } as usize];
             let (_, mut mask) = setup.test(n, range.min, range.max);
             while mask != 0 {
                 let i = mask.trailing_zeros() as usize;
@@ -392,7 +399,7 @@ impl Bvh4 {
                         return true;
                     }
                 } else if sp < STACK {
-                    stack[sp] = n.child[i];
+                    stack[sp] = MaybeUninit::new(n.child[i]);
                     sp += 1;
                 }
             }
