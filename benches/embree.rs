@@ -7,6 +7,7 @@
 //! multiple of Embree's. Bindings are our own: the few functions used are declared below.
 
 use glint::math::{Interval, Ray, RAY_EPSILON};
+use glint::scene::packet16::{self, Kernel};
 use glint::scene::BuildOptions;
 use rayon::prelude::*;
 use std::ffi::{c_char, c_void};
@@ -328,26 +329,42 @@ fn main() {
         })
         .collect();
     let packets = camera_packets(&rays, w, h);
-    let g_quad = pool.install(|| {
-        time(7, || {
-            let n: usize = packets
-                .par_chunks(64)
-                .map(|c| {
-                    c.iter()
-                        .map(|p| {
-                            scene
-                                .closest_hits(p, Interval::POSITIVE)
-                                .iter()
-                                .flatten()
-                                .filter(|h| h.is_some())
-                                .count()
+    // Glint's packets with each kernel this CPU runs, then the 4-wide quads every CPU runs.
+    let mut kernels: Vec<Option<Kernel>> = Kernel::all()
+        .into_iter()
+        .filter(|k| k.runs_here())
+        .map(Some)
+        .collect();
+    kernels.push(None);
+    let g_pkts: Vec<(Option<Kernel>, f64)> = kernels
+        .into_iter()
+        .map(|k| {
+            packet16::choose(k);
+            let t = pool.install(|| {
+                time(7, || {
+                    let n: usize = packets
+                        .par_chunks(64)
+                        .map(|c| {
+                            c.iter()
+                                .map(|p| {
+                                    scene
+                                        .closest_hits(p, Interval::POSITIVE)
+                                        .iter()
+                                        .flatten()
+                                        .filter(|h| h.is_some())
+                                        .count()
+                                })
+                                .sum::<usize>()
                         })
-                        .sum::<usize>()
+                        .sum();
+                    std::hint::black_box(n);
                 })
-                .sum();
-            std::hint::black_box(n);
+            });
+            (k, t)
         })
-    });
+        .collect();
+    packet16::choose(Kernel::detect());
+    let g_quad = g_pkts.iter().map(|&(_, t)| t).fold(f64::INFINITY, f64::min);
     let e_pkt = pool.install(|| {
         time(7, || {
             let n: usize = blocks
@@ -372,10 +389,16 @@ fn main() {
         })
     });
     println!("camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(rays.len(), g_cam), mrays(rays.len(), e_cam), e_cam / g_cam);
+    for (k, t) in &g_pkts {
+        let name = k.map_or("4-wide quads", |k| k.name());
+        println!(
+            "camera packets:  Glint 4x4 packets, {name:>12} {:6.2} Mrays/s   {:.2}x of rtcIntersect1",
+            mrays(rays.len(), *t),
+            e_cam / t
+        );
+    }
     println!(
-        "                 Glint 4x4 packets {:6.2} Mrays/s ({:.2}x of rtcIntersect1)   Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint packets at {:.2}x of it",
-        mrays(rays.len(), g_quad),
-        e_cam / g_quad,
+        "                 Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint's fastest packets at {:.2}x of it",
         mrays(rays.len(), e_pkt),
         e_pkt / g_quad
     );

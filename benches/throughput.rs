@@ -106,10 +106,11 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
             })
         });
         println!(
-            "{threads} thread{}:        camera {:6.2} Mrays/s one at a time, {:6.2} in 4x4 packets ({} rays); shadow {:6.2} Mrays/s ({} rays)",
+            "{threads} thread{}:        camera {:6.2} Mrays/s one at a time, {:6.2} in 4x4 packets ({}) ({} rays); shadow {:6.2} Mrays/s ({} rays)",
             if threads == 1 { " " } else { "s" },
             rays.len() as f64 / t / 1e6,
             (packets.len() * 16) as f64 / tp / 1e6,
+            glint::scene::packet16::active().map_or("2x2 quads", |k| k.name()),
             rays.len(),
             shadow.len() as f64 / ts.max(1e-12) / 1e6,
             shadow.len()

@@ -338,4 +338,11 @@ fn print_stats(
         c.reflection,
         c.total() as f64 / secs(render).max(1e-9) / 1e6
     );
+    eprintln!(
+        "packets:     camera rays in 4x4 blocks, {}",
+        match glint::scene::packet16::active() {
+            Some(k) => format!("16 lanes with {}", k.name()),
+            None => "as 2x2 quads (no AVX2 or AVX-512 on this CPU)".to_string(),
+        }
+    );
 }

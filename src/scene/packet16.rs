@@ -1,31 +1,91 @@
-//! Sixteen camera rays through the triangle BVH at once, one ray per AVX-512 lane: each child
-//! box is tested against all sixteen rays with one instruction per term, and each triangle of
-//! a leaf against all the rays that enter the leaf. A 4x4 pixel block is one such packet.
+//! Sixteen camera rays through the triangle BVH at once, one ray per SIMD lane: each child box
+//! is tested against all sixteen rays with one instruction per term (two with AVX2), and each
+//! triangle of a leaf against all the rays that enter the leaf. A 4x4 pixel block is one such
+//! packet.
 //!
 //! Per lane the arithmetic is exactly the single-ray walk's (`RaySetup::test`) and the single
 //! ray's triangle test (`Triangle4::intersect`), and ties between equally near triangles go to
 //! the lowest index as in `Mesh::leaf_hit`, so each ray gets bit for bit what it gets alone.
-//! CPUs without AVX-512 (and other architectures) use the 4-wide quad packets instead.
+//! The kernel is written once over a `Lanes` type and compiled for AVX-512 and for AVX2, the
+//! widest the CPU has chosen at run time; other CPUs use the 4-wide quad packets instead.
 
 use super::mesh::MeshHit;
 use crate::accel::Bvh4;
 use crate::geometry::Triangle4;
 use crate::math::{Interval, Ray};
+use std::sync::atomic::{AtomicU8, Ordering};
 
-/// Whether this CPU runs the sixteen-lane kernel.
-pub fn available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx512f")
+/// A compiled version of the sixteen-lane kernel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    Avx512,
+    Avx2,
+}
+
+impl Kernel {
+    /// The widest version this CPU runs, if any.
+    pub fn detect() -> Option<Kernel> {
+        Kernel::all().into_iter().find(|k| k.runs_here())
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+
+    /// Every version, widest first.
+    pub fn all() -> [Kernel; 2] {
+        [Kernel::Avx512, Kernel::Avx2]
+    }
+
+    /// Whether this CPU has what the version is compiled for.
+    pub fn runs_here(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            match self {
+                Kernel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+                Kernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Avx512 => "AVX-512",
+            Kernel::Avx2 => "AVX2",
+        }
     }
 }
 
-/// The nearest hits of sixteen rays; `None` when the CPU lacks AVX-512 or the rays' directions
-/// differ in sign on some axis.
+/// Which kernel camera packets use: 0 the widest the CPU runs, 1 + `Kernel` index a chosen
+/// one, `NONE` none (4-wide quads).
+static CHOICE: AtomicU8 = AtomicU8::new(0);
+const NONE: u8 = u8::MAX;
+
+/// Makes this process trace camera packets with `kernel` (`None`: with the 4-wide quads), to
+/// compare the versions; the choice is ignored where the CPU cannot run it. The answers are
+/// the same whichever is used.
+pub fn choose(kernel: Option<Kernel>) {
+    let v = match kernel {
+        None => NONE,
+        Some(k) => 1 + Kernel::all().iter().position(|&x| x == k).unwrap_or(0) as u8,
+    };
+    CHOICE.store(v, Ordering::Relaxed);
+}
+
+/// The kernel camera packets use now: the chosen one, or the widest this CPU runs.
+pub fn active() -> Option<Kernel> {
+    match CHOICE.load(Ordering::Relaxed) {
+        0 => Kernel::detect(),
+        NONE => None,
+        v => Kernel::all()
+            .get(usize::from(v - 1))
+            .copied()
+            .filter(|k| k.runs_here()),
+    }
+}
+
+/// The nearest hits of sixteen rays with the active kernel; `None` when there is none or the
+/// rays' directions differ in sign on some axis.
 #[inline]
 pub fn closest16(
     bvh: &Bvh4,
@@ -33,71 +93,52 @@ pub fn closest16(
     rays: &[Ray; 16],
     range: Interval,
 ) -> Option<[Option<MeshHit>; 16]> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if available() {
-            // SAFETY: the CPU has AVX-512F, the only feature the kernel is compiled for.
-            return unsafe { avx512::closest16(bvh, blocks, rays, range) };
-        }
-    }
-    let _ = (bvh, blocks, rays, range);
-    None
+    closest16_with(active()?, bvh, blocks, rays, range)
 }
 
-#[cfg(target_arch = "x86_64")]
-mod avx512 {
-    use super::MeshHit;
-    use crate::accel::bvh4::{safe_recip, Node4, CULL_SLACK, STACK};
-    use crate::accel::Bvh4;
-    use crate::geometry::Triangle4;
-    use crate::math::{Interval, Ray};
-    use std::arch::x86_64::*;
-    use std::mem::MaybeUninit;
-
-    const NO_HIT: u32 = u32::MAX;
-
-    /// Sixteen values of one ray component, lane `i` for ray `i`.
-    #[inline(always)]
-    fn lanes(f: impl Fn(usize) -> f32) -> [f32; 16] {
-        std::array::from_fn(f)
+/// As `closest16`, with the given kernel; `None` also when this CPU cannot run it.
+#[inline]
+pub fn closest16_with(
+    kernel: Kernel,
+    bvh: &Bvh4,
+    blocks: &[Triangle4],
+    rays: &[Ray; 16],
+    range: Interval,
+) -> Option<[Option<MeshHit>; 16]> {
+    if !kernel.runs_here() {
+        return None;
     }
-
-    #[derive(Clone, Copy)]
-    struct Entry {
-        child: u32,
-        count: u32,
-        /// The rays that enter it.
-        rays: __mmask16,
-        /// The nearest of their entry distances.
-        t: f32,
+    let setup = Setup::new(rays)?;
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: the CPU has the features the chosen version is compiled for (checked above).
+        Some(unsafe {
+            match kernel {
+                Kernel::Avx512 => x86::closest16_avx512(bvh, blocks, &setup, range),
+                Kernel::Avx2 => x86::closest16_avx2(bvh, blocks, &setup, range),
+            }
+        })
     }
-
-    struct Packet {
-        /// The bounds row of the near plane per axis, shared by all sixteen rays.
-        near: [usize; 3],
-        inv: [__m512; 3],
-        oi: [__m512; 3],
-        o: [__m512; 3],
-        d: [__m512; 3],
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (bvh, blocks, setup, range);
+        None
     }
+}
 
-    /// The per-lane nearest hit so far; its distance is the walk's `t_max`.
-    struct Best {
-        t: __m512,
-        u: __m512,
-        v: __m512,
-        index: __m512i,
-        hit: __mmask16,
-    }
+/// The packet's rays, a row of sixteen lanes per component.
+struct Setup {
+    /// The bounds row of the near plane per axis, shared by all sixteen rays.
+    near: [usize; 3],
+    inv: [[f32; 16]; 3],
+    oi: [[f32; 16]; 3],
+    o: [[f32; 16]; 3],
+    d: [[f32; 16]; 3],
+}
 
-    #[target_feature(enable = "avx512f")]
-    pub(super) fn closest16(
-        bvh: &Bvh4,
-        blocks: &[Triangle4],
-        rays: &[Ray; 16],
-        range: Interval,
-    ) -> Option<[Option<MeshHit>; 16]> {
-        let inv = rays.map(|r| safe_recip(r.dir));
+impl Setup {
+    fn new(rays: &[Ray; 16]) -> Option<Setup> {
+        let inv = rays.map(|r| crate::accel::bvh4::safe_recip(r.dir));
         let mut near = [0usize; 3];
         for (k, slot) in near.iter_mut().enumerate() {
             let positive = inv[0][k] >= 0.0;
@@ -106,47 +147,473 @@ mod avx512 {
             }
             *slot = if positive { 2 * k } else { 2 * k + 1 };
         }
-        let load = |a: [f32; 16]| {
-            // SAFETY: an unaligned load of sixteen floats from an array of sixteen.
-            unsafe { _mm512_loadu_ps(a.as_ptr()) }
-        };
-        let p = Packet {
+        let mut s = Setup {
             near,
-            inv: std::array::from_fn(|k| load(lanes(|i| inv[i][k]))),
-            oi: std::array::from_fn(|k| load(lanes(|i| rays[i].origin[k] * inv[i][k]))),
-            o: std::array::from_fn(|k| load(lanes(|i| rays[i].origin[k]))),
-            d: std::array::from_fn(|k| load(lanes(|i| rays[i].dir[k]))),
+            inv: [[0.0; 16]; 3],
+            oi: [[0.0; 16]; 3],
+            o: [[0.0; 16]; 3],
+            d: [[0.0; 16]; 3],
         };
-        let mut best = Best {
-            t: _mm512_set1_ps(range.max),
-            u: _mm512_setzero_ps(),
-            v: _mm512_setzero_ps(),
-            index: _mm512_set1_epi32(NO_HIT as i32),
-            hit: 0,
+        for (i, (r, inv)) in rays.iter().zip(&inv).enumerate() {
+            for k in 0..3 {
+                s.inv[k][i] = inv[k];
+                s.oi[k][i] = r.origin[k] * inv[k];
+                s.o[k][i] = r.origin[k];
+                s.d[k][i] = r.dir[k];
+            }
+        }
+        Some(s)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{MeshHit, Setup};
+    use crate::accel::bvh4::{Node4, CULL_SLACK, STACK};
+    use crate::accel::Bvh4;
+    use crate::geometry::Triangle4;
+    use crate::math::Interval;
+    use std::arch::x86_64::*;
+    use std::mem::MaybeUninit;
+
+    const NO_HIT: u32 = u32::MAX;
+
+    /// Sixteen `f32` lanes with a lane mask type `M` and sixteen `u32` lanes `I`. Every method
+    /// is `#[inline(always)]`: they are only meant to be inlined into the per-CPU entry points
+    /// below, which are compiled with the features their intrinsics need.
+    trait Lanes: Copy {
+        type M: Copy;
+        type I: Copy;
+        fn splat(x: f32) -> Self;
+        fn load(a: &[f32; 16]) -> Self;
+        fn store(self, a: &mut [f32; 16]);
+        fn add(self, o: Self) -> Self;
+        fn sub(self, o: Self) -> Self;
+        fn mul(self, o: Self) -> Self;
+        fn div(self, o: Self) -> Self;
+        /// `self < o ? self : o`, the SSE minimum.
+        fn min(self, o: Self) -> Self;
+        /// `self > o ? self : o`, the SSE maximum.
+        fn max(self, o: Self) -> Self;
+        fn le(self, o: Self) -> Self::M;
+        fn lt(self, o: Self) -> Self::M;
+        fn ge(self, o: Self) -> Self::M;
+        fn gt(self, o: Self) -> Self::M;
+        fn eq(self, o: Self) -> Self::M;
+        /// Unordered not-equal: true for NaN, as `!=` is.
+        fn ne(self, o: Self) -> Self::M;
+        fn and(a: Self::M, b: Self::M) -> Self::M;
+        fn or(a: Self::M, b: Self::M) -> Self::M;
+        fn bits(m: Self::M) -> u16;
+        fn mask(bits: u16) -> Self::M;
+        /// Lanes of `a` where `m` is set, of `b` elsewhere.
+        fn select(m: Self::M, a: Self, b: Self) -> Self;
+        /// The smallest lane in `m` (which is not empty).
+        fn min_of(self, m: Self::M) -> f32;
+        /// The largest lane in `m` (which is not empty).
+        fn max_of(self, m: Self::M) -> f32;
+        fn isplat(x: u32) -> Self::I;
+        fn iselect(m: Self::M, a: Self::I, b: Self::I) -> Self::I;
+        /// Lanes in `m` where `a > b`; the lanes compared hold indices below 2^31.
+        fn igt(m: Self::M, a: Self::I, b: Self::I) -> Self::M;
+        fn istore(a: Self::I, out: &mut [u32; 16]);
+    }
+
+    #[derive(Clone, Copy)]
+    struct Avx512(__m512);
+
+    // SAFETY (all methods): only called from code compiled with AVX-512F, see `Lanes`.
+    impl Lanes for Avx512 {
+        type M = __mmask16;
+        type I = __m512i;
+        #[inline(always)]
+        fn splat(x: f32) -> Self {
+            Avx512(unsafe { _mm512_set1_ps(x) })
+        }
+        #[inline(always)]
+        fn load(a: &[f32; 16]) -> Self {
+            Avx512(unsafe { _mm512_loadu_ps(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, a: &mut [f32; 16]) {
+            unsafe { _mm512_storeu_ps(a.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_add_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_sub_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_mul_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_div_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_min_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_max_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> Self::M {
+            unsafe { _mm512_cmp_ps_mask::<_CMP_LE_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> Self::M {
+            unsafe { _mm512_cmp_ps_mask::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> Self::M {
+            unsafe { _mm512_cmp_ps_mask::<_CMP_GE_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> Self::M {
+            unsafe { _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> Self::M {
+            unsafe { _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn ne(self, o: Self) -> Self::M {
+            unsafe { _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn and(a: Self::M, b: Self::M) -> Self::M {
+            a & b
+        }
+        #[inline(always)]
+        fn or(a: Self::M, b: Self::M) -> Self::M {
+            a | b
+        }
+        #[inline(always)]
+        fn bits(m: Self::M) -> u16 {
+            m
+        }
+        #[inline(always)]
+        fn mask(bits: u16) -> Self::M {
+            bits
+        }
+        #[inline(always)]
+        fn select(m: Self::M, a: Self, b: Self) -> Self {
+            Avx512(unsafe { _mm512_mask_blend_ps(m, b.0, a.0) })
+        }
+        #[inline(always)]
+        fn min_of(self, m: Self::M) -> f32 {
+            unsafe { _mm512_mask_reduce_min_ps(m, self.0) }
+        }
+        #[inline(always)]
+        fn max_of(self, m: Self::M) -> f32 {
+            unsafe { _mm512_mask_reduce_max_ps(m, self.0) }
+        }
+        #[inline(always)]
+        fn isplat(x: u32) -> Self::I {
+            unsafe { _mm512_set1_epi32(x as i32) }
+        }
+        #[inline(always)]
+        fn iselect(m: Self::M, a: Self::I, b: Self::I) -> Self::I {
+            unsafe { _mm512_mask_blend_epi32(m, b, a) }
+        }
+        #[inline(always)]
+        fn igt(m: Self::M, a: Self::I, b: Self::I) -> Self::M {
+            unsafe { _mm512_mask_cmpgt_epu32_mask(m, a, b) }
+        }
+        #[inline(always)]
+        fn istore(a: Self::I, out: &mut [u32; 16]) {
+            unsafe { _mm512_storeu_si512(out.as_mut_ptr().cast(), a) }
+        }
+    }
+
+    /// Sixteen lanes as two AVX registers; masks are vectors of all-ones or zero lanes.
+    #[derive(Clone, Copy)]
+    struct Avx2([__m256; 2]);
+
+    macro_rules! halves {
+        ($f:ident, $a:expr, $b:expr) => {
+            unsafe { [$f($a[0], $b[0]), $f($a[1], $b[1])] }
+        };
+    }
+
+    #[inline(always)]
+    fn cmp2<const P: i32>(a: [__m256; 2], b: [__m256; 2]) -> [__m256; 2] {
+        unsafe {
+            [
+                _mm256_cmp_ps::<P>(a[0], b[0]),
+                _mm256_cmp_ps::<P>(a[1], b[1]),
+            ]
+        }
+    }
+
+    /// The smallest lane of eight.
+    #[inline(always)]
+    fn hmin8(v: __m256) -> f32 {
+        unsafe {
+            let m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+            let m = _mm_min_ps(m, _mm_movehl_ps(m, m));
+            let m = _mm_min_ss(m, _mm_shuffle_ps::<1>(m, m));
+            _mm_cvtss_f32(m)
+        }
+    }
+
+    #[inline(always)]
+    fn hmax8(v: __m256) -> f32 {
+        unsafe {
+            let m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+            let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+            let m = _mm_max_ss(m, _mm_shuffle_ps::<1>(m, m));
+            _mm_cvtss_f32(m)
+        }
+    }
+
+    // SAFETY (all methods): only called from code compiled with AVX2, see `Lanes`.
+    impl Lanes for Avx2 {
+        type M = [__m256; 2];
+        type I = [__m256i; 2];
+        #[inline(always)]
+        fn splat(x: f32) -> Self {
+            let v = unsafe { _mm256_set1_ps(x) };
+            Avx2([v, v])
+        }
+        #[inline(always)]
+        fn load(a: &[f32; 16]) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_loadu_ps(a.as_ptr()),
+                    _mm256_loadu_ps(a.as_ptr().add(8)),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn store(self, a: &mut [f32; 16]) {
+            unsafe {
+                _mm256_storeu_ps(a.as_mut_ptr(), self.0[0]);
+                _mm256_storeu_ps(a.as_mut_ptr().add(8), self.0[1]);
+            }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            Avx2(halves!(_mm256_add_ps, self.0, o.0))
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            Avx2(halves!(_mm256_sub_ps, self.0, o.0))
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            Avx2(halves!(_mm256_mul_ps, self.0, o.0))
+        }
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            Avx2(halves!(_mm256_div_ps, self.0, o.0))
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            Avx2(halves!(_mm256_min_ps, self.0, o.0))
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            Avx2(halves!(_mm256_max_ps, self.0, o.0))
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> Self::M {
+            cmp2::<_CMP_LE_OQ>(self.0, o.0)
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> Self::M {
+            cmp2::<_CMP_LT_OQ>(self.0, o.0)
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> Self::M {
+            cmp2::<_CMP_GE_OQ>(self.0, o.0)
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> Self::M {
+            cmp2::<_CMP_GT_OQ>(self.0, o.0)
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> Self::M {
+            cmp2::<_CMP_EQ_OQ>(self.0, o.0)
+        }
+        #[inline(always)]
+        fn ne(self, o: Self) -> Self::M {
+            cmp2::<_CMP_NEQ_UQ>(self.0, o.0)
+        }
+        #[inline(always)]
+        fn and(a: Self::M, b: Self::M) -> Self::M {
+            halves!(_mm256_and_ps, a, b)
+        }
+        #[inline(always)]
+        fn or(a: Self::M, b: Self::M) -> Self::M {
+            halves!(_mm256_or_ps, a, b)
+        }
+        #[inline(always)]
+        fn bits(m: Self::M) -> u16 {
+            unsafe { (_mm256_movemask_ps(m[0]) | _mm256_movemask_ps(m[1]) << 8) as u16 }
+        }
+        #[inline(always)]
+        fn mask(bits: u16) -> Self::M {
+            unsafe {
+                let b = _mm256_set1_epi32(i32::from(bits));
+                let lo = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+                let hi = _mm256_slli_epi32::<8>(lo);
+                [
+                    _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(b, lo), lo)),
+                    _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(b, hi), hi)),
+                ]
+            }
+        }
+        #[inline(always)]
+        fn select(m: Self::M, a: Self, b: Self) -> Self {
+            unsafe {
+                Avx2([
+                    _mm256_blendv_ps(b.0[0], a.0[0], m[0]),
+                    _mm256_blendv_ps(b.0[1], a.0[1], m[1]),
+                ])
+            }
+        }
+        #[inline(always)]
+        fn min_of(self, m: Self::M) -> f32 {
+            let v = Avx2::select(m, self, Avx2::splat(f32::INFINITY)).0;
+            hmin8(unsafe { _mm256_min_ps(v[0], v[1]) })
+        }
+        #[inline(always)]
+        fn max_of(self, m: Self::M) -> f32 {
+            let v = Avx2::select(m, self, Avx2::splat(f32::NEG_INFINITY)).0;
+            hmax8(unsafe { _mm256_max_ps(v[0], v[1]) })
+        }
+        #[inline(always)]
+        fn isplat(x: u32) -> Self::I {
+            let v = unsafe { _mm256_set1_epi32(x as i32) };
+            [v, v]
+        }
+        #[inline(always)]
+        fn iselect(m: Self::M, a: Self::I, b: Self::I) -> Self::I {
+            unsafe {
+                [
+                    _mm256_blendv_epi8(b[0], a[0], _mm256_castps_si256(m[0])),
+                    _mm256_blendv_epi8(b[1], a[1], _mm256_castps_si256(m[1])),
+                ]
+            }
+        }
+        #[inline(always)]
+        fn igt(m: Self::M, a: Self::I, b: Self::I) -> Self::M {
+            // Signed comparison: the lanes that matter hold indices below 2^31.
+            let gt = unsafe {
+                [
+                    _mm256_castsi256_ps(_mm256_cmpgt_epi32(a[0], b[0])),
+                    _mm256_castsi256_ps(_mm256_cmpgt_epi32(a[1], b[1])),
+                ]
+            };
+            Avx2::and(m, gt)
+        }
+        #[inline(always)]
+        fn istore(a: Self::I, out: &mut [u32; 16]) {
+            unsafe {
+                _mm256_storeu_si256(out.as_mut_ptr().cast(), a[0]);
+                _mm256_storeu_si256(out.as_mut_ptr().add(8).cast(), a[1]);
+            }
+        }
+    }
+
+    #[derive(Clone, Copy)]
+    struct Entry {
+        child: u32,
+        count: u32,
+        /// The rays that enter it.
+        rays: u16,
+        /// The nearest of their entry distances.
+        t: f32,
+    }
+
+    struct Packet<L> {
+        near: [usize; 3],
+        inv: [L; 3],
+        oi: [L; 3],
+        o: [L; 3],
+        d: [L; 3],
+    }
+
+    /// The per-lane nearest hit so far; its distance is the walk's `t_max`.
+    struct Best<L: Lanes> {
+        t: L,
+        u: L,
+        v: L,
+        index: L::I,
+        hit: L::M,
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn closest16_avx512(
+        bvh: &Bvh4,
+        blocks: &[Triangle4],
+        setup: &Setup,
+        range: Interval,
+    ) -> [Option<MeshHit>; 16] {
+        closest16::<Avx512>(bvh, blocks, setup, range)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn closest16_avx2(
+        bvh: &Bvh4,
+        blocks: &[Triangle4],
+        setup: &Setup,
+        range: Interval,
+    ) -> [Option<MeshHit>; 16] {
+        closest16::<Avx2>(bvh, blocks, setup, range)
+    }
+
+    #[inline(always)]
+    fn closest16<L: Lanes>(
+        bvh: &Bvh4,
+        blocks: &[Triangle4],
+        s: &Setup,
+        range: Interval,
+    ) -> [Option<MeshHit>; 16] {
+        let p = Packet {
+            near: s.near,
+            inv: load3(&s.inv),
+            oi: load3(&s.oi),
+            o: load3(&s.o),
+            d: load3(&s.d),
+        };
+        let mut best = Best::<L> {
+            t: L::splat(range.max),
+            u: L::splat(0.0),
+            v: L::splat(0.0),
+            index: L::isplat(NO_HIT),
+            hit: L::mask(0),
         };
         if !bvh.nodes.is_empty() {
             walk(&bvh.nodes, blocks, &p, range.min, &mut best);
         }
-        let mut t = [0.0f32; 16];
-        let mut u = [0.0f32; 16];
-        let mut v = [0.0f32; 16];
+        let (mut t, mut u, mut v) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
         let mut index = [0u32; 16];
-        // SAFETY: unaligned stores of sixteen lanes into arrays of sixteen.
-        unsafe {
-            _mm512_storeu_ps(t.as_mut_ptr(), best.t);
-            _mm512_storeu_ps(u.as_mut_ptr(), best.u);
-            _mm512_storeu_ps(v.as_mut_ptr(), best.v);
-            _mm512_storeu_si512(index.as_mut_ptr().cast(), best.index);
-        }
-        Some(std::array::from_fn(|i| {
-            (best.hit >> i & 1 == 1).then_some((index[i], t[i], u[i], v[i]))
-        }))
+        best.t.store(&mut t);
+        best.u.store(&mut u);
+        best.v.store(&mut v);
+        L::istore(best.index, &mut index);
+        let hit = L::bits(best.hit);
+        std::array::from_fn(|i| (hit >> i & 1 == 1).then_some((index[i], t[i], u[i], v[i])))
     }
 
     /// Nearest children first; a leaf is tested for exactly the rays that enter its box before
-    /// their current nearest hit.
-    #[target_feature(enable = "avx512f")]
-    fn walk(nodes: &[Node4], blocks: &[Triangle4], p: &Packet, t_min: f32, best: &mut Best) {
+    /// their current nearest hit (with the walks' common slack).
+    #[inline(always)]
+    fn walk<L: Lanes>(
+        nodes: &[Node4],
+        blocks: &[Triangle4],
+        p: &Packet<L>,
+        t_min: f32,
+        best: &mut Best<L>,
+    ) {
         let mut stack = [MaybeUninit::<Entry>::uninit(); STACK];
         let mut sp = 0usize;
         let mut cur = Entry {
@@ -155,8 +622,8 @@ mod avx512 {
             rays: 0xFFFF,
             t: t_min,
         };
-        let t_lo = _mm512_set1_ps(t_min);
-        let slack = _mm512_set1_ps(CULL_SLACK);
+        let t_lo = L::splat(t_min);
+        let slack = L::splat(CULL_SLACK);
         loop {
             if cur.count > 0 {
                 leaf(&blocks[cur.child as usize], cur, p, t_lo, best);
@@ -164,7 +631,8 @@ mod avx512 {
                 let n = &nodes[cur.child as usize];
                 let mut hits = [cur; 4];
                 let mut k = 0;
-                let t_far = _mm512_mul_ps(best.t, slack);
+                let t_far = best.t.mul(slack);
+                let active = L::mask(cur.rays);
                 for slot in 0..4 {
                     if !n.is_used(slot) {
                         continue;
@@ -173,20 +641,19 @@ mod avx512 {
                     let mut tfar = t_far;
                     for axis in 0..3 {
                         let nr = p.near[axis];
-                        let lo = _mm512_set1_ps(n.bounds[nr][slot]);
-                        let hi = _mm512_set1_ps(n.bounds[nr ^ 1][slot]);
-                        let lo = _mm512_sub_ps(_mm512_mul_ps(lo, p.inv[axis]), p.oi[axis]);
-                        let hi = _mm512_sub_ps(_mm512_mul_ps(hi, p.inv[axis]), p.oi[axis]);
-                        tnear = _mm512_max_ps(tnear, lo);
-                        tfar = _mm512_min_ps(tfar, hi);
+                        let lo = L::splat(n.bounds[nr][slot]);
+                        let hi = L::splat(n.bounds[nr ^ 1][slot]);
+                        tnear = tnear.max(lo.mul(p.inv[axis]).sub(p.oi[axis]));
+                        tfar = tfar.min(hi.mul(p.inv[axis]).sub(p.oi[axis]));
                     }
-                    let m = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(cur.rays, tnear, tfar);
-                    if m != 0 {
+                    let m = L::and(tnear.le(tfar), active);
+                    let bits = L::bits(m);
+                    if bits != 0 {
                         hits[k] = Entry {
                             child: n.child[slot],
                             count: n.count[slot],
-                            rays: m,
-                            t: _mm512_mask_reduce_min_ps(m, tnear),
+                            rays: bits,
+                            t: tnear.min_of(m),
                         };
                         k += 1;
                     }
@@ -215,9 +682,9 @@ mod avx512 {
                     return;
                 }
                 sp -= 1;
-                // SAFETY: entries below `sp` were all written.
+                // SAFETY: the entries below `sp` were all written.
                 let e = unsafe { stack[sp].assume_init() };
-                if e.t <= _mm512_mask_reduce_max_ps(e.rays, best.t) * CULL_SLACK {
+                if e.t <= best.t.max_of(L::mask(e.rays)) * CULL_SLACK {
                     cur = e;
                     break;
                 }
@@ -225,81 +692,80 @@ mod avx512 {
         }
     }
 
+    /// `glam`'s `Vec3::cross`, lane by lane.
+    #[inline(always)]
+    fn cross<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> [L; 3] {
+        [
+            a[1].mul(b[2]).sub(b[1].mul(a[2])),
+            a[2].mul(b[0]).sub(b[2].mul(a[0])),
+            a[0].mul(b[1]).sub(b[0].mul(a[1])),
+        ]
+    }
+
+    #[inline(always)]
+    fn dot<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> L {
+        a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]))
+    }
+
+    /// Lane `lane` of a `Triangle4` row, in all sixteen lanes.
+    #[inline(always)]
+    fn splat3<L: Lanes>(c: &[crate::math::Vec4; 3], lane: usize) -> [L; 3] {
+        [
+            L::splat(c[0][lane]),
+            L::splat(c[1][lane]),
+            L::splat(c[2][lane]),
+        ]
+    }
+
+    #[inline(always)]
+    fn load3<L: Lanes>(r: &[[f32; 16]; 3]) -> [L; 3] {
+        [L::load(&r[0]), L::load(&r[1]), L::load(&r[2])]
+    }
+
     /// The leaf's triangles against the rays in `e.rays`, in lane order.
-    #[target_feature(enable = "avx512f")]
-    fn leaf(tri: &Triangle4, e: Entry, p: &Packet, t_lo: __m512, best: &mut Best) {
-        let zero = _mm512_setzero_ps();
-        let one = _mm512_set1_ps(1.0);
-        let (mul, sub, add) = (_mm512_mul_ps, _mm512_sub_ps, _mm512_add_ps);
+    #[inline(always)]
+    fn leaf<L: Lanes>(tri: &Triangle4, e: Entry, p: &Packet<L>, t_lo: L, best: &mut Best<L>) {
+        let zero = L::splat(0.0);
+        let one = L::splat(1.0);
+        let rays = L::mask(e.rays);
         for lane in 0..e.count.min(4) as usize {
-            let s = |c: &[crate::math::Vec4; 3], k: usize| _mm512_set1_ps(c[k][lane]);
-            let e1 = [s(&tri.e1, 0), s(&tri.e1, 1), s(&tri.e1, 2)];
-            let e2 = [s(&tri.e2, 0), s(&tri.e2, 1), s(&tri.e2, 2)];
+            let (e1, e2, p0) = (
+                splat3::<L>(&tri.e1, lane),
+                splat3::<L>(&tri.e2, lane),
+                splat3::<L>(&tri.p0, lane),
+            );
             let d = &p.d;
             // Lane by lane, exactly the operations of `Triangle4::intersect`, in its order.
-            let pvec = [
-                sub(mul(d[1], e2[2]), mul(e2[1], d[2])),
-                sub(mul(d[2], e2[0]), mul(e2[2], d[0])),
-                sub(mul(d[0], e2[1]), mul(e2[0], d[1])),
-            ];
-            let det = add(
-                add(mul(e1[0], pvec[0]), mul(e1[1], pvec[1])),
-                mul(e1[2], pvec[2]),
-            );
-            let inv_det = _mm512_div_ps(one, det);
-            let tvec = [
-                sub(p.o[0], s(&tri.p0, 0)),
-                sub(p.o[1], s(&tri.p0, 1)),
-                sub(p.o[2], s(&tri.p0, 2)),
-            ];
-            let u = mul(
-                add(
-                    add(mul(tvec[0], pvec[0]), mul(tvec[1], pvec[1])),
-                    mul(tvec[2], pvec[2]),
-                ),
-                inv_det,
-            );
-            let qvec = [
-                sub(mul(tvec[1], e1[2]), mul(e1[1], tvec[2])),
-                sub(mul(tvec[2], e1[0]), mul(e1[2], tvec[0])),
-                sub(mul(tvec[0], e1[1]), mul(e1[0], tvec[1])),
-            ];
-            let v = mul(
-                add(
-                    add(mul(d[0], qvec[0]), mul(d[1], qvec[1])),
-                    mul(d[2], qvec[2]),
-                ),
-                inv_det,
-            );
-            let t = mul(
-                add(
-                    add(mul(e2[0], qvec[0]), mul(e2[1], qvec[1])),
-                    mul(e2[2], qvec[2]),
-                ),
-                inv_det,
-            );
-            let mut ok = _mm512_mask_cmp_ps_mask::<_CMP_NEQ_UQ>(e.rays, det, zero);
-            ok = _mm512_mask_cmp_ps_mask::<_CMP_GE_OQ>(ok, u, zero);
-            ok = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(ok, u, one);
-            ok = _mm512_mask_cmp_ps_mask::<_CMP_GE_OQ>(ok, v, zero);
-            ok = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(ok, add(u, v), one);
-            ok = _mm512_mask_cmp_ps_mask::<_CMP_GT_OQ>(ok, t, t_lo);
-            if ok == 0 {
+            let pvec = cross(d, &e2);
+            let det = dot(&e1, &pvec);
+            let inv_det = one.div(det);
+            let tvec = [p.o[0].sub(p0[0]), p.o[1].sub(p0[1]), p.o[2].sub(p0[2])];
+            let u = dot(&tvec, &pvec).mul(inv_det);
+            let qvec = cross(&tvec, &e1);
+            let v = dot(d, &qvec).mul(inv_det);
+            let t = dot(&e2, &qvec).mul(inv_det);
+            let mut ok = L::and(rays, det.ne(zero));
+            ok = L::and(ok, L::and(u.ge(zero), u.le(one)));
+            ok = L::and(ok, L::and(v.ge(zero), u.add(v).le(one)));
+            ok = L::and(ok, t.gt(t_lo));
+            if L::bits(ok) == 0 {
                 continue;
             }
             // Nearer, or as near with a lower index (`Mesh::leaf_hit`'s rule).
-            let index = 4 * e.child + lane as u32;
-            let index_v = _mm512_set1_epi32(index as i32);
-            let nearer = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(ok, t, best.t);
-            let tie = _mm512_mask_cmp_ps_mask::<_CMP_EQ_OQ>(ok & best.hit, t, best.t);
-            let tie = _mm512_mask_cmpgt_epu32_mask(tie, best.index, index_v);
-            let take = nearer | tie;
-            if take != 0 {
-                best.t = _mm512_mask_mov_ps(best.t, take, t);
-                best.u = _mm512_mask_mov_ps(best.u, take, u);
-                best.v = _mm512_mask_mov_ps(best.v, take, v);
-                best.index = _mm512_mask_mov_epi32(best.index, take, index_v);
-                best.hit |= take;
+            let index = L::isplat(4 * e.child + lane as u32);
+            let nearer = L::and(ok, t.lt(best.t));
+            let tie = L::igt(
+                L::and(L::and(ok, best.hit), t.eq(best.t)),
+                best.index,
+                index,
+            );
+            let take = L::or(nearer, tie);
+            if L::bits(take) != 0 {
+                best.t = L::select(take, t, best.t);
+                best.u = L::select(take, u, best.u);
+                best.v = L::select(take, v, best.v);
+                best.index = L::iselect(take, index, best.index);
+                best.hit = L::or(best.hit, take);
             }
         }
     }
@@ -324,10 +790,20 @@ mod tests {
     /// one direction octant from a common origin, as camera rays are.
     #[test]
     fn sixteen_lanes_give_the_single_ray_answers() {
-        if !available() {
-            eprintln!("skipped: this CPU has no AVX-512, the sixteen-lane kernel is not used");
+        let kernels: Vec<Kernel> = Kernel::all()
+            .into_iter()
+            .filter(|k| k.runs_here())
+            .collect();
+        if kernels.is_empty() {
+            eprintln!("skipped: this CPU runs no sixteen-lane kernel (AVX2 or AVX-512)");
             return;
         }
+        for kernel in kernels {
+            check_kernel(kernel);
+        }
+    }
+
+    fn check_kernel(kernel: Kernel) {
         let mut g = Lcg(11);
         let mut tris = Vec::new();
         for i in 0..3000 {
@@ -367,13 +843,13 @@ mod tests {
                 1 => Interval::new(0.5, f32::INFINITY),
                 _ => Interval::new(0.0, 9.0),
             };
-            let Some(got) = closest16(&mesh.bvh, &mesh.blocks, &rays, range) else {
+            let Some(got) = closest16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, range) else {
                 continue;
             };
             for (i, ray) in rays.iter().enumerate() {
                 let one = mesh.closest(ray, range);
                 hits += usize::from(one.is_some());
-                assert_eq!(key(got[i]), key(one), "packet {k}, ray {i}");
+                assert_eq!(key(got[i]), key(one), "{kernel:?}, packet {k}, ray {i}");
             }
             // The 4-wide quads, for the same rays, agree too.
             for q in 0..4 {
@@ -384,7 +860,10 @@ mod tests {
                 }
             }
         }
-        assert!(hits > 1000, "only {hits} hits: the test does not test much");
+        assert!(
+            hits > 1000,
+            "{kernel:?}: only {hits} hits, the test does not test much"
+        );
     }
 
     #[test]
@@ -393,6 +872,9 @@ mod tests {
         let rays: [Ray; 16] = std::array::from_fn(|i| {
             Ray::new(Vec3::ZERO, Vec3::new(i as f32 - 7.5, 1.0, 1.0).normalize())
         });
-        assert!(closest16(&mesh.bvh, &mesh.blocks, &rays, Interval::POSITIVE).is_none());
+        for kernel in Kernel::all() {
+            let got = closest16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, Interval::POSITIVE);
+            assert!(got.is_none());
+        }
     }
 }
