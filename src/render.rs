@@ -5,8 +5,8 @@
 
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters};
-use crate::math::Interval;
-use crate::scene::Scene;
+use crate::math::{Interval, Ray};
+use crate::scene::{Hit, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -104,15 +104,15 @@ fn render_in_pool(
                                 ]
                             });
                             let hits = scene.closest_hits(&quads, Interval::POSITIVE);
+                            let rays: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
+                            let hits: [Option<Hit>; 16] =
+                                std::array::from_fn(|r| hits[r / 4][r % 4]);
+                            let colors =
+                                integrator.radiance_from16(scene, &rays, &hits, &mut counters);
                             for (q, &(qx, qy)) in origins.iter().enumerate() {
                                 for i in 0..4u32 {
                                     let (px, py) = (qx + i % 2, qy + i / 2);
-                                    pixels[(py * width + px) as usize] = integrator.radiance_from(
-                                        scene,
-                                        &quads[q][i as usize],
-                                        hits[q][i as usize],
-                                        &mut counters,
-                                    );
+                                    pixels[(py * width + px) as usize] = colors[4 * q + i as usize];
                                 }
                             }
                             x += 4;

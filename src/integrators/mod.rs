@@ -39,6 +39,19 @@ pub trait Integrator: Sync {
         counters: &mut RayCounters,
     ) -> Vec3;
 
+    /// The colours seen along sixteen camera rays (a 4x4 pixel block) with their nearest hits:
+    /// each exactly what `radiance_from` gives it. An integrator may trace the block's
+    /// secondary rays together; by default each ray goes alone.
+    fn radiance_from16(
+        &self,
+        scene: &Scene,
+        rays: &[Ray; 16],
+        hits: &[Option<Hit>; 16],
+        counters: &mut RayCounters,
+    ) -> [Vec3; 16] {
+        std::array::from_fn(|i| self.radiance_from(scene, &rays[i], hits[i], counters))
+    }
+
     /// The colour seen along camera ray `ray`.
     fn radiance(&self, scene: &Scene, ray: &Ray, counters: &mut RayCounters) -> Vec3 {
         let hit = scene.closest_hit(ray, Interval::POSITIVE);

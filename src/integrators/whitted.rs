@@ -14,8 +14,10 @@
 //! `Whitted { float_reflections: true }` keeps everything in floating point instead.
 
 use super::{Integrator, RayCounters};
+use crate::lights::LightSample;
+use crate::materials::Material;
 use crate::math::{reflect, Interval, Ray, Vec3, RAY_EPSILON};
-use crate::scene::{Hit, Scene};
+use crate::scene::{Hit, Scene, SurfacePoint};
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Whitted {
@@ -55,33 +57,22 @@ impl Whitted {
         };
         let sp = scene.surface(ray, &hit);
         let m = &scene.materials[sp.material as usize];
-        let n = sp.n;
         let mut color = m.ambient + m.emission;
-        let view = -ray.dir;
-        let has_specular = m.specular != Vec3::ZERO;
         for light in &scene.lights {
             let s = light.sample(sp.p);
-            let diffuse = n.dot(s.dir).max(0.0);
-            let h = (s.dir + view).normalize_or_zero();
-            let spec = if has_specular {
-                n.dot(h).max(0.0).powf(m.shininess)
-            } else {
-                0.0
-            };
-            let term = m.diffuse * diffuse + m.specular * spec;
-            if term == Vec3::ZERO || s.intensity == Vec3::ZERO {
+            let Some(lit) = light_term(m, &sp, ray, &s) else {
                 continue;
-            }
+            };
             counters.shadow += 1;
             let shadow = Ray::new(sp.p, s.dir);
             if scene.occluded(&shadow, Interval::new(RAY_EPSILON, s.distance)) {
                 continue;
             }
-            color += s.intensity * term;
+            color += lit;
         }
-        if has_specular && bounce < scene.max_bounces {
+        if m.specular != Vec3::ZERO && bounce < scene.max_bounces {
             counters.reflection += 1;
-            let r = Ray::new(sp.p, reflect(ray.dir, n).normalize());
+            let r = mirror_ray(&sp, ray);
             let seen = self.trace(
                 scene,
                 &r,
@@ -89,14 +80,131 @@ impl Whitted {
                 bounce + 1,
                 counters,
             );
-            color += if self.float_reflections {
-                m.specular * seen
-            } else {
-                levels(m.specular * levels(seen))
-            };
+            color += self.reflected(m.specular, seen);
         }
         color
     }
+
+    /// `shade` for the rays in `lanes` at once, with their hits: the shadow rays toward each
+    /// light go as one packet, and so do the mirror rays, level by level. Per ray the same
+    /// arithmetic as `shade`, so the same colours bit for bit.
+    fn shade16(
+        &self,
+        scene: &Scene,
+        rays: &[Ray; 16],
+        hits: &[Option<Hit>; 16],
+        lanes: u16,
+        bounce: u32,
+        counters: &mut RayCounters,
+    ) -> [Vec3; 16] {
+        let mut color = [Vec3::ZERO; 16];
+        let mut points: [Option<SurfacePoint>; 16] = [None; 16];
+        let mut live = 0u16;
+        for i in 0..16 {
+            if lanes >> i & 1 == 1 {
+                if let Some(hit) = &hits[i] {
+                    let sp = scene.surface(&rays[i], hit);
+                    let m = &scene.materials[sp.material as usize];
+                    color[i] = m.ambient + m.emission;
+                    points[i] = Some(sp);
+                    live |= 1 << i;
+                }
+            }
+        }
+        if live == 0 {
+            return color;
+        }
+        let material = |i: usize| points[i].map(|sp| &scene.materials[sp.material as usize]);
+        let mut shadow = [Ray::new(Vec3::ZERO, Vec3::Z); 16];
+        let mut distance = [0.0f32; 16];
+        let mut lit = [Vec3::ZERO; 16];
+        for light in &scene.lights {
+            let mut need = 0u16;
+            for i in 0..16 {
+                let (Some(sp), Some(m)) = (&points[i], material(i)) else {
+                    continue;
+                };
+                let s = light.sample(sp.p);
+                if let Some(l) = light_term(m, sp, &rays[i], &s) {
+                    counters.shadow += 1;
+                    shadow[i] = Ray::new(sp.p, s.dir);
+                    distance[i] = s.distance;
+                    lit[i] = l;
+                    need |= 1 << i;
+                }
+            }
+            if need == 0 {
+                continue;
+            }
+            let blocked = scene.occluded16(&shadow, need, RAY_EPSILON, &distance);
+            for (i, c) in color.iter_mut().enumerate() {
+                if (need & !blocked) >> i & 1 == 1 {
+                    *c += lit[i];
+                }
+            }
+        }
+        if bounce < scene.max_bounces {
+            let mut mirror = [Ray::new(Vec3::ZERO, Vec3::Z); 16];
+            let mut shiny = 0u16;
+            for i in 0..16 {
+                if let (Some(sp), Some(m)) = (&points[i], material(i)) {
+                    if m.specular != Vec3::ZERO {
+                        counters.reflection += 1;
+                        mirror[i] = mirror_ray(sp, &rays[i]);
+                        shiny |= 1 << i;
+                    }
+                }
+            }
+            if shiny != 0 {
+                let range = Interval::new(RAY_EPSILON, f32::INFINITY);
+                let next = scene.closest_hits16(&mirror, shiny, range);
+                let seen = self.shade16(scene, &mirror, &next, shiny, bounce + 1, counters);
+                for i in 0..16 {
+                    if let (true, Some(m)) = (shiny >> i & 1 == 1, material(i)) {
+                        color[i] += self.reflected(m.specular, seen[i]);
+                    }
+                }
+            }
+        }
+        color
+    }
+
+    /// What a mirror adds, given the colour `seen` along its reflected ray.
+    #[inline]
+    fn reflected(&self, specular: Vec3, seen: Vec3) -> Vec3 {
+        if self.float_reflections {
+            specular * seen
+        } else {
+            levels(specular * levels(seen))
+        }
+    }
+}
+
+/// A light's contribution at a surface point seen along `ray`, if it is lit (before asking
+/// whether the light is visible): `intensity · (Kd max(n·l, 0) + Ks max(n·h, 0)^s)`. `None`
+/// when that is zero, so no shadow ray is needed.
+#[inline]
+fn light_term(m: &Material, sp: &SurfacePoint, ray: &Ray, s: &LightSample) -> Option<Vec3> {
+    let n = sp.n;
+    let view = -ray.dir;
+    let diffuse = n.dot(s.dir).max(0.0);
+    let h = (s.dir + view).normalize_or_zero();
+    let spec = if m.specular != Vec3::ZERO {
+        n.dot(h).max(0.0).powf(m.shininess)
+    } else {
+        0.0
+    };
+    let term = m.diffuse * diffuse + m.specular * spec;
+    if term == Vec3::ZERO || s.intensity == Vec3::ZERO {
+        return None;
+    }
+    Some(s.intensity * term)
+}
+
+/// The mirror ray leaving a surface point hit by `ray`.
+#[inline]
+fn mirror_ray(sp: &SurfacePoint, ray: &Ray) -> Ray {
+    Ray::new(sp.p, reflect(ray.dir, sp.n).normalize())
 }
 
 impl Integrator for Whitted {
@@ -109,5 +217,16 @@ impl Integrator for Whitted {
     ) -> Vec3 {
         counters.camera += 1;
         self.shade(scene, ray, hit, 0, counters)
+    }
+
+    fn radiance_from16(
+        &self,
+        scene: &Scene,
+        rays: &[Ray; 16],
+        hits: &[Option<Hit>; 16],
+        counters: &mut RayCounters,
+    ) -> [Vec3; 16] {
+        counters.camera += 16;
+        self.shade16(scene, rays, hits, 0xFFFF, 0, counters)
     }
 }

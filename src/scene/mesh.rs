@@ -160,9 +160,14 @@ impl Mesh {
         quads: &[[Ray; 4]; N],
         range: Interval,
     ) -> [[Option<MeshHit>; 4]; N] {
+        if self.is_empty() {
+            return [[None; 4]; N];
+        }
         if N == 4 {
             let flat: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
-            if let Some(hits) = super::packet16::closest16(&self.bvh, &self.blocks, &flat, range) {
+            if let Some(hits) =
+                super::packet16::closest16(&self.bvh, &self.blocks, &flat, 0xFFFF, range)
+            {
                 return std::array::from_fn(|q| std::array::from_fn(|i| hits[4 * q + i]));
             }
         }
@@ -206,6 +211,52 @@ impl Mesh {
         out
     }
 
+    /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), each as `closest` gives
+    /// it; traced as one packet where the CPU has a kernel for it, else one by one. Lanes left
+    /// out answer `None`.
+    pub fn closest16(
+        &self,
+        rays: &[Ray; 16],
+        lanes: u16,
+        range: Interval,
+    ) -> [Option<MeshHit>; 16] {
+        if self.is_empty() {
+            return [None; 16];
+        }
+        let rays = &fill_lanes(rays, lanes);
+        if let Some(h) = super::packet16::closest16(&self.bvh, &self.blocks, rays, lanes, range) {
+            return h;
+        }
+        std::array::from_fn(|i| {
+            if lanes >> i & 1 == 1 {
+                self.closest(&rays[i], range)
+            } else {
+                None
+            }
+        })
+    }
+
+    /// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])`, each
+    /// as `any` answers; as one packet where the CPU has a kernel for it.
+    pub fn any16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        if self.is_empty() {
+            return 0;
+        }
+        let rays = &fill_lanes(rays, lanes);
+        if let Some(m) =
+            super::packet16::occluded16(&self.bvh, &self.blocks, rays, lanes, t_min, t_max)
+        {
+            return m;
+        }
+        let mut m = 0;
+        for i in 0..16 {
+            if lanes >> i & 1 == 1 && self.any(&rays[i], Interval::new(t_min, t_max[i])) {
+                m |= 1 << i;
+            }
+        }
+        m
+    }
+
     /// Tests block `block` against one ray, improving `best`; whether it did.
     #[inline(always)]
     fn leaf_hit(&self, block: u32, r4: &Ray4, t_min: f32, best: &mut Best) -> bool {
@@ -245,4 +296,14 @@ impl Mesh {
                 != 0
         })
     }
+}
+
+/// The rays with those outside `lanes` replaced by the first one inside, so that lanes left
+/// out do not spoil a packet's common direction signs.
+fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
+    if lanes == 0xFFFF || lanes == 0 {
+        return *rays;
+    }
+    let first = rays[lanes.trailing_zeros() as usize];
+    std::array::from_fn(|i| if lanes >> i & 1 == 1 { rays[i] } else { first })
 }

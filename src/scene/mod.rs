@@ -180,6 +180,61 @@ impl Scene {
         out
     }
 
+    /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), each exactly as
+    /// `closest_hit` gives it; lanes left out answer `None`. The triangles are traced as one
+    /// packet where the CPU has a kernel for it (the spheres one ray at a time).
+    pub fn closest_hits16(
+        &self,
+        rays: &[Ray; 16],
+        lanes: u16,
+        range: Interval,
+    ) -> [Option<Hit>; 16] {
+        let tris = self.triangles.closest16(rays, lanes, range);
+        std::array::from_fn(|i| {
+            if lanes >> i & 1 == 0 {
+                return None;
+            }
+            let mut range = range;
+            let mut best = None;
+            if let Some((index, t, u, v)) = tris[i] {
+                range.max = t;
+                best = Some(Hit {
+                    t,
+                    kind: Kind::Triangle,
+                    index,
+                    u,
+                    v,
+                });
+            }
+            if let Some((index, t, u, v)) = self.spheres.closest(&rays[i], range) {
+                best = Some(Hit {
+                    t,
+                    kind: Kind::Sphere,
+                    index,
+                    u,
+                    v,
+                });
+            }
+            best
+        })
+    }
+
+    /// Which of the rays in `lanes` are blocked at a distance in `(t_min, t_max[i])`, each as
+    /// `occluded` answers; the triangles as one packet where the CPU has a kernel for it.
+    pub fn occluded16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        let mut blocked = self.triangles.any16(rays, lanes, t_min, t_max);
+        if !self.spheres.is_empty() {
+            for i in 0..16 {
+                if (lanes & !blocked) >> i & 1 == 1
+                    && self.spheres.any(&rays[i], Interval::new(t_min, t_max[i]))
+                {
+                    blocked |= 1 << i;
+                }
+            }
+        }
+        blocked
+    }
+
     /// Whether anything blocks the ray inside `range`.
     #[inline]
     pub fn occluded(&self, ray: &Ray, range: Interval) -> bool {

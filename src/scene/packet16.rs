@@ -1,7 +1,9 @@
-//! Sixteen camera rays through the triangle BVH at once, one ray per SIMD lane: each child box
-//! is tested against all sixteen rays with one instruction per term (two with AVX2), and each
-//! triangle of a leaf against all the rays that enter the leaf. A 4x4 pixel block is one such
-//! packet.
+//! Sixteen rays through the triangle BVH at once, one ray per SIMD lane: each child box is
+//! tested against all sixteen rays with one instruction per term (two with AVX2), and each
+//! triangle of a leaf against all the rays that enter the leaf. The camera rays of a 4x4 pixel
+//! block are one such packet, and so are the block's shadow rays toward each light and its
+//! mirror rays (nearest hit and any hit). When the rays' directions agree in sign on each axis
+//! one near plane per axis serves all lanes; otherwise each lane picks its own.
 //!
 //! Per lane the arithmetic is exactly the single-ray walk's (`RaySetup::test`) and the single
 //! ray's triangle test (`Triangle4::intersect`), and ties between equally near triangles go to
@@ -84,16 +86,18 @@ pub fn active() -> Option<Kernel> {
     }
 }
 
-/// The nearest hits of sixteen rays with the active kernel; `None` when there is none or the
-/// rays' directions differ in sign on some axis.
+/// The nearest hits of the rays in `lanes` (bit `i` for ray `i`) with the active kernel;
+/// `None` when there is none. Lanes left out answer `None`; their rays still count for the
+/// direction signs, so give them a copy of one that is in.
 #[inline]
 pub fn closest16(
     bvh: &Bvh4,
     blocks: &[Triangle4],
     rays: &[Ray; 16],
+    lanes: u16,
     range: Interval,
 ) -> Option<[Option<MeshHit>; 16]> {
-    closest16_with(active()?, bvh, blocks, rays, range)
+    closest16_with(active()?, bvh, blocks, rays, lanes, range)
 }
 
 /// As `closest16`, with the given kernel; `None` also when this CPU cannot run it.
@@ -103,33 +107,82 @@ pub fn closest16_with(
     bvh: &Bvh4,
     blocks: &[Triangle4],
     rays: &[Ray; 16],
+    lanes: u16,
     range: Interval,
 ) -> Option<[Option<MeshHit>; 16]> {
     if !kernel.runs_here() {
         return None;
     }
-    let setup = Setup::new(rays)?;
+    let setup = Setup::new(rays);
     #[cfg(target_arch = "x86_64")]
     {
         // SAFETY: the CPU has the features the chosen version is compiled for (checked above).
         Some(unsafe {
             match kernel {
-                Kernel::Avx512 => x86::closest16_avx512(bvh, blocks, &setup, range),
-                Kernel::Avx2 => x86::closest16_avx2(bvh, blocks, &setup, range),
+                Kernel::Avx512 => x86::closest16_avx512(bvh, blocks, &setup, lanes, range),
+                Kernel::Avx2 => x86::closest16_avx2(bvh, blocks, &setup, lanes, range),
             }
         })
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (bvh, blocks, setup, range);
+        let _ = (bvh, blocks, setup, lanes, range);
+        None
+    }
+}
+
+/// Which of the rays in `lanes` hit a triangle at a distance in `(t_min, t_max[i])`, as
+/// `Mesh::any` answers for each; `None` when there is no kernel.
+#[inline]
+pub fn occluded16(
+    bvh: &Bvh4,
+    blocks: &[Triangle4],
+    rays: &[Ray; 16],
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> Option<u16> {
+    occluded16_with(active()?, bvh, blocks, rays, lanes, t_min, t_max)
+}
+
+/// As `occluded16`, with the given kernel; `None` also when this CPU cannot run it.
+#[inline]
+pub fn occluded16_with(
+    kernel: Kernel,
+    bvh: &Bvh4,
+    blocks: &[Triangle4],
+    rays: &[Ray; 16],
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> Option<u16> {
+    if !kernel.runs_here() {
+        return None;
+    }
+    let setup = Setup::new(rays);
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: as in `closest16_with`.
+        Some(unsafe {
+            match kernel {
+                Kernel::Avx512 => x86::occluded16_avx512(bvh, blocks, &setup, lanes, t_min, t_max),
+                Kernel::Avx2 => x86::occluded16_avx2(bvh, blocks, &setup, lanes, t_min, t_max),
+            }
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (bvh, blocks, setup, lanes, t_min, t_max);
         None
     }
 }
 
 /// The packet's rays, a row of sixteen lanes per component.
 struct Setup {
-    /// The bounds row of the near plane per axis, shared by all sixteen rays.
+    /// The bounds row of the near plane per axis, shared by all sixteen rays, when their
+    /// directions agree in sign on every axis (`mixed` false).
     near: [usize; 3],
+    mixed: bool,
     inv: [[f32; 16]; 3],
     oi: [[f32; 16]; 3],
     o: [[f32; 16]; 3],
@@ -137,18 +190,18 @@ struct Setup {
 }
 
 impl Setup {
-    fn new(rays: &[Ray; 16]) -> Option<Setup> {
+    fn new(rays: &[Ray; 16]) -> Setup {
         let inv = rays.map(|r| crate::accel::bvh4::safe_recip(r.dir));
         let mut near = [0usize; 3];
+        let mut mixed = false;
         for (k, slot) in near.iter_mut().enumerate() {
             let positive = inv[0][k] >= 0.0;
-            if inv.iter().any(|i| (i[k] >= 0.0) != positive) {
-                return None;
-            }
+            mixed |= inv.iter().any(|i| (i[k] >= 0.0) != positive);
             *slot = if positive { 2 * k } else { 2 * k + 1 };
         }
         let mut s = Setup {
             near,
+            mixed,
             inv: [[0.0; 16]; 3],
             oi: [[0.0; 16]; 3],
             o: [[0.0; 16]; 3],
@@ -162,7 +215,7 @@ impl Setup {
                 s.d[k][i] = r.dir[k];
             }
         }
-        Some(s)
+        s
     }
 }
 
@@ -555,9 +608,10 @@ mod x86 {
         bvh: &Bvh4,
         blocks: &[Triangle4],
         setup: &Setup,
+        lanes: u16,
         range: Interval,
     ) -> [Option<MeshHit>; 16] {
-        closest16::<Avx512>(bvh, blocks, setup, range)
+        closest16::<Avx512>(bvh, blocks, setup, lanes, range)
     }
 
     #[target_feature(enable = "avx2")]
@@ -565,9 +619,45 @@ mod x86 {
         bvh: &Bvh4,
         blocks: &[Triangle4],
         setup: &Setup,
+        lanes: u16,
         range: Interval,
     ) -> [Option<MeshHit>; 16] {
-        closest16::<Avx2>(bvh, blocks, setup, range)
+        closest16::<Avx2>(bvh, blocks, setup, lanes, range)
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn occluded16_avx512(
+        bvh: &Bvh4,
+        blocks: &[Triangle4],
+        setup: &Setup,
+        lanes: u16,
+        t_min: f32,
+        t_max: &[f32; 16],
+    ) -> u16 {
+        occluded16::<Avx512>(bvh, blocks, setup, lanes, t_min, t_max)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn occluded16_avx2(
+        bvh: &Bvh4,
+        blocks: &[Triangle4],
+        setup: &Setup,
+        lanes: u16,
+        t_min: f32,
+        t_max: &[f32; 16],
+    ) -> u16 {
+        occluded16::<Avx2>(bvh, blocks, setup, lanes, t_min, t_max)
+    }
+
+    #[inline(always)]
+    fn packet<L: Lanes>(s: &Setup) -> Packet<L> {
+        Packet {
+            near: s.near,
+            inv: load3(&s.inv),
+            oi: load3(&s.oi),
+            o: load3(&s.o),
+            d: load3(&s.d),
+        }
     }
 
     #[inline(always)]
@@ -575,15 +665,10 @@ mod x86 {
         bvh: &Bvh4,
         blocks: &[Triangle4],
         s: &Setup,
+        lanes: u16,
         range: Interval,
     ) -> [Option<MeshHit>; 16] {
-        let p = Packet {
-            near: s.near,
-            inv: load3(&s.inv),
-            oi: load3(&s.oi),
-            o: load3(&s.o),
-            d: load3(&s.d),
-        };
+        let p = packet::<L>(s);
         let mut best = Best::<L> {
             t: L::splat(range.max),
             u: L::splat(0.0),
@@ -591,8 +676,12 @@ mod x86 {
             index: L::isplat(NO_HIT),
             hit: L::mask(0),
         };
-        if !bvh.nodes.is_empty() {
-            walk(&bvh.nodes, blocks, &p, range.min, &mut best);
+        if !bvh.nodes.is_empty() && lanes != 0 {
+            if s.mixed {
+                walk::<L, true>(&bvh.nodes, blocks, &p, lanes, range.min, &mut best);
+            } else {
+                walk::<L, false>(&bvh.nodes, blocks, &p, lanes, range.min, &mut best);
+            }
         }
         let (mut t, mut u, mut v) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
         let mut index = [0u32; 16];
@@ -604,13 +693,119 @@ mod x86 {
         std::array::from_fn(|i| (hit >> i & 1 == 1).then_some((index[i], t[i], u[i], v[i])))
     }
 
+    /// Entry and exit distances of the rays into child `slot` of `n`, clipped to
+    /// `[tnear, tfar]`. With one near plane per axis for all rays, per lane exactly
+    /// `RaySetup::test`. With `MIXED` each lane takes the nearer of the two planes itself: for a
+    /// box with `min <= max` that is the same plane the single ray takes (the products and
+    /// differences keep their order under rounding), so the same distances, up to the sign of
+    /// a zero, which no comparison sees.
+    #[inline(always)]
+    fn slab<L: Lanes, const MIXED: bool>(
+        p: &Packet<L>,
+        n: &Node4,
+        slot: usize,
+        mut tnear: L,
+        mut tfar: L,
+    ) -> (L, L) {
+        for axis in 0..3 {
+            let nr = if MIXED { 2 * axis } else { p.near[axis] };
+            let a = L::splat(n.bounds[nr][slot])
+                .mul(p.inv[axis])
+                .sub(p.oi[axis]);
+            let b = L::splat(n.bounds[nr ^ 1][slot])
+                .mul(p.inv[axis])
+                .sub(p.oi[axis]);
+            if MIXED {
+                tnear = tnear.max(a.min(b));
+                tfar = tfar.min(a.max(b));
+            } else {
+                tnear = tnear.max(a);
+                tfar = tfar.min(b);
+            }
+        }
+        (tnear, tfar)
+    }
+
+    /// Any hit for each ray in `lanes`: the tree depth first, no ordering, each ray dropping
+    /// out as soon as it is blocked, the walk ending when all are.
+    #[inline(always)]
+    fn occluded16<L: Lanes>(
+        bvh: &Bvh4,
+        blocks: &[Triangle4],
+        s: &Setup,
+        lanes: u16,
+        t_min: f32,
+        t_max: &[f32; 16],
+    ) -> u16 {
+        if s.mixed {
+            walk_any::<L, true>(bvh, blocks, s, lanes, t_min, t_max)
+        } else {
+            walk_any::<L, false>(bvh, blocks, s, lanes, t_min, t_max)
+        }
+    }
+
+    #[inline(always)]
+    fn walk_any<L: Lanes, const MIXED: bool>(
+        bvh: &Bvh4,
+        blocks: &[Triangle4],
+        s: &Setup,
+        lanes: u16,
+        t_min: f32,
+        t_max: &[f32; 16],
+    ) -> u16 {
+        if bvh.nodes.is_empty() || lanes == 0 {
+            return 0;
+        }
+        let p = packet::<L>(s);
+        let t_lo = L::splat(t_min);
+        let t_hi = L::load(t_max);
+        let mut blocked = 0u16;
+        let mut stack = [MaybeUninit::<(u32, u16)>::uninit(); STACK];
+        stack[0] = MaybeUninit::new((0, lanes));
+        let mut sp = 1usize;
+        while sp > 0 {
+            sp -= 1;
+            // SAFETY: the entries below `sp` were all written.
+            let (node, rays) = unsafe { stack[sp].assume_init() };
+            let rays = rays & !blocked;
+            if rays == 0 {
+                continue;
+            }
+            let n = &bvh.nodes[node as usize];
+            let mut live = L::mask(rays);
+            for slot in 0..4 {
+                if !n.is_used(slot) {
+                    continue;
+                }
+                let (tnear, tfar) = slab::<L, MIXED>(&p, n, slot, t_lo, t_hi);
+                let bits = L::bits(L::and(tnear.le(tfar), live));
+                if bits == 0 {
+                    continue;
+                }
+                if n.count[slot] > 0 {
+                    let tri = &blocks[n.child[slot] as usize];
+                    blocked |= leaf_any(tri, n.count[slot], bits, &p, t_lo, t_hi);
+                    if lanes & !blocked == 0 {
+                        return blocked;
+                    }
+                    live = L::mask(rays & !blocked);
+                } else if sp < STACK {
+                    stack[sp] = MaybeUninit::new((n.child[slot], bits));
+                    sp += 1;
+                }
+            }
+        }
+        blocked
+    }
+
     /// Nearest children first; a leaf is tested for exactly the rays that enter its box before
     /// their current nearest hit (with the walks' common slack).
     #[inline(always)]
-    fn walk<L: Lanes>(
+    fn walk<L: Lanes, const MIXED: bool>(
         nodes: &[Node4],
         blocks: &[Triangle4],
         p: &Packet<L>,
+        lanes: u16,
         t_min: f32,
         best: &mut Best<L>,
     ) {
@@ -619,7 +814,7 @@ mod x86 {
         let mut cur = Entry {
             child: 0,
             count: 0,
-            rays: 0xFFFF,
+            rays: lanes,
             t: t_min,
         };
         let t_lo = L::splat(t_min);
@@ -637,15 +832,7 @@ mod x86 {
                     if !n.is_used(slot) {
                         continue;
                     }
-                    let mut tnear = t_lo;
-                    let mut tfar = t_far;
-                    for axis in 0..3 {
-                        let nr = p.near[axis];
-                        let lo = L::splat(n.bounds[nr][slot]);
-                        let hi = L::splat(n.bounds[nr ^ 1][slot]);
-                        tnear = tnear.max(lo.mul(p.inv[axis]).sub(p.oi[axis]));
-                        tfar = tfar.min(hi.mul(p.inv[axis]).sub(p.oi[axis]));
-                    }
+                    let (tnear, tfar) = slab::<L, MIXED>(p, n, slot, t_lo, t_far);
                     let m = L::and(tnear.le(tfar), active);
                     let bits = L::bits(m);
                     if bits != 0 {
@@ -722,32 +909,46 @@ mod x86 {
         [L::load(&r[0]), L::load(&r[1]), L::load(&r[2])]
     }
 
+    /// Triangle `lane` of `tri` against the rays in `rays`: which of them hit it beyond
+    /// `t_lo` with barycentrics inside, and the distances and barycentrics. Lane by lane,
+    /// exactly the operations of `Triangle4::intersect`, in its order.
+    #[inline(always)]
+    fn intersect<L: Lanes>(
+        tri: &Triangle4,
+        lane: usize,
+        rays: L::M,
+        p: &Packet<L>,
+        t_lo: L,
+    ) -> (L::M, L, L, L) {
+        let zero = L::splat(0.0);
+        let one = L::splat(1.0);
+        let (e1, e2, p0) = (
+            splat3::<L>(&tri.e1, lane),
+            splat3::<L>(&tri.e2, lane),
+            splat3::<L>(&tri.p0, lane),
+        );
+        let d = &p.d;
+        let pvec = cross(d, &e2);
+        let det = dot(&e1, &pvec);
+        let inv_det = one.div(det);
+        let tvec = [p.o[0].sub(p0[0]), p.o[1].sub(p0[1]), p.o[2].sub(p0[2])];
+        let u = dot(&tvec, &pvec).mul(inv_det);
+        let qvec = cross(&tvec, &e1);
+        let v = dot(d, &qvec).mul(inv_det);
+        let t = dot(&e2, &qvec).mul(inv_det);
+        let mut ok = L::and(rays, det.ne(zero));
+        ok = L::and(ok, L::and(u.ge(zero), u.le(one)));
+        ok = L::and(ok, L::and(v.ge(zero), u.add(v).le(one)));
+        ok = L::and(ok, t.gt(t_lo));
+        (ok, t, u, v)
+    }
+
     /// The leaf's triangles against the rays in `e.rays`, in lane order.
     #[inline(always)]
     fn leaf<L: Lanes>(tri: &Triangle4, e: Entry, p: &Packet<L>, t_lo: L, best: &mut Best<L>) {
-        let zero = L::splat(0.0);
-        let one = L::splat(1.0);
         let rays = L::mask(e.rays);
         for lane in 0..e.count.min(4) as usize {
-            let (e1, e2, p0) = (
-                splat3::<L>(&tri.e1, lane),
-                splat3::<L>(&tri.e2, lane),
-                splat3::<L>(&tri.p0, lane),
-            );
-            let d = &p.d;
-            // Lane by lane, exactly the operations of `Triangle4::intersect`, in its order.
-            let pvec = cross(d, &e2);
-            let det = dot(&e1, &pvec);
-            let inv_det = one.div(det);
-            let tvec = [p.o[0].sub(p0[0]), p.o[1].sub(p0[1]), p.o[2].sub(p0[2])];
-            let u = dot(&tvec, &pvec).mul(inv_det);
-            let qvec = cross(&tvec, &e1);
-            let v = dot(d, &qvec).mul(inv_det);
-            let t = dot(&e2, &qvec).mul(inv_det);
-            let mut ok = L::and(rays, det.ne(zero));
-            ok = L::and(ok, L::and(u.ge(zero), u.le(one)));
-            ok = L::and(ok, L::and(v.ge(zero), u.add(v).le(one)));
-            ok = L::and(ok, t.gt(t_lo));
+            let (ok, t, u, v) = intersect(tri, lane, rays, p, t_lo);
             if L::bits(ok) == 0 {
                 continue;
             }
@@ -769,6 +970,27 @@ mod x86 {
             }
         }
     }
+
+    /// Which of the rays in `rays` hit one of the leaf's triangles inside `(t_lo, t_hi)`.
+    #[inline(always)]
+    fn leaf_any<L: Lanes>(
+        tri: &Triangle4,
+        count: u32,
+        rays: u16,
+        p: &Packet<L>,
+        t_lo: L,
+        t_hi: L,
+    ) -> u16 {
+        let mut left = rays;
+        for lane in 0..count.min(4) as usize {
+            let (ok, t, _, _) = intersect(tri, lane, L::mask(left), p, t_lo);
+            left &= !L::bits(L::and(ok, t.lt(t_hi)));
+            if left == 0 {
+                break;
+            }
+        }
+        rays & !left
+    }
 }
 
 #[cfg(test)]
@@ -784,27 +1006,21 @@ mod tests {
         h.map(|(i, t, u, v)| (i, t.to_bits(), u.to_bits(), v.to_bits()))
     }
 
-    /// Small random triangles, a third of them given six times over (more than a leaf holds),
-    /// and copies of one large triangle among them, so that rays meet equally near triangles
-    /// in different leaves and the tie rule decides; and packets of sixteen rays of
-    /// one direction octant from a common origin, as camera rays are.
-    #[test]
-    fn sixteen_lanes_give_the_single_ray_answers() {
-        let kernels: Vec<Kernel> = Kernel::all()
+    fn kernels() -> Vec<Kernel> {
+        let k: Vec<Kernel> = Kernel::all()
             .into_iter()
             .filter(|k| k.runs_here())
             .collect();
-        if kernels.is_empty() {
+        if k.is_empty() {
             eprintln!("skipped: this CPU runs no sixteen-lane kernel (AVX2 or AVX-512)");
-            return;
         }
-        for kernel in kernels {
-            check_kernel(kernel);
-        }
+        k
     }
 
-    fn check_kernel(kernel: Kernel) {
-        let mut g = Lcg(11);
+    /// Small random triangles, a third of them given six times over (more than a leaf holds),
+    /// and copies of one large triangle among them, so that rays meet equally near triangles
+    /// in different leaves and the tie rule decides.
+    fn mesh(g: &mut Lcg) -> Mesh {
         let mut tris = Vec::new();
         for i in 0..3000 {
             let c = (g.vec() * 2.0 - Vec3::ONE) * 4.0;
@@ -828,53 +1044,106 @@ mod tests {
             material: 0,
             normals: PrimInfo::FLAT,
         };
-        let mesh = Mesh::new(tris.clone(), vec![info; tris.len()]);
-        let mut hits = 0;
-        for k in 0..400 {
-            let origin = (g.vec() * 2.0 - Vec3::ONE) * 8.0;
-            let toward = (g.vec() * 2.0 - Vec3::ONE) * 2.0;
-            let spread = if k % 2 == 0 { 0.05 } else { 0.6 };
-            let rays: [Ray; 16] = std::array::from_fn(|i| {
+        Mesh::new(tris.clone(), vec![info; tris.len()])
+    }
+
+    /// Packets of four kinds: camera-like (one origin, one direction octant, narrow or wide),
+    /// directions of mixed signs from one origin, and rays from scattered origins every which
+    /// way (as shadow and mirror rays of a pixel block can be); some lanes left out.
+    fn packet(g: &mut Lcg, k: usize) -> ([Ray; 16], u16) {
+        let origin = (g.vec() * 2.0 - Vec3::ONE) * 8.0;
+        let toward = (g.vec() * 2.0 - Vec3::ONE) * 2.0;
+        let rays: [Ray; 16] = std::array::from_fn(|i| match k % 4 {
+            0 | 1 => {
+                let spread = if k.is_multiple_of(4) { 0.05 } else { 0.6 };
                 let jitter = Vec3::new((i % 4) as f32, (i / 4) as f32, g.next()) * spread;
                 Ray::new(origin, (toward + jitter - origin).normalize())
-            });
-            let range = match k % 3 {
-                0 => Interval::POSITIVE,
-                1 => Interval::new(0.5, f32::INFINITY),
-                _ => Interval::new(0.0, 9.0),
-            };
-            let Some(got) = closest16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, range) else {
-                continue;
-            };
-            for (i, ray) in rays.iter().enumerate() {
-                let one = mesh.closest(ray, range);
-                hits += usize::from(one.is_some());
-                assert_eq!(key(got[i]), key(one), "{kernel:?}, packet {k}, ray {i}");
             }
-            // The 4-wide quads, for the same rays, agree too.
-            for q in 0..4 {
-                let quad = [0, 1, 2, 3].map(|i| rays[4 * q + i]);
-                let four = mesh.closest_packet(&[quad], range);
-                for i in 0..4 {
-                    assert_eq!(key(four[0][i]), key(got[4 * q + i]), "packet {k}, quad {q}");
-                }
-            }
-        }
-        assert!(
-            hits > 1000,
-            "{kernel:?}: only {hits} hits, the test does not test much"
-        );
+            2 => Ray::new(Vec3::ZERO, (g.vec() * 2.0 - Vec3::ONE).normalize()),
+            _ => Ray::new(
+                (g.vec() * 2.0 - Vec3::ONE) * 5.0,
+                (g.vec() * 2.0 - Vec3::ONE).normalize(),
+            ),
+        });
+        let lanes = if k % 5 == 4 {
+            0b1011_0110_1101_0011
+        } else {
+            0xFFFF
+        };
+        (rays, lanes)
     }
 
     #[test]
-    fn mixed_direction_signs_are_refused() {
-        let mesh = Mesh::default();
-        let rays: [Ray; 16] = std::array::from_fn(|i| {
-            Ray::new(Vec3::ZERO, Vec3::new(i as f32 - 7.5, 1.0, 1.0).normalize())
-        });
-        for kernel in Kernel::all() {
-            let got = closest16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, Interval::POSITIVE);
-            assert!(got.is_none());
+    fn sixteen_lanes_give_the_single_ray_answers() {
+        for kernel in kernels() {
+            let mut g = Lcg(11);
+            let mesh = mesh(&mut g);
+            let mut hits = 0;
+            for k in 0..600 {
+                let (rays, lanes) = packet(&mut g, k);
+                let range = match k % 3 {
+                    0 => Interval::POSITIVE,
+                    1 => Interval::new(0.5, f32::INFINITY),
+                    _ => Interval::new(0.0, 9.0),
+                };
+                let got = closest16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, lanes, range)
+                    .expect("the kernel runs here");
+                for (i, ray) in rays.iter().enumerate() {
+                    let one = (lanes >> i & 1 == 1)
+                        .then(|| mesh.closest(ray, range))
+                        .flatten();
+                    hits += usize::from(one.is_some());
+                    assert_eq!(key(got[i]), key(one), "{kernel:?}, packet {k}, ray {i}");
+                }
+                // The 4-wide quads, for the same rays, agree too.
+                if lanes == 0xFFFF {
+                    for q in 0..4 {
+                        let quad = [0, 1, 2, 3].map(|i| rays[4 * q + i]);
+                        let four = mesh.closest_packet(&[quad], range);
+                        for i in 0..4 {
+                            assert_eq!(
+                                key(four[0][i]),
+                                key(got[4 * q + i]),
+                                "packet {k}, quad {q}"
+                            );
+                        }
+                    }
+                }
+            }
+            assert!(
+                hits > 2000,
+                "{kernel:?}: only {hits} hits, the test does not test much"
+            );
+        }
+    }
+
+    #[test]
+    fn sixteen_lanes_give_the_single_ray_any_hits() {
+        for kernel in kernels() {
+            let mut g = Lcg(12);
+            let mesh = mesh(&mut g);
+            let (mut blocked, mut open) = (0, 0);
+            for k in 0..600 {
+                let (rays, lanes) = packet(&mut g, k);
+                let t_min = if k % 2 == 0 { 0.0 } else { 1e-4 };
+                let t_max: [f32; 16] = std::array::from_fn(|i| match (k + i) % 3 {
+                    0 => f32::INFINITY,
+                    _ => g.next() * 12.0,
+                });
+                let got =
+                    occluded16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, lanes, t_min, &t_max)
+                        .expect("the kernel runs here");
+                for (i, ray) in rays.iter().enumerate() {
+                    let one = lanes >> i & 1 == 1 && mesh.any(ray, Interval::new(t_min, t_max[i]));
+                    blocked += usize::from(one);
+                    open += usize::from(!one);
+                    assert_eq!(got >> i & 1 == 1, one, "{kernel:?}, packet {k}, ray {i}");
+                }
+            }
+            assert!(
+                blocked > 1000 && open > 1000,
+                "{kernel:?}: {blocked} blocked, {open} open"
+            );
         }
     }
 }
