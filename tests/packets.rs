@@ -101,3 +101,54 @@ fn mixed_scene_with_spheres_and_incoherent_packets() {
         .collect();
     check(&s, &quads);
 }
+
+/// The integrator's block path (camera hits, then each light's shadow rays and the mirror
+/// rays of sixteen pixels traced as packets) gives every pixel exactly the colour the
+/// one-ray-at-a-time path gives.
+#[test]
+fn whitted_blocks_shade_as_single_pixels_do() {
+    use glint::integrators::{Integrator, RayCounters, Whitted};
+    let mut text = String::from(
+        "size 48 32\ncamera 0 6 9 0 0 0 0 1 0 55\nmaxdepth 4\n\
+         point 3 8 2 1 1 1\ndirectional -1 2 1 0.3 0.3 0.4\nattenuation 1 0.05 0\n",
+    );
+    for l in glint::generate::terrain(3_000).lines().skip(1) {
+        if !l.starts_with("size") && !l.starts_with("camera") && !l.starts_with("maxdepth") {
+            text.push_str(l);
+            text.push('\n');
+        }
+    }
+    text.push_str("specular 0.6 0.6 0.6\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n");
+    text.push_str("specular 0 0 0\ndiffuse 0.8 0.2 0.2\nsphere -2.5 1 1 0.9\n");
+    let s = scene(&text);
+    let (w, h) = (48u32, 32u32);
+    for whitted in [
+        Whitted::default(),
+        Whitted {
+            float_reflections: true,
+        },
+    ] {
+        let (mut c1, mut c16) = (RayCounters::default(), RayCounters::default());
+        for by in 0..h / 4 {
+            for bx in 0..w / 4 {
+                let rays: [Ray; 16] = std::array::from_fn(|i| {
+                    let (x, y) = (bx * 4 + i as u32 % 4, by * 4 + i as u32 / 4);
+                    s.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h)
+                });
+                let hits: [Option<glint::scene::Hit>; 16] =
+                    std::array::from_fn(|i| s.closest_hit(&rays[i], Interval::POSITIVE));
+                let block = whitted.radiance_from16(&s, &rays, &hits, &mut c16);
+                for i in 0..16 {
+                    let one = whitted.radiance_from(&s, &rays[i], hits[i], &mut c1);
+                    assert_eq!(
+                        one.to_array().map(f32::to_bits),
+                        block[i].to_array().map(f32::to_bits),
+                        "block ({bx}, {by}), pixel {i}"
+                    );
+                }
+            }
+        }
+        assert_eq!(c1, c16, "the same rays are counted");
+        assert!(c1.reflection > 500 && c1.shadow > 1000, "{c1:?}");
+    }
+}
