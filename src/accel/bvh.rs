@@ -4,6 +4,7 @@
 
 use crate::math::{Aabb, Vec3, Vec4};
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 /// 32 bytes: two per cache line.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -221,9 +222,8 @@ impl Bvh {
         if refs.is_empty() {
             return Bvh::default();
         }
-        let mut nodes = Vec::with_capacity(2 * refs.len() / 3 + 1);
         let (bounds, cbounds) = Bounds4::of(&refs);
-        build_into(&mut refs, bounds, cbounds, 0, 0, policy, &mut nodes);
+        let nodes = build_nodes(&mut refs, bounds, cbounds, policy);
         Bvh {
             nodes,
             order: refs.iter().map(PrimRef::index).collect(),
@@ -386,8 +386,121 @@ struct Split {
     right: (Bounds4, Bounds4),
 }
 
+/// A subtree built on its own: either a run of nodes laid out depth first from index 0, or
+/// (near the root, where subtrees are built in parallel) an inner node over two such pieces.
+/// Pieces are laid out into the one node array once, at the end, so that no node is copied
+/// more than once whatever the depth of the parallel part.
+enum Piece {
+    Flat(Vec<Node>),
+    Split {
+        node: Node,
+        left: Box<Piece>,
+        right: Box<Piece>,
+        len: usize,
+    },
+}
+
+impl Piece {
+    fn len(&self) -> usize {
+        match self {
+            Piece::Flat(v) => v.len(),
+            Piece::Split { len, .. } => *len,
+        }
+    }
+
+    /// Writes the piece into `out` (exactly its length, every slot written), which starts at
+    /// node index `base`.
+    fn write(self, out: &mut [MaybeUninit<Node>], base: usize) {
+        match self {
+            Piece::Flat(v) => {
+                for (o, mut n) in out.iter_mut().zip(v) {
+                    if !n.is_leaf() {
+                        n.offset += base as u32;
+                    }
+                    o.write(n);
+                }
+            }
+            Piece::Split {
+                mut node,
+                left,
+                right,
+                ..
+            } => {
+                let (head, rest) = out.split_at_mut(1);
+                let (l, r) = rest.split_at_mut(left.len());
+                node.offset = (base + 1 + left.len()) as u32;
+                head[0].write(node);
+                let right_base = base + 1 + left.len();
+                rayon::join(|| left.write(l, base + 1), || right.write(r, right_base));
+            }
+        }
+    }
+}
+
+/// Builds the tree over `refs` (with box `bounds` and centroid box `cbounds`): the nodes,
+/// depth first.
+fn build_nodes(
+    refs: &mut [PrimRef],
+    bounds: Bounds4,
+    cbounds: Bounds4,
+    policy: LeafPolicy,
+) -> Vec<Node> {
+    let piece = build_piece(refs, bounds, cbounds, 0, 0, policy);
+    if let Piece::Flat(v) = piece {
+        return v;
+    }
+    // Fresh memory, first touched (and so paged in) by the parallel writes.
+    let len = piece.len();
+    let mut nodes = Vec::with_capacity(len);
+    piece.write(&mut nodes.spare_capacity_mut()[..len], 0);
+    // SAFETY: `write` wrote every one of the first `len` slots: a piece's length is the sum of
+    // its parts', and each part writes exactly its own slots.
+    unsafe { nodes.set_len(len) };
+    nodes
+}
+
+/// The subtree over `refs` as a piece: built in parallel halves while it is large.
+fn build_piece(
+    refs: &mut [PrimRef],
+    bounds: Bounds4,
+    cbounds: Bounds4,
+    first: usize,
+    depth: usize,
+    policy: LeafPolicy,
+) -> Piece {
+    let n = refs.len();
+    if n < PARALLEL_THRESHOLD {
+        // At most 2n - 1 nodes: reserved once, so the run is never moved while it grows.
+        let mut nodes = Vec::with_capacity(2 * n);
+        build_into(refs, bounds, cbounds, first, depth, policy, &mut nodes);
+        return Piece::Flat(nodes);
+    }
+    let split = if depth < MEDIAN_DEPTH {
+        sah_split(refs, &bounds, &cbounds, policy)
+    } else {
+        median_split(refs, &cbounds)
+    };
+    let Some(split) = split else {
+        return Piece::Flat(vec![leaf_node(bounds, first, n)]);
+    };
+    let mid = split.mid;
+    let (left, right) = refs.split_at_mut(mid);
+    let (lb, lc) = split.left;
+    let (rb, rc) = split.right;
+    let (l, r) = rayon::join(
+        || build_piece(left, lb, lc, first, depth + 1, policy),
+        || build_piece(right, rb, rc, first + mid, depth + 1, policy),
+    );
+    Piece::Split {
+        node: leaf_node(bounds, 0, 0),
+        len: 1 + l.len() + r.len(),
+        left: Box::new(l),
+        right: Box::new(r),
+    }
+}
+
 /// Builds the subtree over `refs` (which start at primitive slot `first`, with box `bounds` and
-/// centroid box `cbounds`) and appends its nodes, depth first, to `nodes`.
+/// centroid box `cbounds`) on this thread and appends its nodes, depth first, to `nodes`.
 fn build_into(
     refs: &mut [PrimRef],
     bounds: Bounds4,
@@ -417,33 +530,9 @@ fn build_into(
     let (left, right) = refs.split_at_mut(mid);
     let (lb, lc) = split.left;
     let (rb, rc) = split.right;
-    if n >= PARALLEL_THRESHOLD {
-        let (mut ln, mut rn) = (Vec::new(), Vec::new());
-        rayon::join(
-            || build_into(left, lb, lc, first, depth + 1, policy, &mut ln),
-            || build_into(right, rb, rc, first + mid, depth + 1, policy, &mut rn),
-        );
-        let base = nodes.len();
-        append_shifted(nodes, &ln, base);
-        let right_index = nodes.len();
-        append_shifted(nodes, &rn, right_index);
-        nodes[me].offset = right_index as u32;
-    } else {
-        build_into(left, lb, lc, first, depth + 1, policy, nodes);
-        nodes[me].offset = nodes.len() as u32;
-        build_into(right, rb, rc, first + mid, depth + 1, policy, nodes);
-    }
-}
-
-/// Appends a subtree built at index 0 so that it starts at `base`.
-fn append_shifted(nodes: &mut Vec<Node>, sub: &[Node], base: usize) {
-    nodes.extend(sub.iter().map(|n| {
-        let mut n = *n;
-        if !n.is_leaf() {
-            n.offset += base as u32;
-        }
-        n
-    }));
+    build_into(left, lb, lc, first, depth + 1, policy, nodes);
+    nodes[me].offset = nodes.len() as u32;
+    build_into(right, rb, rc, first + mid, depth + 1, policy, nodes);
 }
 
 /// Chooses a split with binned SAH over all three axes (one pass over the primitives fills the

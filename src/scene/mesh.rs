@@ -8,6 +8,7 @@ use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
 use crate::math::{Aabb, Interval, Ray, Vec3, Vec4};
 use crate::scene::PrimInfo;
+use rayon::prelude::*;
 
 /// A hit on the mesh: triangle index, distance, and barycentrics `u`, `v`.
 pub type MeshHit = (u32, f32, f32, f32);
@@ -57,21 +58,42 @@ impl Mesh {
         let boxes: Vec<Aabb> = tris.iter().map(Surface::bounds).collect();
         let binary = Bvh::build_with(&boxes, POLICY);
         let mut bvh = Bvh4::from_binary(&binary);
+        // Leaf by leaf in node order, a block each: first number them, then pack them all in
+        // parallel.
+        let mut leaves: Vec<(u32, u32)> = Vec::new();
+        bvh.for_each_leaf_mut(|child, n| {
+            leaves.push((*child, n));
+            *child = (leaves.len() - 1) as u32;
+        });
+        let order = &binary.order;
+        let slots = |&(first, n): &(u32, u32)| {
+            let s = &order[first as usize..(first + n) as usize];
+            // Padding lanes repeat the last triangle's shading data; `used` tells them apart.
+            std::array::from_fn::<usize, 4, _>(|lane| s[lane.min(s.len() - 1)] as usize)
+        };
+        let blocks: Vec<Triangle4> = leaves
+            .par_iter()
+            .map(|leaf| {
+                let s = slots(leaf);
+                let tris: [Triangle; 4] = s.map(|i| tris[i]);
+                Triangle4::pack(&tris[..leaf.1 as usize])
+            })
+            .collect();
+        let infos: Vec<PrimInfo> = leaves
+            .par_iter()
+            .flat_map_iter(|leaf| slots(leaf).map(|i| infos[i]))
+            .collect();
+        let used: Vec<bool> = leaves
+            .iter()
+            .flat_map(|&(_, n)| (0..4).map(move |lane| lane < n))
+            .collect();
         let mut mesh = Mesh {
             count,
+            infos,
+            blocks,
+            used,
             ..Mesh::default()
         };
-        bvh.for_each_leaf_mut(|child, n| {
-            let slots = &binary.order[*child as usize..(*child + n) as usize];
-            let block: Vec<Triangle> = slots.iter().map(|&i| tris[i as usize]).collect();
-            *child = mesh.blocks.len() as u32;
-            mesh.blocks.push(Triangle4::pack(&block));
-            for lane in 0..4 {
-                let src = slots[lane.min(slots.len() - 1)] as usize;
-                mesh.infos.push(infos[src]);
-                mesh.used.push(lane < slots.len());
-            }
-        });
         mesh.bvh = bvh;
         mesh
     }
