@@ -6,7 +6,7 @@
 //! toward the light through both, on the same thread count. Prints Glint's throughput as a
 //! multiple of Embree's. Bindings are our own: the few functions used are declared below.
 
-use glint::math::{Interval, Ray, RAY_EPSILON};
+use glint::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use glint::scene::packet16::{self, Kernel};
 use glint::scene::BuildOptions;
 use rayon::prelude::*;
@@ -120,6 +120,8 @@ extern "C" {
     fn rtcCommitScene(s: RTCScene);
     fn rtcIntersect1(s: RTCScene, c: *mut IntersectContext, r: *mut RTCRayHit);
     fn rtcOccluded1(s: RTCScene, c: *mut IntersectContext, r: *mut RTCRay);
+    /// Takes an `RTCRay16`; `RTCRayHit16` begins with one.
+    fn rtcOccluded16(valid: *const i32, s: RTCScene, c: *mut IntersectContext, r: *mut RTCRayHit16);
     fn rtcIntersect16(
         valid: *const i32,
         s: RTCScene,
@@ -202,6 +204,30 @@ impl Embree {
         let mut ctx = IntersectContext::new(false);
         unsafe { rtcOccluded1(self.scene, &mut ctx, &mut ray) };
         ray.tfar < 0.0
+    }
+
+    /// Tests the rays in `lanes` as one packet, each inside `(tnear, tfar[i])`; returns how
+    /// many are blocked.
+    fn occluded16(&self, rays: &[Ray; 16], lanes: u16, tnear: f32, tfar: &[f32; 16]) -> usize {
+        let mut p: RTCRayHit16 = unsafe { std::mem::zeroed() };
+        let mut valid = [0i32; 16];
+        for (i, r) in rays.iter().enumerate() {
+            valid[i] = if lanes >> i & 1 == 1 { -1 } else { 0 };
+            p.org_x[i] = r.origin.x;
+            p.org_y[i] = r.origin.y;
+            p.org_z[i] = r.origin.z;
+            p.dir_x[i] = r.dir.x;
+            p.dir_y[i] = r.dir.y;
+            p.dir_z[i] = r.dir.z;
+            p.tnear[i] = tnear;
+            p.tfar[i] = tfar[i];
+            p.mask[i] = u32::MAX;
+        }
+        let mut ctx = IntersectContext::new(false);
+        unsafe { rtcOccluded16(valid.as_ptr(), self.scene, &mut ctx, &mut p) };
+        (0..16)
+            .filter(|&i| lanes >> i & 1 == 1 && p.tfar[i] < 0.0)
+            .count()
     }
 
     /// Traces up to 16 rays as one packet; returns how many hit.
@@ -402,5 +428,95 @@ fn main() {
         mrays(rays.len(), e_pkt),
         e_pkt / g_quad
     );
+    // The shadow rays of each 4x4 block's camera hits, as the renderer traces them: one
+    // sixteen-lane packet per block (lanes that missed left out).
+    let shadow_blocks: Vec<([Ray; 16], u16, [f32; 16])> = blocks
+        .iter()
+        .map(|b| {
+            let mut out = ([Ray::new(Vec3::ZERO, Vec3::Z); 16], 0u16, [0.0f32; 16]);
+            for (i, r) in b.iter().enumerate() {
+                if let Some(hit) = scene.closest_hit(r, Interval::POSITIVE) {
+                    let p = r.at(hit.t);
+                    let s = light.sample(p);
+                    out.0[i] = Ray::new(p, s.dir);
+                    out.1 |= 1 << i;
+                    out.2[i] = s.distance;
+                }
+            }
+            out
+        })
+        .filter(|b| b.1 != 0)
+        .collect();
+    let n_sh16: usize = shadow_blocks
+        .iter()
+        .map(|b| b.1.count_ones() as usize)
+        .sum();
+    // Both must find the same rays blocked (Embree's packet call only counts, per block).
+    let (mut same, mut same16) = (0usize, 0usize);
+    for (r, l, d) in &shadow_blocks {
+        let g = scene.occluded16(r, *l, RAY_EPSILON, d);
+        same += (0..16)
+            .filter(|&i| l >> i & 1 == 1)
+            .filter(|&i| (g >> i & 1 == 1) == embree.occluded(&r[i], RAY_EPSILON, d[i]))
+            .count();
+        same16 += usize::from(g.count_ones() as usize == embree.occluded16(r, *l, RAY_EPSILON, d));
+    }
+    println!(
+        "shadow rays:     {same} of {n_sh16} agree on blocked or not; blocked counts agree with rtcOccluded16 in {same16} of {} packets",
+        shadow_blocks.len()
+    );
+    let g_sh16 = pool.install(|| {
+        time(7, || {
+            let n: u32 = shadow_blocks
+                .par_chunks(64)
+                .map(|c| {
+                    c.iter()
+                        .map(|(r, l, d)| scene.occluded16(r, *l, RAY_EPSILON, d).count_ones())
+                        .sum::<u32>()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
+    let e_sh1b = pool.install(|| {
+        time(7, || {
+            let n: usize = shadow_blocks
+                .par_chunks(64)
+                .map(|c| {
+                    c.iter()
+                        .map(|(r, l, d)| {
+                            (0..16)
+                                .filter(|&i| {
+                                    l >> i & 1 == 1 && embree.occluded(&r[i], RAY_EPSILON, d[i])
+                                })
+                                .count()
+                        })
+                        .sum::<usize>()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
+    let e_sh16 = pool.install(|| {
+        time(7, || {
+            let n: usize = shadow_blocks
+                .par_chunks(64)
+                .map(|c| {
+                    c.iter()
+                        .map(|(r, l, d)| embree.occluded16(r, *l, RAY_EPSILON, d))
+                        .sum::<usize>()
+                })
+                .sum();
+            std::hint::black_box(n);
+        })
+    });
     println!("shadow rays:     Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x  ({} rays)", mrays(shadow.len(), g_sh), mrays(shadow.len(), e_sh), e_sh / g_sh, shadow.len());
+    println!(
+        "shadow packets:  Glint 16 lanes {:6.2} Mrays/s   {:.2}x of rtcOccluded1 ({:.2} Mrays/s on the same rays)   Embree rtcOccluded16 {:6.2} Mrays/s   ({} rays in 4x4-block packets)",
+        mrays(n_sh16, g_sh16),
+        e_sh1b / g_sh16,
+        mrays(n_sh16, e_sh1b),
+        mrays(n_sh16, e_sh16),
+        n_sh16
+    );
 }
