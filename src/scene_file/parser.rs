@@ -9,6 +9,7 @@ use super::diagnostics::{Diagnostic, Diagnostics, Span};
 use super::numbers::{parse_f32, parse_int, NumError};
 use crate::math::Vec3;
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 /// Every command of the format with the names of its arguments, in the order they are written.
 pub const COMMANDS: &[(&str, &str)] = &[
@@ -105,30 +106,51 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             1
         },
     );
+    // Each chunk first learns how many lines come before it (so locations are those of a
+    // sequential parse), and how many it has: at most one command each, so the commands of
+    // every chunk can be written straight into one array, in place, in parallel.
+    let newlines: Vec<usize> = chunks
+        .par_iter()
+        .map(|&(a, b)| source[a..b].iter().filter(|&&c| c == b'\n').count())
+        .collect();
     let mut starts = Vec::with_capacity(chunks.len());
+    let mut capacity = Vec::with_capacity(chunks.len());
     let mut lines = 0u32;
-    for (k, &(a, b)) in chunks.iter().enumerate() {
+    for &n in &newlines {
         starts.push(lines);
-        if k + 1 < chunks.len() {
-            lines += source[a..b].iter().filter(|&&c| c == b'\n').count() as u32;
-        }
+        lines += n as u32;
+        // A last line without its newline.
+        capacity.push(n + 1);
     }
-    let parsed: Vec<(Vec<Command>, Diagnostics, usize)> = chunks
+    let total: usize = capacity.iter().sum();
+    let mut commands: Vec<Command> = Vec::with_capacity(total);
+    let mut slots: Vec<&mut [MaybeUninit<Command>]> = Vec::with_capacity(chunks.len());
+    let mut spare = &mut commands.spare_capacity_mut()[..total];
+    for &c in &capacity {
+        let (head, rest) = spare.split_at_mut(c);
+        slots.push(head);
+        spare = rest;
+    }
+    let parsed: Vec<(usize, Diagnostics, usize)> = chunks
         .par_iter()
         .zip(starts.par_iter())
-        .map(|(&(a, b), &first_line)| parse_range(&source, a, b, first_line))
+        .zip(slots.into_par_iter())
+        .map(|((&(a, b), &first_line), out)| parse_range(&source, a, b, first_line, out))
         .collect();
-    let total: usize = parsed.iter().map(|p| p.0.len()).sum();
-    let mut commands: Vec<Command> = Vec::new();
+    // Close the gaps the chunks left (their blank and comment lines), in order.
+    let base = commands.as_mut_ptr();
+    let (mut len, mut at) = (0usize, 0usize);
+    for (k, (written, _, _)) in parsed.iter().enumerate() {
+        // SAFETY: chunk k wrote its first `written` slots, which start at `at`; moving them down
+        // to `len <= at` (a possibly overlapping copy) keeps every command exactly once.
+        unsafe { std::ptr::copy(base.add(at), base.add(len), *written) };
+        len += written;
+        at += capacity[k];
+    }
+    // SAFETY: the first `len` slots now hold the commands, each initialised once.
+    unsafe { commands.set_len(len) };
     let (mut errors, mut kept) = (0usize, 0usize);
-    for (cmds, d, e) in parsed {
-        if commands.is_empty() {
-            // The first chunk's commands stay where they are.
-            commands = cmds;
-            commands.reserve(total - commands.len());
-        } else {
-            commands.extend(cmds);
-        }
+    for (_, d, e) in parsed {
         for item in d.items {
             if item.is_error() {
                 if kept == MAX_ERRORS {
@@ -178,16 +200,18 @@ fn split_lines(src: &[u8], parts: usize) -> Vec<(usize, usize)> {
     out
 }
 
-/// Parses the lines in `src[start..end]`, the first of which is line `lines_before + 1`.
-/// Returns the commands, the diagnostics (at most `MAX_ERRORS` errors kept) and the error count.
+/// Parses the lines in `src[start..end]`, the first of which is line `lines_before + 1`,
+/// writing the commands to the start of `out` (room for one a line). Returns how many it wrote,
+/// the diagnostics (at most `MAX_ERRORS` errors kept) and the error count.
 fn parse_range(
     src: &[u8],
     start: usize,
     end: usize,
     lines_before: u32,
-) -> (Vec<Command>, Diagnostics, usize) {
+    out: &mut [MaybeUninit<Command>],
+) -> (usize, Diagnostics, usize) {
     let mut diags = Diagnostics::default();
-    let mut commands = Vec::with_capacity((end - start) / 24);
+    let mut written = 0usize;
     let mut errors = 0usize;
     let mut line_start = start;
     let mut line_no = lines_before;
@@ -211,11 +235,12 @@ fn parse_range(
             index: 0,
         };
         if let Some(kind) = p.command() {
-            commands.push(Command { kind, loc });
+            out[written].write(Command { kind, loc });
+            written += 1;
         }
         line_start += len + 1;
     }
-    (commands, diags, errors)
+    (written, diags, errors)
 }
 
 #[inline]
@@ -676,14 +701,25 @@ mod tests {
             match i % 1000 {
                 7 => text.push_str("bogus 1 2\n"),
                 500 => text.push_str("vertex 1 x 3\n\n"),
+                // Lines without a command leave gaps that the parallel parse closes.
+                300 => text.push_str("# a comment\n   \n"),
                 _ => text.push_str(&format!("vertex {i} 0.5 -2\n")),
             }
         }
+        // The last line without its newline.
+        text.push_str("sphere 0 0 0 1");
         assert!(text.len() >= PARALLEL_BYTES);
         let (par, pd) = parse_str(&text);
-        let mut seq_cmds = Vec::new();
-        let (cmds, sd, errors) = parse_range(text.as_bytes(), 0, text.len(), 0);
-        seq_cmds.extend(cmds);
+        let lines = text.lines().count();
+        let mut out: Vec<MaybeUninit<Command>> =
+            (0..lines).map(|_| MaybeUninit::uninit()).collect();
+        let (written, sd, errors) = parse_range(text.as_bytes(), 0, text.len(), 0, &mut out);
+        // SAFETY: `parse_range` initialised the first `written` slots; each is read once.
+        let seq_cmds: Vec<Command> = out[..written]
+            .iter()
+            .map(|c| unsafe { c.assume_init_read() })
+            .collect();
+        assert_eq!(par.commands.len(), 120_000 - 3 * 120 + 1);
         assert_eq!(par.commands, seq_cmds);
         assert_eq!(errors, 240);
         let kept: Vec<_> = pd.items.iter().take(MAX_ERRORS).collect();
