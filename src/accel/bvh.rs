@@ -94,7 +94,14 @@ impl LeafPolicy {
 
     #[inline(always)]
     fn groups(&self, n: u32) -> f32 {
-        n.div_ceil(self.width as u32) as f32
+        let w = self.width.max(1) as u32;
+        // A shift for the usual power-of-two widths: an integer division in the SAH sweep's
+        // inner loop measured a fifth of the build.
+        if w.is_power_of_two() {
+            ((n + (w - 1)) >> w.trailing_zeros()) as f32
+        } else {
+            n.div_ceil(w) as f32
+        }
     }
 }
 pub(crate) const TRAVERSAL_COST: f32 = 1.0;
@@ -368,13 +375,18 @@ impl Default for Bins {
 
 impl Bins {
     fn merge(mut self, o: Bins) -> Bins {
+        self.add(&o);
+        self
+    }
+
+    /// Adds the other bins' boxes and counts into these, in place.
+    fn add(&mut self, o: &Bins) {
         for axis in 0..3 {
             for i in 0..BINS {
                 self.bounds[axis][i] = self.bounds[axis][i].union(o.bounds[axis][i]);
                 self.count[axis][i] += o.count[axis][i];
             }
         }
-        self
     }
 }
 
@@ -566,58 +578,98 @@ fn sah_split(
         let f = ((r.center2()[axis] - lo[axis]) * scale[axis]).clamp(0.0, top) + MAGIC;
         (f.to_bits() & 0xFF) as usize
     };
-    let fill = |refs: &[PrimRef]| {
-        let mut bins = Bins::default();
+    let fill_one = |refs: &[PrimRef], bins: &mut Bins| {
         for r in refs {
             for (axis, b) in bin_of(r).into_iter().enumerate() {
                 bins.bounds[axis][b].grow_box(r);
                 bins.count[axis][b] += 1;
             }
         }
-        bins
     };
-    // Near the root, nodes are big and the other threads idle: bin chunks in parallel.
-    let Bins {
-        bounds: bin_box,
-        count: bin_count,
-    } = if n >= PARALLEL_BINNING {
-        refs.par_chunks(PARALLEL_BINNING / 4)
-            .map(fill)
-            .reduce(Bins::default, Bins::merge)
+    // Two sets of bins filled alternately, merged at the end: consecutive primitives often
+    // fall in the same bin, and one set would make each update wait for the last.
+    let fill = |refs: &[PrimRef], bins: &mut Bins| {
+        if refs.len() < 256 {
+            return fill_one(refs, bins);
+        }
+        let mut other = Bins::default();
+        let pairs = refs.chunks_exact(2);
+        let rest = pairs.remainder();
+        for p in pairs {
+            let (a, b) = (bin_of(&p[0]), bin_of(&p[1]));
+            for axis in 0..3 {
+                bins.bounds[axis][a[axis]].grow_box(&p[0]);
+                bins.count[axis][a[axis]] += 1;
+                other.bounds[axis][b[axis]].grow_box(&p[1]);
+                other.count[axis][b[axis]] += 1;
+            }
+        }
+        fill_one(rest, bins);
+        bins.add(&other);
+    };
+    // Near the root, nodes are big and the other threads idle: bin chunks in parallel. The bins
+    // are filled in place (they are 1.7 KB: returning them by value showed in the profile).
+    let mut all = Bins::default();
+    if n >= PARALLEL_BINNING {
+        all = refs
+            .par_chunks(PARALLEL_BINNING / 4)
+            .map(|c| {
+                let mut b = Bins::default();
+                fill(c, &mut b);
+                b
+            })
+            .reduce(Bins::default, Bins::merge);
     } else {
-        fill(refs)
-    };
-    let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, split bin)
+        fill(refs, &mut all);
+    }
+    let (bin_box, bin_count) = (&all.bounds, &all.count);
+    // The cost of every split, the three axes swept side by side (three independent chains of
+    // box unions rather than one after another); `None` where a side would be empty.
+    let mut right_area = [[0.0f32; BINS]; 3];
+    let mut acc = [Bounds4::EMPTY; 3];
+    for i in (1..bins).rev() {
+        for axis in 0..3 {
+            acc[axis] = acc[axis].union(bin_box[axis][i]);
+            right_area[axis][i] = acc[axis].half_area();
+        }
+    }
+    let mut costs = [[None; BINS]; 3];
+    let mut left = [Bounds4::EMPTY; 3];
+    let mut left_n = [0u32; 3];
+    for i in 1..bins {
+        for axis in 0..3 {
+            left[axis] = left[axis].union(bin_box[axis][i - 1]);
+            left_n[axis] += bin_count[axis][i - 1];
+            let right_n = n as u32 - left_n[axis];
+            if left_n[axis] != 0 && right_n != 0 {
+                costs[axis][i] = Some(
+                    left[axis].half_area() * policy.groups(left_n[axis])
+                        + right_area[axis][i] * policy.groups(right_n),
+                );
+            }
+        }
+    }
+    // The cheapest split: (cost, axis, split bin), the first of equal costs in axis order.
+    let (mut best_cost, mut best_axis, mut best_bin) = (0.0f32, 0usize, 0usize);
+    let mut found = false;
     for axis in 0..3 {
         if !(extent[axis] > 0.0) {
             continue;
         }
-        let mut right_area = [0.0f32; BINS];
-        let mut acc = Bounds4::EMPTY;
-        for i in (1..bins).rev() {
-            acc = acc.union(bin_box[axis][i]);
-            right_area[i] = acc.half_area();
-        }
-        let mut left = Bounds4::EMPTY;
-        let mut left_n = 0u32;
-        for i in 1..bins {
-            left = left.union(bin_box[axis][i - 1]);
-            left_n += bin_count[axis][i - 1];
-            let right_n = n as u32 - left_n;
-            if left_n == 0 || right_n == 0 {
-                continue;
-            }
-            let cost =
-                left.half_area() * policy.groups(left_n) + right_area[i] * policy.groups(right_n);
-            if best.is_none_or(|(c, _, _)| cost < c) {
-                best = Some((cost, axis, i));
+        for (i, c) in costs[axis].iter().enumerate().take(bins).skip(1) {
+            if let Some(cost) = *c {
+                if !found || cost < best_cost {
+                    (best_cost, best_axis, best_bin) = (cost, axis, i);
+                    found = true;
+                }
             }
         }
     }
-    let Some((cost, axis, bin)) = best else {
+    if !found {
         // All centroids coincide: split by count if the leaf would be too big.
         return (n > policy.max).then(|| split_at(refs, n / 2));
-    };
+    }
+    let (cost, axis, bin) = (best_cost, best_axis, best_bin);
     let area = bounds.half_area().max(f32::MIN_POSITIVE);
     let split_cost = TRAVERSAL_COST + INTERSECT_COST * cost / area;
     if split_cost >= INTERSECT_COST * policy.groups(n as u32) && n <= policy.max {
