@@ -152,3 +152,48 @@ fn whitted_blocks_shade_as_single_pixels_do() {
         assert!(c1.reflection > 500 && c1.shadow > 1000, "{c1:?}");
     }
 }
+
+/// A whole render (camera, shadow and mirror packets) is byte for byte the same with every
+/// packet kernel this CPU runs and with the 2x2 quads. The kernel choice is process-wide, which
+/// the other tests here do not mind: every choice gives the same answers.
+#[test]
+fn every_kernel_renders_the_same_image() {
+    use glint::scene::packet16::{self, Kernel};
+    let mut text = String::from(
+        "size 64 48\ncamera 0 6 9 0 0 0 0 1 0 55\nmaxdepth 3\n\
+         point 3 8 2 1 1 1\ndirectional -1 2 1 0.3 0.3 0.4\n",
+    );
+    for l in glint::generate::terrain(5_000).lines().skip(1) {
+        if !l.starts_with("size") && !l.starts_with("camera") && !l.starts_with("maxdepth") {
+            text.push_str(l);
+            text.push('\n');
+        }
+    }
+    text.push_str("specular 0.7 0.7 0.7\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n");
+    let mut choices: Vec<Option<Kernel>> = Kernel::all()
+        .into_iter()
+        .filter(|k| k.runs_here())
+        .map(Some)
+        .collect();
+    choices.push(None);
+    let images: Vec<Vec<f32>> = choices
+        .iter()
+        .map(|&k| {
+            packet16::choose(k);
+            let film = glint::render_str(&text).expect("renders");
+            film.pixels.iter().flat_map(|p| p.to_array()).collect()
+        })
+        .collect();
+    packet16::choose(Kernel::detect());
+    assert!(
+        images[0].iter().any(|&v| v > 0.0),
+        "a black image tests nothing"
+    );
+    for (k, img) in choices.iter().zip(&images).skip(1) {
+        let same = img
+            .iter()
+            .zip(&images[0])
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{k:?} renders differently from {:?}", choices[0]);
+    }
+}
