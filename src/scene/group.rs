@@ -1,8 +1,9 @@
 //! A group of shapes of one kind under one BVH, stored in the BVH's leaf order so that a leaf's
 //! shapes lie next to each other in memory.
 
+use super::packet16::{self, fill_lanes, Prims};
 use crate::accel::{Bvh, Bvh4, BvhStats};
-use crate::geometry::Surface;
+use crate::geometry::{Sphere, Surface};
 use crate::math::{Aabb, Interval, Ray};
 use crate::scene::PrimInfo;
 
@@ -60,15 +61,29 @@ impl<S: Surface> Group<S> {
 
     /// The nearest hit `(index, t, u, v)` inside `range`.
     #[inline]
+    /// The nearest hit `(index, t, u, v)` inside `range`. Of hits at the same distance the
+    /// lowest index wins, so the answer does not depend on the order leaves are visited in.
     pub fn closest(&self, ray: &Ray, range: Interval) -> Option<(u32, f32, f32, f32)> {
         let shapes = &self.shapes[..];
-        let mut uv = (0.0, 0.0);
-        let (index, t) = self.bvh.closest_hit(ray, range, |p, t_max| {
-            let (t, u, v) = shapes[p as usize].intersect(ray, Interval::new(range.min, t_max))?;
-            uv = (u, v);
-            Some(t)
+        let mut best: Option<(u32, f32, f32, f32)> = None;
+        self.bvh.closest_leaf(ray, range, |first, count, _| {
+            let mut improved = None;
+            for p in first..first + count {
+                // Inclusive of the best distance so far, for the tie rule.
+                let bound = best.map_or(range.max, |b| b.1.next_up());
+                let Some((t, u, v)) =
+                    shapes[p as usize].intersect(ray, Interval::new(range.min, bound))
+                else {
+                    continue;
+                };
+                if best.is_none_or(|(bi, bt, _, _)| t < bt || (t == bt && p < bi)) {
+                    best = Some((p, t, u, v));
+                    improved = Some((p, t));
+                }
+            }
+            improved
         })?;
-        Some((index, t, uv.0, uv.1))
+        best
     }
 
     #[inline]
@@ -79,5 +94,54 @@ impl<S: Surface> Group<S> {
                 .intersect(ray, Interval::new(range.min, t_max))
                 .is_some()
         })
+    }
+}
+
+impl Group<Sphere> {
+    /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), ray `i` inside
+    /// `(t_min, t_max[i])`, each as `closest` gives it; traced as one packet where the CPU has
+    /// a kernel for it, else one by one. Lanes left out answer `None`.
+    pub fn closest16(
+        &self,
+        rays: &[Ray; 16],
+        lanes: u16,
+        t_min: f32,
+        t_max: &[f32; 16],
+    ) -> [Option<(u32, f32, f32, f32)>; 16] {
+        if self.is_empty() || lanes == 0 {
+            return [None; 16];
+        }
+        let rays = &fill_lanes(rays, lanes);
+        let prims = Prims::Spheres(&self.shapes);
+        if let Some(h) = packet16::closest16(&self.bvh, prims, rays, lanes, t_min, t_max) {
+            return h;
+        }
+        std::array::from_fn(|i| {
+            if lanes >> i & 1 == 1 {
+                self.closest(&rays[i], Interval::new(t_min, t_max[i]))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// Which of the rays in `lanes` hit a sphere at a distance in `(t_min, t_max[i])`, each as
+    /// `any` answers; as one packet where the CPU has a kernel for it.
+    pub fn any16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        if self.is_empty() || lanes == 0 {
+            return 0;
+        }
+        let rays = &fill_lanes(rays, lanes);
+        let prims = Prims::Spheres(&self.shapes);
+        if let Some(m) = packet16::occluded16(&self.bvh, prims, rays, lanes, t_min, t_max) {
+            return m;
+        }
+        let mut m = 0;
+        for i in 0..16 {
+            if lanes >> i & 1 == 1 && self.any(&rays[i], Interval::new(t_min, t_max[i])) {
+                m |= 1 << i;
+            }
+        }
+        m
     }
 }

@@ -3,6 +3,7 @@
 //! per-triangle arrays use the same numbering, padded to whole blocks. The blocks are the only
 //! copy of the geometry: about 64 bytes a triangle in all, with the BVH.
 
+use super::packet16::{fill_lanes, Prims};
 use crate::accel::bvh4::Quad;
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
@@ -187,9 +188,14 @@ impl Mesh {
         }
         if N == 4 {
             let flat: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
-            if let Some(hits) =
-                super::packet16::closest16(&self.bvh, &self.blocks, &flat, 0xFFFF, range)
-            {
+            if let Some(hits) = super::packet16::closest16(
+                &self.bvh,
+                Prims::Triangles(&self.blocks),
+                &flat,
+                0xFFFF,
+                range.min,
+                &[range.max; 16],
+            ) {
                 return std::array::from_fn(|q| std::array::from_fn(|i| hits[4 * q + i]));
             }
         }
@@ -246,7 +252,10 @@ impl Mesh {
             return [None; 16];
         }
         let rays = &fill_lanes(rays, lanes);
-        if let Some(h) = super::packet16::closest16(&self.bvh, &self.blocks, rays, lanes, range) {
+        let prims = Prims::Triangles(&self.blocks);
+        if let Some(h) =
+            super::packet16::closest16(&self.bvh, prims, rays, lanes, range.min, &[range.max; 16])
+        {
             return h;
         }
         std::array::from_fn(|i| {
@@ -265,9 +274,14 @@ impl Mesh {
             return 0;
         }
         let rays = &fill_lanes(rays, lanes);
-        if let Some(m) =
-            super::packet16::occluded16(&self.bvh, &self.blocks, rays, lanes, t_min, t_max)
-        {
+        if let Some(m) = super::packet16::occluded16(
+            &self.bvh,
+            Prims::Triangles(&self.blocks),
+            rays,
+            lanes,
+            t_min,
+            t_max,
+        ) {
             return m;
         }
         let mut m = 0;
@@ -318,14 +332,4 @@ impl Mesh {
                 != 0
         })
     }
-}
-
-/// The rays with those outside `lanes` replaced by the first one inside, so that lanes left
-/// out do not spoil a packet's common direction signs.
-fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
-    if lanes == 0xFFFF || lanes == 0 {
-        return *rays;
-    }
-    let first = rays[lanes.trailing_zeros() as usize];
-    std::array::from_fn(|i| if lanes >> i & 1 == 1 { rays[i] } else { first })
 }

@@ -9,7 +9,7 @@ pub mod packet16;
 
 pub use build::{build, interpret, BuildOptions, Interpreted};
 pub use group::Group;
-pub use mesh::Mesh;
+pub use mesh::{Mesh, MeshHit};
 
 /// The limits `build` applies to scene values.
 pub mod build_limits {
@@ -151,6 +151,11 @@ impl Scene {
         quads: &[[Ray; 4]; N],
         range: Interval,
     ) -> [[Option<Hit>; 4]; N] {
+        if N == 4 {
+            let flat: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
+            let hits = self.closest_hits16(&flat, 0xFFFF, range);
+            return std::array::from_fn(|q| std::array::from_fn(|i| hits[4 * q + i]));
+        }
         let tris = self.triangles.closest_packet(quads, range);
         let mut out = [[None; 4]; N];
         for q in 0..N {
@@ -181,8 +186,8 @@ impl Scene {
     }
 
     /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), each exactly as
-    /// `closest_hit` gives it; lanes left out answer `None`. The triangles are traced as one
-    /// packet where the CPU has a kernel for it (the spheres one ray at a time).
+    /// `closest_hit` gives it; lanes left out answer `None`. Traced as packets (triangles,
+    /// then spheres) where the CPU has a kernel for them.
     pub fn closest_hits16(
         &self,
         rays: &[Ray; 16],
@@ -190,49 +195,28 @@ impl Scene {
         range: Interval,
     ) -> [Option<Hit>; 16] {
         let tris = self.triangles.closest16(rays, lanes, range);
+        // Spheres only count where they are nearer than the triangle hit.
+        let t_max: [f32; 16] = std::array::from_fn(|i| tris[i].map_or(range.max, |h| h.1));
+        let balls = self.spheres.closest16(rays, lanes, range.min, &t_max);
+        let hit = |(index, t, u, v): MeshHit, kind| Hit {
+            t,
+            kind,
+            index,
+            u,
+            v,
+        };
         std::array::from_fn(|i| {
-            if lanes >> i & 1 == 0 {
-                return None;
-            }
-            let mut range = range;
-            let mut best = None;
-            if let Some((index, t, u, v)) = tris[i] {
-                range.max = t;
-                best = Some(Hit {
-                    t,
-                    kind: Kind::Triangle,
-                    index,
-                    u,
-                    v,
-                });
-            }
-            if let Some((index, t, u, v)) = self.spheres.closest(&rays[i], range) {
-                best = Some(Hit {
-                    t,
-                    kind: Kind::Sphere,
-                    index,
-                    u,
-                    v,
-                });
-            }
-            best
+            balls[i]
+                .map(|h| hit(h, Kind::Sphere))
+                .or(tris[i].map(|h| hit(h, Kind::Triangle)))
         })
     }
 
     /// Which of the rays in `lanes` are blocked at a distance in `(t_min, t_max[i])`, each as
-    /// `occluded` answers; the triangles as one packet where the CPU has a kernel for it.
+    /// `occluded` answers; as packets where the CPU has a kernel for them.
     pub fn occluded16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let mut blocked = self.triangles.any16(rays, lanes, t_min, t_max);
-        if !self.spheres.is_empty() {
-            for i in 0..16 {
-                if (lanes & !blocked) >> i & 1 == 1
-                    && self.spheres.any(&rays[i], Interval::new(t_min, t_max[i]))
-                {
-                    blocked |= 1 << i;
-                }
-            }
-        }
-        blocked
+        let blocked = self.triangles.any16(rays, lanes, t_min, t_max);
+        blocked | self.spheres.any16(rays, lanes & !blocked, t_min, t_max)
     }
 
     /// Whether anything blocks the ray inside `range`.

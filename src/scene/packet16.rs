@@ -13,8 +13,8 @@
 
 use super::mesh::MeshHit;
 use crate::accel::Bvh4;
-use crate::geometry::Triangle4;
-use crate::math::{Interval, Ray};
+use crate::geometry::{Sphere, Triangle4};
+use crate::math::Ray;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 /// A compiled version of the sixteen-lane kernel.
@@ -86,18 +86,28 @@ pub fn active() -> Option<Kernel> {
     }
 }
 
-/// The nearest hits of the rays in `lanes` (bit `i` for ray `i`) with the active kernel;
-/// `None` when there is none. Lanes left out answer `None`; their rays still count for the
-/// direction signs, so give them a copy of one that is in.
+/// What a packet is traced against: a mesh's triangle blocks or a group's spheres, each under
+/// its own 4-wide BVH (whose leaves index them).
+#[derive(Clone, Copy, Debug)]
+pub enum Prims<'a> {
+    Triangles(&'a [Triangle4]),
+    Spheres(&'a [Sphere]),
+}
+
+/// The nearest hits of the rays in `lanes` (bit `i` for ray `i`) at distances in
+/// `(t_min, t_max[i])`, with the active kernel; `None` when there is none. Lanes left out (and
+/// rays that hit nothing) answer `None`; the rays left out still count for the direction signs,
+/// so give them a copy of one that is in. Sphere hits have `u = v = 0`.
 #[inline]
 pub fn closest16(
     bvh: &Bvh4,
-    blocks: &[Triangle4],
+    prims: Prims,
     rays: &[Ray; 16],
     lanes: u16,
-    range: Interval,
+    t_min: f32,
+    t_max: &[f32; 16],
 ) -> Option<[Option<MeshHit>; 16]> {
-    closest16_with(active()?, bvh, blocks, rays, lanes, range)
+    closest16_with(active()?, bvh, prims, rays, lanes, t_min, t_max)
 }
 
 /// As `closest16`, with the given kernel; `None` also when this CPU cannot run it.
@@ -105,10 +115,11 @@ pub fn closest16(
 pub fn closest16_with(
     kernel: Kernel,
     bvh: &Bvh4,
-    blocks: &[Triangle4],
+    prims: Prims,
     rays: &[Ray; 16],
     lanes: u16,
-    range: Interval,
+    t_min: f32,
+    t_max: &[f32; 16],
 ) -> Option<[Option<MeshHit>; 16]> {
     if !kernel.runs_here() {
         return None;
@@ -119,30 +130,30 @@ pub fn closest16_with(
         // SAFETY: the CPU has the features the chosen version is compiled for (checked above).
         Some(unsafe {
             match kernel {
-                Kernel::Avx512 => x86::closest16_avx512(bvh, blocks, &setup, lanes, range),
-                Kernel::Avx2 => x86::closest16_avx2(bvh, blocks, &setup, lanes, range),
+                Kernel::Avx512 => x86::closest16_avx512(bvh, prims, &setup, lanes, t_min, t_max),
+                Kernel::Avx2 => x86::closest16_avx2(bvh, prims, &setup, lanes, t_min, t_max),
             }
         })
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (bvh, blocks, setup, lanes, range);
+        let _ = (bvh, prims, setup, lanes, t_min, t_max);
         None
     }
 }
 
-/// Which of the rays in `lanes` hit a triangle at a distance in `(t_min, t_max[i])`, as
-/// `Mesh::any` answers for each; `None` when there is no kernel.
+/// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])`, as the
+/// single-ray any-hit query answers for each; `None` when there is no kernel.
 #[inline]
 pub fn occluded16(
     bvh: &Bvh4,
-    blocks: &[Triangle4],
+    prims: Prims,
     rays: &[Ray; 16],
     lanes: u16,
     t_min: f32,
     t_max: &[f32; 16],
 ) -> Option<u16> {
-    occluded16_with(active()?, bvh, blocks, rays, lanes, t_min, t_max)
+    occluded16_with(active()?, bvh, prims, rays, lanes, t_min, t_max)
 }
 
 /// As `occluded16`, with the given kernel; `None` also when this CPU cannot run it.
@@ -150,7 +161,7 @@ pub fn occluded16(
 pub fn occluded16_with(
     kernel: Kernel,
     bvh: &Bvh4,
-    blocks: &[Triangle4],
+    prims: Prims,
     rays: &[Ray; 16],
     lanes: u16,
     t_min: f32,
@@ -165,16 +176,26 @@ pub fn occluded16_with(
         // SAFETY: as in `closest16_with`.
         Some(unsafe {
             match kernel {
-                Kernel::Avx512 => x86::occluded16_avx512(bvh, blocks, &setup, lanes, t_min, t_max),
-                Kernel::Avx2 => x86::occluded16_avx2(bvh, blocks, &setup, lanes, t_min, t_max),
+                Kernel::Avx512 => x86::occluded16_avx512(bvh, prims, &setup, lanes, t_min, t_max),
+                Kernel::Avx2 => x86::occluded16_avx2(bvh, prims, &setup, lanes, t_min, t_max),
             }
         })
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (bvh, blocks, setup, lanes, t_min, t_max);
+        let _ = (bvh, prims, setup, lanes, t_min, t_max);
         None
     }
+}
+
+/// The rays with those outside `lanes` replaced by the first one inside, so that lanes left
+/// out do not spoil a packet's common direction signs.
+pub(crate) fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
+    if lanes == 0xFFFF || lanes == 0 {
+        return *rays;
+    }
+    let first = rays[lanes.trailing_zeros() as usize];
+    std::array::from_fn(|i| if lanes >> i & 1 == 1 { rays[i] } else { first })
 }
 
 /// The packet's rays, a row of sixteen lanes per component.
@@ -221,11 +242,10 @@ impl Setup {
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{MeshHit, Setup};
+    use super::{MeshHit, Prims, Setup};
     use crate::accel::bvh4::{Node4, CULL_SLACK, STACK};
     use crate::accel::Bvh4;
-    use crate::geometry::Triangle4;
-    use crate::math::Interval;
+    use crate::geometry::{Sphere, Triangle4};
     use std::arch::x86_64::*;
     use std::mem::MaybeUninit;
 
@@ -244,6 +264,11 @@ mod x86 {
         fn sub(self, o: Self) -> Self;
         fn mul(self, o: Self) -> Self;
         fn div(self, o: Self) -> Self;
+        fn sqrt(self) -> Self;
+        /// The sign flipped (as `-x` does, zeros included).
+        fn neg(self) -> Self;
+        /// The next float up in the lanes of `m`, which hold positive finite values.
+        fn next_up_where(self, m: Self::M) -> Self;
         /// `self < o ? self : o`, the SSE minimum.
         fn min(self, o: Self) -> Self;
         /// `self > o ? self : o`, the SSE maximum.
@@ -255,6 +280,8 @@ mod x86 {
         fn eq(self, o: Self) -> Self::M;
         /// Unordered not-equal: true for NaN, as `!=` is.
         fn ne(self, o: Self) -> Self::M;
+        /// Not less than: true for NaN, as `!(a < b)` is.
+        fn nlt(self, o: Self) -> Self::M;
         fn and(a: Self::M, b: Self::M) -> Self::M;
         fn or(a: Self::M, b: Self::M) -> Self::M;
         fn bits(m: Self::M) -> u16;
@@ -308,6 +335,28 @@ mod x86 {
             Avx512(unsafe { _mm512_div_ps(self.0, o.0) })
         }
         #[inline(always)]
+        fn sqrt(self) -> Self {
+            Avx512(unsafe { _mm512_sqrt_ps(self.0) })
+        }
+        #[inline(always)]
+        fn neg(self) -> Self {
+            unsafe {
+                let sign = _mm512_set1_epi32(i32::MIN);
+                Avx512(_mm512_castsi512_ps(_mm512_xor_si512(
+                    _mm512_castps_si512(self.0),
+                    sign,
+                )))
+            }
+        }
+        #[inline(always)]
+        fn next_up_where(self, m: Self::M) -> Self {
+            unsafe {
+                let bits = _mm512_castps_si512(self.0);
+                let up = _mm512_mask_add_epi32(bits, m, bits, _mm512_set1_epi32(1));
+                Avx512(_mm512_castsi512_ps(up))
+            }
+        }
+        #[inline(always)]
         fn min(self, o: Self) -> Self {
             Avx512(unsafe { _mm512_min_ps(self.0, o.0) })
         }
@@ -338,6 +387,10 @@ mod x86 {
         #[inline(always)]
         fn ne(self, o: Self) -> Self::M {
             unsafe { _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn nlt(self, o: Self) -> Self::M {
+            unsafe { _mm512_cmp_ps_mask::<_CMP_NLT_UQ>(self.0, o.0) }
         }
         #[inline(always)]
         fn and(a: Self::M, b: Self::M) -> Self::M {
@@ -468,6 +521,29 @@ mod x86 {
             Avx2(halves!(_mm256_div_ps, self.0, o.0))
         }
         #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { Avx2([_mm256_sqrt_ps(self.0[0]), _mm256_sqrt_ps(self.0[1])]) }
+        }
+        #[inline(always)]
+        fn neg(self) -> Self {
+            let sign = unsafe { _mm256_set1_ps(-0.0) };
+            Avx2(halves!(_mm256_xor_ps, self.0, [sign, sign]))
+        }
+        #[inline(always)]
+        fn next_up_where(self, m: Self::M) -> Self {
+            // No closure here: it would be compiled without AVX2 and called, not inlined.
+            unsafe {
+                let one = _mm256_set1_epi32(1);
+                let (v0, v1) = (self.0[0], self.0[1]);
+                let n0 = _mm256_castsi256_ps(_mm256_add_epi32(_mm256_castps_si256(v0), one));
+                let n1 = _mm256_castsi256_ps(_mm256_add_epi32(_mm256_castps_si256(v1), one));
+                Avx2([
+                    _mm256_blendv_ps(v0, n0, m[0]),
+                    _mm256_blendv_ps(v1, n1, m[1]),
+                ])
+            }
+        }
+        #[inline(always)]
         fn min(self, o: Self) -> Self {
             Avx2(halves!(_mm256_min_ps, self.0, o.0))
         }
@@ -498,6 +574,10 @@ mod x86 {
         #[inline(always)]
         fn ne(self, o: Self) -> Self::M {
             cmp2::<_CMP_NEQ_UQ>(self.0, o.0)
+        }
+        #[inline(always)]
+        fn nlt(self, o: Self) -> Self::M {
+            cmp2::<_CMP_NLT_UQ>(self.0, o.0)
         }
         #[inline(always)]
         fn and(a: Self::M, b: Self::M) -> Self::M {
@@ -606,47 +686,212 @@ mod x86 {
     #[target_feature(enable = "avx512f")]
     pub(super) fn closest16_avx512(
         bvh: &Bvh4,
-        blocks: &[Triangle4],
+        prims: Prims,
         setup: &Setup,
         lanes: u16,
-        range: Interval,
+        t_min: f32,
+        t_max: &[f32; 16],
     ) -> [Option<MeshHit>; 16] {
-        closest16::<Avx512>(bvh, blocks, setup, lanes, range)
+        match prims {
+            Prims::Triangles(b) => {
+                closest16::<Avx512, _>(bvh, &Tris(b), setup, lanes, t_min, t_max)
+            }
+            Prims::Spheres(s) => closest16::<Avx512, _>(bvh, &Balls(s), setup, lanes, t_min, t_max),
+        }
     }
 
     #[target_feature(enable = "avx2")]
     pub(super) fn closest16_avx2(
         bvh: &Bvh4,
-        blocks: &[Triangle4],
+        prims: Prims,
         setup: &Setup,
         lanes: u16,
-        range: Interval,
+        t_min: f32,
+        t_max: &[f32; 16],
     ) -> [Option<MeshHit>; 16] {
-        closest16::<Avx2>(bvh, blocks, setup, lanes, range)
+        match prims {
+            Prims::Triangles(b) => closest16::<Avx2, _>(bvh, &Tris(b), setup, lanes, t_min, t_max),
+            Prims::Spheres(s) => closest16::<Avx2, _>(bvh, &Balls(s), setup, lanes, t_min, t_max),
+        }
     }
 
     #[target_feature(enable = "avx512f")]
     pub(super) fn occluded16_avx512(
         bvh: &Bvh4,
-        blocks: &[Triangle4],
+        prims: Prims,
         setup: &Setup,
         lanes: u16,
         t_min: f32,
         t_max: &[f32; 16],
     ) -> u16 {
-        occluded16::<Avx512>(bvh, blocks, setup, lanes, t_min, t_max)
+        match prims {
+            Prims::Triangles(b) => {
+                occluded16::<Avx512, _>(bvh, &Tris(b), setup, lanes, t_min, t_max)
+            }
+            Prims::Spheres(s) => {
+                occluded16::<Avx512, _>(bvh, &Balls(s), setup, lanes, t_min, t_max)
+            }
+        }
     }
 
     #[target_feature(enable = "avx2")]
     pub(super) fn occluded16_avx2(
         bvh: &Bvh4,
-        blocks: &[Triangle4],
+        prims: Prims,
         setup: &Setup,
         lanes: u16,
         t_min: f32,
         t_max: &[f32; 16],
     ) -> u16 {
-        occluded16::<Avx2>(bvh, blocks, setup, lanes, t_min, t_max)
+        match prims {
+            Prims::Triangles(b) => occluded16::<Avx2, _>(bvh, &Tris(b), setup, lanes, t_min, t_max),
+            Prims::Spheres(s) => occluded16::<Avx2, _>(bvh, &Balls(s), setup, lanes, t_min, t_max),
+        }
+    }
+
+    /// A kind of primitive the kernel traces: what it does at a leaf `(child, count)` for the
+    /// rays in `rays`. Both methods must be `#[inline(always)]` (see `Lanes`).
+    trait Leaves<L: Lanes> {
+        /// Improves `best` for the rays that hit one of the leaf's primitives nearer, with
+        /// the lowest-index rule for ties.
+        fn nearest(
+            &self,
+            child: u32,
+            count: u32,
+            rays: u16,
+            p: &Packet<L>,
+            t_lo: L,
+            best: &mut Best<L>,
+        );
+        /// The rays that hit one of the leaf's primitives inside `(t_lo, t_hi)`.
+        fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16;
+    }
+
+    /// Triangle leaves: `child` is a block, `count` its triangles.
+    struct Tris<'a>(&'a [Triangle4]);
+
+    /// Sphere leaves: `child` is the first sphere, `count` how many.
+    struct Balls<'a>(&'a [Sphere]);
+
+    impl<L: Lanes> Leaves<L> for Tris<'_> {
+        #[inline(always)]
+        fn nearest(
+            &self,
+            child: u32,
+            count: u32,
+            rays: u16,
+            p: &Packet<L>,
+            t_lo: L,
+            best: &mut Best<L>,
+        ) {
+            leaf(&self.0[child as usize], child, count, rays, p, t_lo, best);
+        }
+        #[inline(always)]
+        fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16 {
+            leaf_any(&self.0[child as usize], count, rays, p, t_lo, t_hi)
+        }
+    }
+
+    impl<L: Lanes> Leaves<L> for Balls<'_> {
+        #[inline(always)]
+        fn nearest(
+            &self,
+            child: u32,
+            count: u32,
+            rays: u16,
+            p: &Packet<L>,
+            t_lo: L,
+            best: &mut Best<L>,
+        ) {
+            let zero = L::splat(0.0);
+            for k in 0..count {
+                let index = child + k;
+                let rays = L::mask(rays);
+                // Upper bounds as `Group::closest` sets them: inclusive of the best so far.
+                let bound = best.t.next_up_where(best.hit);
+                let (cand, t) = sphere_hit(&self.0[index as usize], rays, p, t_lo, bound);
+                if L::bits(cand) == 0 {
+                    continue;
+                }
+                let index = L::isplat(index);
+                let nearer = L::and(cand, t.lt(best.t));
+                let tie = L::igt(
+                    L::and(L::and(cand, best.hit), t.eq(best.t)),
+                    best.index,
+                    index,
+                );
+                let take = L::or(nearer, tie);
+                if L::bits(take) != 0 {
+                    best.t = L::select(take, t, best.t);
+                    best.u = L::select(take, zero, best.u);
+                    best.v = L::select(take, zero, best.v);
+                    best.index = L::iselect(take, index, best.index);
+                    best.hit = L::or(best.hit, take);
+                }
+            }
+        }
+        #[inline(always)]
+        fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16 {
+            let mut left = rays;
+            for k in 0..count {
+                let (cand, _) =
+                    sphere_hit(&self.0[(child + k) as usize], L::mask(left), p, t_lo, t_hi);
+                left &= !L::bits(cand);
+                if left == 0 {
+                    break;
+                }
+            }
+            rays & !left
+        }
+    }
+
+    /// A sphere against the rays in `rays`: which of them hit it inside `(t_lo, t_hi)`, and
+    /// where. Lane by lane, exactly the operations of `Sphere::intersect` (glam's `Affine3A`,
+    /// `Vec3A::dot`), in their order.
+    #[inline(always)]
+    fn sphere_hit<L: Lanes>(s: &Sphere, rays: L::M, p: &Packet<L>, t_lo: L, t_hi: L) -> (L::M, L) {
+        let m = &s.unit_from_world;
+        let col = |v: glam::Vec3A| [L::splat(v.x), L::splat(v.y), L::splat(v.z)];
+        let (x, y, z, tr) = (
+            col(m.matrix3.x_axis),
+            col(m.matrix3.y_axis),
+            col(m.matrix3.z_axis),
+            col(m.translation),
+        );
+        let mut o = [L::splat(0.0); 3];
+        let mut d = [L::splat(0.0); 3];
+        for k in 0..3 {
+            o[k] = x[k]
+                .mul(p.o[0])
+                .add(y[k].mul(p.o[1]))
+                .add(z[k].mul(p.o[2]))
+                .add(tr[k]);
+            d[k] = x[k].mul(p.d[0]).add(y[k].mul(p.d[1])).add(z[k].mul(p.d[2]));
+        }
+        let (zero, one) = (L::splat(0.0), L::splat(1.0));
+        let a = dot(&d, &d);
+        let half_b = dot(&o, &d);
+        let c = dot(&o, &o).sub(one);
+        let s = half_b.div(a);
+        let perp = [
+            o[0].sub(s.mul(d[0])),
+            o[1].sub(s.mul(d[1])),
+            o[2].sub(s.mul(d[2])),
+        ];
+        let disc = a.mul(one.sub(dot(&perp, &perp)));
+        let valid = L::and(rays, disc.nlt(zero));
+        let sq = disc.sqrt();
+        let nb = half_b.neg();
+        let q = L::select(half_b.gt(zero), nb.sub(sq), nb.add(sq));
+        let (t0, t1) = (q.div(a), c.div(q));
+        let swap = t0.gt(t1);
+        let (near, far) = (L::select(swap, t1, t0), L::select(swap, t0, t1));
+        let in_near = L::and(near.gt(t_lo), near.lt(t_hi));
+        let in_far = L::and(far.gt(t_lo), far.lt(t_hi));
+        (
+            L::and(valid, L::or(in_near, in_far)),
+            L::select(in_near, near, far),
+        )
     }
 
     #[inline(always)]
@@ -661,16 +906,17 @@ mod x86 {
     }
 
     #[inline(always)]
-    fn closest16<L: Lanes>(
+    fn closest16<L: Lanes, P: Leaves<L>>(
         bvh: &Bvh4,
-        blocks: &[Triangle4],
+        prims: &P,
         s: &Setup,
         lanes: u16,
-        range: Interval,
+        t_min: f32,
+        t_max: &[f32; 16],
     ) -> [Option<MeshHit>; 16] {
         let p = packet::<L>(s);
         let mut best = Best::<L> {
-            t: L::splat(range.max),
+            t: L::load(t_max),
             u: L::splat(0.0),
             v: L::splat(0.0),
             index: L::isplat(NO_HIT),
@@ -678,9 +924,9 @@ mod x86 {
         };
         if !bvh.nodes.is_empty() && lanes != 0 {
             if s.mixed {
-                walk::<L, true>(&bvh.nodes, blocks, &p, lanes, range.min, &mut best);
+                walk::<L, P, true>(&bvh.nodes, prims, &p, lanes, t_min, &mut best);
             } else {
-                walk::<L, false>(&bvh.nodes, blocks, &p, lanes, range.min, &mut best);
+                walk::<L, P, false>(&bvh.nodes, prims, &p, lanes, t_min, &mut best);
             }
         }
         let (mut t, mut u, mut v) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
@@ -729,25 +975,25 @@ mod x86 {
     /// Any hit for each ray in `lanes`: the tree depth first, no ordering, each ray dropping
     /// out as soon as it is blocked, the walk ending when all are.
     #[inline(always)]
-    fn occluded16<L: Lanes>(
+    fn occluded16<L: Lanes, P: Leaves<L>>(
         bvh: &Bvh4,
-        blocks: &[Triangle4],
+        prims: &P,
         s: &Setup,
         lanes: u16,
         t_min: f32,
         t_max: &[f32; 16],
     ) -> u16 {
         if s.mixed {
-            walk_any::<L, true>(bvh, blocks, s, lanes, t_min, t_max)
+            walk_any::<L, P, true>(bvh, prims, s, lanes, t_min, t_max)
         } else {
-            walk_any::<L, false>(bvh, blocks, s, lanes, t_min, t_max)
+            walk_any::<L, P, false>(bvh, prims, s, lanes, t_min, t_max)
         }
     }
 
     #[inline(always)]
-    fn walk_any<L: Lanes, const MIXED: bool>(
+    fn walk_any<L: Lanes, P: Leaves<L>, const MIXED: bool>(
         bvh: &Bvh4,
-        blocks: &[Triangle4],
+        prims: &P,
         s: &Setup,
         lanes: u16,
         t_min: f32,
@@ -783,8 +1029,7 @@ mod x86 {
                     continue;
                 }
                 if n.count[slot] > 0 {
-                    let tri = &blocks[n.child[slot] as usize];
-                    blocked |= leaf_any(tri, n.count[slot], bits, &p, t_lo, t_hi);
+                    blocked |= prims.any(n.child[slot], n.count[slot], bits, &p, t_lo, t_hi);
                     if lanes & !blocked == 0 {
                         return blocked;
                     }
@@ -801,9 +1046,9 @@ mod x86 {
     /// Nearest children first; a leaf is tested for exactly the rays that enter its box before
     /// their current nearest hit (with the walks' common slack).
     #[inline(always)]
-    fn walk<L: Lanes, const MIXED: bool>(
+    fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
         nodes: &[Node4],
-        blocks: &[Triangle4],
+        prims: &P,
         p: &Packet<L>,
         lanes: u16,
         t_min: f32,
@@ -821,7 +1066,7 @@ mod x86 {
         let slack = L::splat(CULL_SLACK);
         loop {
             if cur.count > 0 {
-                leaf(&blocks[cur.child as usize], cur, p, t_lo, best);
+                prims.nearest(cur.child, cur.count, cur.rays, p, t_lo, best);
             } else {
                 let n = &nodes[cur.child as usize];
                 let mut hits = [cur; 4];
@@ -943,17 +1188,25 @@ mod x86 {
         (ok, t, u, v)
     }
 
-    /// The leaf's triangles against the rays in `e.rays`, in lane order.
+    /// Block `block`'s triangles against the rays in `rays`, in lane order.
     #[inline(always)]
-    fn leaf<L: Lanes>(tri: &Triangle4, e: Entry, p: &Packet<L>, t_lo: L, best: &mut Best<L>) {
-        let rays = L::mask(e.rays);
-        for lane in 0..e.count.min(4) as usize {
+    fn leaf<L: Lanes>(
+        tri: &Triangle4,
+        block: u32,
+        count: u32,
+        rays: u16,
+        p: &Packet<L>,
+        t_lo: L,
+        best: &mut Best<L>,
+    ) {
+        let rays = L::mask(rays);
+        for lane in 0..count.min(4) as usize {
             let (ok, t, u, v) = intersect(tri, lane, rays, p, t_lo);
             if L::bits(ok) == 0 {
                 continue;
             }
             // Nearer, or as near with a lower index (`Mesh::leaf_hit`'s rule).
-            let index = L::isplat(4 * e.child + lane as u32);
+            let index = L::isplat(4 * block + lane as u32);
             let nearer = L::and(ok, t.lt(best.t));
             let tie = L::igt(
                 L::and(L::and(ok, best.hit), t.eq(best.t)),
@@ -997,8 +1250,9 @@ mod x86 {
 mod tests {
     use super::*;
     use crate::geometry::Triangle;
-    use crate::math::Vec3;
+    use crate::math::{Interval, Mat4, Vec3};
     use crate::scene::mesh::Mesh;
+    use crate::scene::Group;
     use crate::scene::PrimInfo;
     use crate::test_rng::Lcg;
 
@@ -1086,7 +1340,9 @@ mod tests {
                     1 => Interval::new(0.5, f32::INFINITY),
                     _ => Interval::new(0.0, 9.0),
                 };
-                let got = closest16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, lanes, range)
+                let prims = Prims::Triangles(&mesh.blocks);
+                let t_max = [range.max; 16];
+                let got = closest16_with(kernel, &mesh.bvh, prims, &rays, lanes, range.min, &t_max)
                     .expect("the kernel runs here");
                 for (i, ray) in rays.iter().enumerate() {
                     let one = (lanes >> i & 1 == 1)
@@ -1130,9 +1386,9 @@ mod tests {
                     0 => f32::INFINITY,
                     _ => g.next() * 12.0,
                 });
-                let got =
-                    occluded16_with(kernel, &mesh.bvh, &mesh.blocks, &rays, lanes, t_min, &t_max)
-                        .expect("the kernel runs here");
+                let prims = Prims::Triangles(&mesh.blocks);
+                let got = occluded16_with(kernel, &mesh.bvh, prims, &rays, lanes, t_min, &t_max)
+                    .expect("the kernel runs here");
                 for (i, ray) in rays.iter().enumerate() {
                     let one = lanes >> i & 1 == 1 && mesh.any(ray, Interval::new(t_min, t_max[i]));
                     blocked += usize::from(one);
@@ -1143,6 +1399,81 @@ mod tests {
             assert!(
                 blocked > 1000 && open > 1000,
                 "{kernel:?}: {blocked} blocked, {open} open"
+            );
+        }
+    }
+
+    /// Spheres and ellipsoids under random transforms, some repeated (the big ones more times
+    /// than a leaf holds), so that equally near spheres in different leaves meet the tie rule.
+    fn balls(g: &mut Lcg) -> Group<Sphere> {
+        let mut shapes = Vec::new();
+        for i in 0..1500 {
+            let c = (g.vec() * 2.0 - Vec3::ONE) * 6.0;
+            let m = Mat4::from_scale_rotation_translation(
+                Vec3::ONE + g.vec() * 2.0,
+                glam::Quat::from_axis_angle((g.vec() - 0.5).normalize_or(Vec3::Y), g.next() * 3.0),
+                Vec3::ZERO,
+            );
+            let r = if i % 50 == 0 {
+                2.0
+            } else {
+                0.05 + g.next() * 0.3
+            };
+            let s = Sphere::new(m, c, r).expect("a valid sphere");
+            shapes.push(s);
+            // Copies: a few of each small one, more of each big one than a leaf holds.
+            let copies = if i % 50 == 0 {
+                11
+            } else {
+                usize::from(i % 5 == 0)
+            };
+            for _ in 0..copies {
+                shapes.push(s);
+            }
+        }
+        let info = PrimInfo {
+            material: 0,
+            normals: PrimInfo::FLAT,
+        };
+        Group::new(shapes.clone(), vec![info; shapes.len()])
+    }
+
+    #[test]
+    fn sixteen_lanes_give_the_single_ray_sphere_answers() {
+        for kernel in kernels() {
+            let mut g = Lcg(13);
+            let group = balls(&mut g);
+            let (mut hits, mut blocked) = (0, 0);
+            for k in 0..600 {
+                let (rays, lanes) = packet(&mut g, k);
+                let t_min = if k % 2 == 0 { 0.0 } else { 1e-4 };
+                let t_max: [f32; 16] = std::array::from_fn(|i| match (k + i) % 3 {
+                    0 => f32::INFINITY,
+                    _ => g.next() * 12.0,
+                });
+                let prims = Prims::Spheres(&group.shapes);
+                let got = closest16_with(kernel, &group.bvh, prims, &rays, lanes, t_min, &t_max)
+                    .expect("the kernel runs here");
+                let any = occluded16_with(kernel, &group.bvh, prims, &rays, lanes, t_min, &t_max)
+                    .expect("the kernel runs here");
+                for (i, ray) in rays.iter().enumerate() {
+                    let range = Interval::new(t_min, t_max[i]);
+                    let on = lanes >> i & 1 == 1;
+                    let one = on.then(|| group.closest(ray, range)).flatten();
+                    hits += usize::from(one.is_some());
+                    assert_eq!(key(got[i]), key(one), "{kernel:?}, packet {k}, ray {i}");
+                    let b = on && group.any(ray, range);
+                    blocked += usize::from(b);
+                    assert_eq!(
+                        any >> i & 1 == 1,
+                        b,
+                        "{kernel:?}, packet {k}, ray {i} (any)"
+                    );
+                }
+            }
+            assert!(
+                hits > 1000 && blocked > 1000,
+                "{kernel:?}: {hits} hits, {blocked} blocked"
             );
         }
     }
