@@ -288,10 +288,8 @@ mod x86 {
         fn mask(bits: u16) -> Self::M;
         /// Lanes of `a` where `m` is set, of `b` elsewhere.
         fn select(m: Self::M, a: Self, b: Self) -> Self;
-        /// The smallest lane in `m` (which is not empty).
-        fn min_of(self, m: Self::M) -> f32;
-        /// The largest lane in `m` (which is not empty).
-        fn max_of(self, m: Self::M) -> f32;
+        /// Lane `i`.
+        fn lane(self, i: usize) -> f32;
         fn isplat(x: u32) -> Self::I;
         fn iselect(m: Self::M, a: Self::I, b: Self::I) -> Self::I;
         /// Lanes in `m` where `a > b`; the lanes compared hold indices below 2^31.
@@ -413,12 +411,11 @@ mod x86 {
             Avx512(unsafe { _mm512_mask_blend_ps(m, b.0, a.0) })
         }
         #[inline(always)]
-        fn min_of(self, m: Self::M) -> f32 {
-            unsafe { _mm512_mask_reduce_min_ps(m, self.0) }
-        }
-        #[inline(always)]
-        fn max_of(self, m: Self::M) -> f32 {
-            unsafe { _mm512_mask_reduce_max_ps(m, self.0) }
+        fn lane(self, i: usize) -> f32 {
+            unsafe {
+                let v = _mm512_permutexvar_ps(_mm512_set1_epi32(i as i32), self.0);
+                _mm512_cvtss_f32(v)
+            }
         }
         #[inline(always)]
         fn isplat(x: u32) -> Self::I {
@@ -455,27 +452,6 @@ mod x86 {
                 _mm256_cmp_ps::<P>(a[0], b[0]),
                 _mm256_cmp_ps::<P>(a[1], b[1]),
             ]
-        }
-    }
-
-    /// The smallest lane of eight.
-    #[inline(always)]
-    fn hmin8(v: __m256) -> f32 {
-        unsafe {
-            let m = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
-            let m = _mm_min_ps(m, _mm_movehl_ps(m, m));
-            let m = _mm_min_ss(m, _mm_shuffle_ps::<1>(m, m));
-            _mm_cvtss_f32(m)
-        }
-    }
-
-    #[inline(always)]
-    fn hmax8(v: __m256) -> f32 {
-        unsafe {
-            let m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
-            let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
-            let m = _mm_max_ss(m, _mm_shuffle_ps::<1>(m, m));
-            _mm_cvtss_f32(m)
         }
     }
 
@@ -613,14 +589,12 @@ mod x86 {
             }
         }
         #[inline(always)]
-        fn min_of(self, m: Self::M) -> f32 {
-            let v = Avx2::select(m, self, Avx2::splat(f32::INFINITY)).0;
-            hmin8(unsafe { _mm256_min_ps(v[0], v[1]) })
-        }
-        #[inline(always)]
-        fn max_of(self, m: Self::M) -> f32 {
-            let v = Avx2::select(m, self, Avx2::splat(f32::NEG_INFINITY)).0;
-            hmax8(unsafe { _mm256_max_ps(v[0], v[1]) })
+        fn lane(self, i: usize) -> f32 {
+            unsafe {
+                let half = self.0[i / 8];
+                let v = _mm256_permutevar8x32_ps(half, _mm256_set1_epi32((i % 8) as i32));
+                _mm256_cvtss_f32(v)
+            }
         }
         #[inline(always)]
         fn isplat(x: u32) -> Self::I {
@@ -657,13 +631,16 @@ mod x86 {
     }
 
     #[derive(Clone, Copy)]
-    struct Entry {
+    struct Entry<L> {
         child: u32,
         count: u32,
         /// The rays that enter it.
         rays: u16,
-        /// The nearest of their entry distances.
+        /// Where the first of them enters it: the key children are visited in.
         t: f32,
+        /// Where each ray enters it: at a pop, rays whose nearest hit has since come closer
+        /// than that are dropped, lane by lane, as a single ray's walk drops the entry.
+        tnear: L,
     }
 
     struct Packet<L> {
@@ -1054,16 +1031,17 @@ mod x86 {
         t_min: f32,
         best: &mut Best<L>,
     ) {
-        let mut stack = [MaybeUninit::<Entry>::uninit(); STACK];
+        let t_lo = L::splat(t_min);
+        let slack = L::splat(CULL_SLACK);
+        let mut stack = [MaybeUninit::<Entry<L>>::uninit(); STACK];
         let mut sp = 0usize;
         let mut cur = Entry {
             child: 0,
             count: 0,
             rays: lanes,
             t: t_min,
+            tnear: t_lo,
         };
-        let t_lo = L::splat(t_min);
-        let slack = L::splat(CULL_SLACK);
         loop {
             if cur.count > 0 {
                 prims.nearest(cur.child, cur.count, cur.rays, p, t_lo, best);
@@ -1085,7 +1063,8 @@ mod x86 {
                             child: n.child[slot],
                             count: n.count[slot],
                             rays: bits,
-                            t: tnear.min_of(m),
+                            t: tnear.lane(bits.trailing_zeros() as usize),
+                            tnear,
                         };
                         k += 1;
                     }
@@ -1116,8 +1095,9 @@ mod x86 {
                 sp -= 1;
                 // SAFETY: the entries below `sp` were all written.
                 let e = unsafe { stack[sp].assume_init() };
-                if e.t <= best.t.max_of(L::mask(e.rays)) * CULL_SLACK {
-                    cur = e;
+                let live = e.rays & L::bits(e.tnear.le(best.t.mul(slack)));
+                if live != 0 {
+                    cur = Entry { rays: live, ..e };
                     break;
                 }
             }
