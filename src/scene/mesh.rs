@@ -240,8 +240,8 @@ impl Mesh {
     }
 
     /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), each as `closest` gives
-    /// it; traced as one packet where the CPU has a kernel for it, else one by one. Lanes left
-    /// out answer `None`.
+    /// it; traced as one packet where the CPU has a kernel for it, else as four 2x2 quads
+    /// (all lanes in) or one by one. Lanes left out answer `None`.
     pub fn closest16(
         &self,
         rays: &[Ray; 16],
@@ -257,6 +257,13 @@ impl Mesh {
             super::packet16::closest16(&self.bvh, prims, rays, lanes, range.min, &[range.max; 16])
         {
             return h;
+        }
+        if lanes == 0xFFFF {
+            // No kernel here: four 2x2 quads (a pixel block's camera rays).
+            let quads: [[Ray; 4]; 4] =
+                std::array::from_fn(|q| std::array::from_fn(|i| rays[4 * q + i]));
+            let hits = self.closest_packet(&quads, range);
+            return std::array::from_fn(|r| hits[r / 4][r % 4]);
         }
         std::array::from_fn(|i| {
             if lanes >> i & 1 == 1 {
