@@ -185,18 +185,19 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     };
     let (interpreted, build_diags) = glint::scene::interpret(&desc, options);
     parse_diags.extend(build_diags);
-    // The commands have done their work; their memory goes back before the BVHs are built (the
-    // text stays, for the messages).
+    // Everything that points into the file has been said: print it, and let the text and the
+    // commands go before the BVHs are built (the assembly's own messages name no line).
     let SceneDesc { source, .. } = desc;
+    print_diagnostics(&parse_diags, &file_name, &source);
+    drop(source);
     let scene = interpreted.and_then(|i| {
         let (scene, more) = i.assemble(options);
+        print_diagnostics(&more, &file_name, &[]);
         parse_diags.extend(more);
         scene
     });
     let t_build = t0.elapsed();
     let diags = parse_diags;
-    print_diagnostics(&diags, &file_name, &source);
-    drop(source);
     let Some(scene) = scene else {
         let n = diags.error_count();
         eprintln!(
