@@ -487,11 +487,7 @@ fn build_piece(
         build_into(refs, bounds, cbounds, first, depth, policy, &mut nodes);
         return Piece::Flat(nodes);
     }
-    let split = if depth < MEDIAN_DEPTH {
-        sah_split(refs, &bounds, &cbounds, policy)
-    } else {
-        median_split(refs, &cbounds)
-    };
+    let split = choose_split(refs, &bounds, &cbounds, depth, policy);
     let Some(split) = split else {
         return Piece::Flat(vec![leaf_node(bounds, first, n)]);
     };
@@ -511,6 +507,22 @@ fn build_piece(
     }
 }
 
+/// The split of a node at `depth`: the SAH's, or past `MEDIAN_DEPTH` the object median's.
+/// `None` when a leaf is better.
+fn choose_split(
+    refs: &mut [PrimRef],
+    bounds: &Bounds4,
+    cbounds: &Bounds4,
+    depth: usize,
+    policy: LeafPolicy,
+) -> Option<Split> {
+    if depth < MEDIAN_DEPTH {
+        sah_split(refs, bounds, cbounds, policy)
+    } else {
+        median_split(refs, cbounds)
+    }
+}
+
 /// Builds the subtree over `refs` (which start at primitive slot `first`, with box `bounds` and
 /// centroid box `cbounds`) on this thread and appends its nodes, depth first, to `nodes`.
 fn build_into(
@@ -527,11 +539,7 @@ fn build_into(
         nodes.push(leaf_node(bounds, first, n));
         return;
     }
-    let split = if depth < MEDIAN_DEPTH {
-        sah_split(refs, &bounds, &cbounds, policy)
-    } else {
-        median_split(refs, &cbounds)
-    };
+    let split = choose_split(refs, &bounds, &cbounds, depth, policy);
     let Some(split) = split else {
         nodes.push(leaf_node(bounds, first, n));
         return;

@@ -301,9 +301,52 @@ mod x86 {
     struct Avx512(__m512);
 
     // SAFETY (all methods): only called from code compiled with AVX-512F, see `Lanes`.
+    /// Lane-wise methods that are one intrinsic each.
+    macro_rules! lanewise {
+        ($wrap:ident: $($name:ident => $f:ident),* $(,)?) => {
+            $(
+                #[inline(always)]
+                fn $name(self, o: Self) -> Self {
+                    $wrap(unsafe { $f(self.0, o.0) })
+                }
+            )*
+        };
+    }
+
+    /// The comparisons of `Lanes`, each one predicate of `f`. Ordered ones are false for NaN
+    /// (as Rust's `<` and glam's `cmplt` are); `ne` and `nlt` are true for it.
+    macro_rules! compares {
+        ($f:ident) => {
+            compares!($f: le => _CMP_LE_OQ, lt => _CMP_LT_OQ, ge => _CMP_GE_OQ,
+                gt => _CMP_GT_OQ, eq => _CMP_EQ_OQ, ne => _CMP_NEQ_UQ, nlt => _CMP_NLT_UQ);
+        };
+        ($f:ident: $($name:ident => $p:ident),*) => {
+            $(
+                #[inline(always)]
+                fn $name(self, o: Self) -> Self::M {
+                    $f::<$p>(self.0, o.0)
+                }
+            )*
+        };
+    }
+
+    #[inline(always)]
+    fn cmp16<const P: i32>(a: __m512, b: __m512) -> __mmask16 {
+        unsafe { _mm512_cmp_ps_mask::<P>(a, b) }
+    }
+
     impl Lanes for Avx512 {
         type M = __mmask16;
         type I = __m512i;
+        lanewise!(Avx512:
+            add => _mm512_add_ps,
+            sub => _mm512_sub_ps,
+            mul => _mm512_mul_ps,
+            div => _mm512_div_ps,
+            min => _mm512_min_ps,
+            max => _mm512_max_ps,
+        );
+        compares!(cmp16);
         #[inline(always)]
         fn splat(x: f32) -> Self {
             Avx512(unsafe { _mm512_set1_ps(x) })
@@ -315,22 +358,6 @@ mod x86 {
         #[inline(always)]
         fn store(self, a: &mut [f32; 16]) {
             unsafe { _mm512_storeu_ps(a.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
-        fn add(self, o: Self) -> Self {
-            Avx512(unsafe { _mm512_add_ps(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn sub(self, o: Self) -> Self {
-            Avx512(unsafe { _mm512_sub_ps(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn mul(self, o: Self) -> Self {
-            Avx512(unsafe { _mm512_mul_ps(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn div(self, o: Self) -> Self {
-            Avx512(unsafe { _mm512_div_ps(self.0, o.0) })
         }
         #[inline(always)]
         fn sqrt(self) -> Self {
@@ -353,42 +380,6 @@ mod x86 {
                 let up = _mm512_mask_add_epi32(bits, m, bits, _mm512_set1_epi32(1));
                 Avx512(_mm512_castsi512_ps(up))
             }
-        }
-        #[inline(always)]
-        fn min(self, o: Self) -> Self {
-            Avx512(unsafe { _mm512_min_ps(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn max(self, o: Self) -> Self {
-            Avx512(unsafe { _mm512_max_ps(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> Self::M {
-            unsafe { _mm512_cmp_ps_mask::<_CMP_LE_OQ>(self.0, o.0) }
-        }
-        #[inline(always)]
-        fn lt(self, o: Self) -> Self::M {
-            unsafe { _mm512_cmp_ps_mask::<_CMP_LT_OQ>(self.0, o.0) }
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> Self::M {
-            unsafe { _mm512_cmp_ps_mask::<_CMP_GE_OQ>(self.0, o.0) }
-        }
-        #[inline(always)]
-        fn gt(self, o: Self) -> Self::M {
-            unsafe { _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, o.0) }
-        }
-        #[inline(always)]
-        fn eq(self, o: Self) -> Self::M {
-            unsafe { _mm512_cmp_ps_mask::<_CMP_EQ_OQ>(self.0, o.0) }
-        }
-        #[inline(always)]
-        fn ne(self, o: Self) -> Self::M {
-            unsafe { _mm512_cmp_ps_mask::<_CMP_NEQ_UQ>(self.0, o.0) }
-        }
-        #[inline(always)]
-        fn nlt(self, o: Self) -> Self::M {
-            unsafe { _mm512_cmp_ps_mask::<_CMP_NLT_UQ>(self.0, o.0) }
         }
         #[inline(always)]
         fn and(a: Self::M, b: Self::M) -> Self::M {
@@ -456,9 +447,30 @@ mod x86 {
     }
 
     // SAFETY (all methods): only called from code compiled with AVX2, see `Lanes`.
+    /// Lane-wise methods that are one intrinsic per half.
+    macro_rules! halfwise {
+        ($($name:ident => $f:ident),* $(,)?) => {
+            $(
+                #[inline(always)]
+                fn $name(self, o: Self) -> Self {
+                    Avx2(halves!($f, self.0, o.0))
+                }
+            )*
+        };
+    }
+
     impl Lanes for Avx2 {
         type M = [__m256; 2];
         type I = [__m256i; 2];
+        halfwise!(
+            add => _mm256_add_ps,
+            sub => _mm256_sub_ps,
+            mul => _mm256_mul_ps,
+            div => _mm256_div_ps,
+            min => _mm256_min_ps,
+            max => _mm256_max_ps,
+        );
+        compares!(cmp2);
         #[inline(always)]
         fn splat(x: f32) -> Self {
             let v = unsafe { _mm256_set1_ps(x) };
@@ -479,22 +491,6 @@ mod x86 {
                 _mm256_storeu_ps(a.as_mut_ptr(), self.0[0]);
                 _mm256_storeu_ps(a.as_mut_ptr().add(8), self.0[1]);
             }
-        }
-        #[inline(always)]
-        fn add(self, o: Self) -> Self {
-            Avx2(halves!(_mm256_add_ps, self.0, o.0))
-        }
-        #[inline(always)]
-        fn sub(self, o: Self) -> Self {
-            Avx2(halves!(_mm256_sub_ps, self.0, o.0))
-        }
-        #[inline(always)]
-        fn mul(self, o: Self) -> Self {
-            Avx2(halves!(_mm256_mul_ps, self.0, o.0))
-        }
-        #[inline(always)]
-        fn div(self, o: Self) -> Self {
-            Avx2(halves!(_mm256_div_ps, self.0, o.0))
         }
         #[inline(always)]
         fn sqrt(self) -> Self {
@@ -518,42 +514,6 @@ mod x86 {
                     _mm256_blendv_ps(v1, n1, m[1]),
                 ])
             }
-        }
-        #[inline(always)]
-        fn min(self, o: Self) -> Self {
-            Avx2(halves!(_mm256_min_ps, self.0, o.0))
-        }
-        #[inline(always)]
-        fn max(self, o: Self) -> Self {
-            Avx2(halves!(_mm256_max_ps, self.0, o.0))
-        }
-        #[inline(always)]
-        fn le(self, o: Self) -> Self::M {
-            cmp2::<_CMP_LE_OQ>(self.0, o.0)
-        }
-        #[inline(always)]
-        fn lt(self, o: Self) -> Self::M {
-            cmp2::<_CMP_LT_OQ>(self.0, o.0)
-        }
-        #[inline(always)]
-        fn ge(self, o: Self) -> Self::M {
-            cmp2::<_CMP_GE_OQ>(self.0, o.0)
-        }
-        #[inline(always)]
-        fn gt(self, o: Self) -> Self::M {
-            cmp2::<_CMP_GT_OQ>(self.0, o.0)
-        }
-        #[inline(always)]
-        fn eq(self, o: Self) -> Self::M {
-            cmp2::<_CMP_EQ_OQ>(self.0, o.0)
-        }
-        #[inline(always)]
-        fn ne(self, o: Self) -> Self::M {
-            cmp2::<_CMP_NEQ_UQ>(self.0, o.0)
-        }
-        #[inline(always)]
-        fn nlt(self, o: Self) -> Self::M {
-            cmp2::<_CMP_NLT_UQ>(self.0, o.0)
         }
         #[inline(always)]
         fn and(a: Self::M, b: Self::M) -> Self::M {
