@@ -68,8 +68,13 @@ pub(crate) const STACK: usize = 192;
 /// so that the slab test's products stay finite (a zero would give `inf - inf = NaN`).
 #[inline(always)]
 pub(crate) fn safe_recip(d: Vec3) -> Vec3 {
-    let tiny = |x: f32| x.abs().max(1e-20).copysign(x);
-    Vec3::new(tiny(d.x), tiny(d.y), tiny(d.z)).recip()
+    Vec3::new(safe_recip1(d.x), safe_recip1(d.y), safe_recip1(d.z))
+}
+
+/// One component of `safe_recip`.
+#[inline(always)]
+pub(crate) fn safe_recip1(x: f32) -> f32 {
+    1.0 / x.abs().max(1e-20).copysign(x)
 }
 
 /// How far beyond its nearest hit so far a ray still enters boxes: a little, because a box's

@@ -1,7 +1,7 @@
 //! A group of shapes of one kind under one BVH, stored in the BVH's leaf order so that a leaf's
 //! shapes lie next to each other in memory.
 
-use super::packet16::{self, fill_lanes, Prims};
+use super::packet16::{self, Block, Prims};
 use crate::accel::{Bvh, Bvh4, BvhStats};
 use crate::geometry::{Sphere, Surface};
 use crate::math::{Aabb, Interval, Ray};
@@ -98,50 +98,46 @@ impl<S: Surface> Group<S> {
 }
 
 impl Group<Sphere> {
-    /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), ray `i` inside
+    /// The nearest hits of the block's rays in `lanes` (a subset of its lanes), ray `i` inside
     /// `(t_min, t_max[i])`, each as `closest` gives it; traced as one packet where the CPU has
     /// a kernel for it, else one by one. Lanes left out answer `None`.
     pub fn closest16(
         &self,
-        rays: &[Ray; 16],
+        block: &Block,
         lanes: u16,
         t_min: f32,
         t_max: &[f32; 16],
     ) -> [Option<(u32, f32, f32, f32)>; 16] {
+        let lanes = lanes & block.lanes;
         if self.is_empty() || lanes == 0 {
             return [None; 16];
         }
-        let rays = &fill_lanes(rays, lanes);
         let prims = Prims::Spheres(&self.shapes);
-        if let Some(h) = packet16::closest16(&self.bvh, prims, rays, lanes, t_min, t_max) {
+        if let Some(h) = packet16::closest16(&self.bvh, prims, block, lanes, t_min, t_max) {
             return h;
         }
         std::array::from_fn(|i| {
             if lanes >> i & 1 == 1 {
-                self.closest(&rays[i], Interval::new(t_min, t_max[i]))
+                self.closest(&block.rays[i], Interval::new(t_min, t_max[i]))
             } else {
                 None
             }
         })
     }
 
-    /// Which of the rays in `lanes` hit a sphere at a distance in `(t_min, t_max[i])`, each as
-    /// `any` answers; as one packet where the CPU has a kernel for it.
-    pub fn any16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
+    /// Which of the block's rays in `lanes` hit a sphere at a distance in `(t_min, t_max[i])`,
+    /// each as `any` answers; as one packet where the CPU has a kernel for it.
+    pub fn any16(&self, block: &Block, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        let lanes = lanes & block.lanes;
         if self.is_empty() || lanes == 0 {
             return 0;
         }
-        let rays = &fill_lanes(rays, lanes);
         let prims = Prims::Spheres(&self.shapes);
-        if let Some(m) = packet16::occluded16(&self.bvh, prims, rays, lanes, t_min, t_max) {
+        if let Some(m) = packet16::occluded16(&self.bvh, prims, block, lanes, t_min, t_max) {
             return m;
         }
-        let mut m = 0;
-        for i in 0..16 {
-            if lanes >> i & 1 == 1 && self.any(&rays[i], Interval::new(t_min, t_max[i])) {
-                m |= 1 << i;
-            }
-        }
-        m
+        packet16::lanes_where(lanes, |i| {
+            self.any(&block.rays[i], Interval::new(t_min, t_max[i]))
+        })
     }
 }

@@ -3,7 +3,7 @@
 //! per-triangle arrays use the same numbering, padded to whole blocks. The blocks are the only
 //! copy of the geometry: about 64 bytes a triangle in all, with the BVH.
 
-use super::packet16::{fill_lanes, Prims};
+use super::packet16::{self, Block, Prims};
 use crate::accel::bvh4::Quad;
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
@@ -186,19 +186,6 @@ impl Mesh {
         if self.is_empty() {
             return [[None; 4]; N];
         }
-        if N == 4 {
-            let flat: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
-            if let Some(hits) = super::packet16::closest16(
-                &self.bvh,
-                Prims::Triangles(&self.blocks),
-                &flat,
-                0xFFFF,
-                range.min,
-                &[range.max; 16],
-            ) {
-                return std::array::from_fn(|q| std::array::from_fn(|i| hits[4 * q + i]));
-            }
-        }
         let placeholder = Quad::new(&[Ray::new(Vec3::ZERO, Vec3::ONE); 4]).expect("one direction");
         let mut packet = [placeholder; N];
         let mut rays = 0u32;
@@ -239,25 +226,20 @@ impl Mesh {
         out
     }
 
-    /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), each as `closest` gives
-    /// it; traced as one packet where the CPU has a kernel for it, else as four 2x2 quads
-    /// (all lanes in) or one by one. Lanes left out answer `None`.
-    pub fn closest16(
-        &self,
-        rays: &[Ray; 16],
-        lanes: u16,
-        range: Interval,
-    ) -> [Option<MeshHit>; 16] {
-        if self.is_empty() {
+    /// The nearest hits of the block's rays in `lanes` (a subset of its lanes), each as
+    /// `closest` gives it; traced as one packet where the CPU has a kernel for it, else as four
+    /// 2x2 quads (all lanes in) or one by one. Lanes left out answer `None`.
+    pub fn closest16(&self, block: &Block, lanes: u16, range: Interval) -> [Option<MeshHit>; 16] {
+        let lanes = lanes & block.lanes;
+        if self.is_empty() || lanes == 0 {
             return [None; 16];
         }
-        let rays = &fill_lanes(rays, lanes);
         let prims = Prims::Triangles(&self.blocks);
-        if let Some(h) =
-            super::packet16::closest16(&self.bvh, prims, rays, lanes, range.min, &[range.max; 16])
-        {
+        let t_max = [range.max; 16];
+        if let Some(h) = packet16::closest16(&self.bvh, prims, block, lanes, range.min, &t_max) {
             return h;
         }
+        let rays = &block.rays;
         if lanes == 0xFFFF {
             // No kernel here: four 2x2 quads (a pixel block's camera rays).
             let quads: [[Ray; 4]; 4] =
@@ -274,30 +256,20 @@ impl Mesh {
         })
     }
 
-    /// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])`, each
-    /// as `any` answers; as one packet where the CPU has a kernel for it.
-    pub fn any16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        if self.is_empty() {
+    /// Which of the block's rays in `lanes` hit something at a distance in
+    /// `(t_min, t_max[i])`, each as `any` answers; as one packet where the CPU has a kernel.
+    pub fn any16(&self, block: &Block, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        let lanes = lanes & block.lanes;
+        if self.is_empty() || lanes == 0 {
             return 0;
         }
-        let rays = &fill_lanes(rays, lanes);
-        if let Some(m) = super::packet16::occluded16(
-            &self.bvh,
-            Prims::Triangles(&self.blocks),
-            rays,
-            lanes,
-            t_min,
-            t_max,
-        ) {
+        let prims = Prims::Triangles(&self.blocks);
+        if let Some(m) = packet16::occluded16(&self.bvh, prims, block, lanes, t_min, t_max) {
             return m;
         }
-        let mut m = 0;
-        for i in 0..16 {
-            if lanes >> i & 1 == 1 && self.any(&rays[i], Interval::new(t_min, t_max[i])) {
-                m |= 1 << i;
-            }
-        }
-        m
+        packet16::lanes_where(lanes, |i| {
+            self.any(&block.rays[i], Interval::new(t_min, t_max[i]))
+        })
     }
 
     /// Tests block `block` against one ray, improving `best`; whether it did.

@@ -194,10 +194,11 @@ impl Scene {
         lanes: u16,
         range: Interval,
     ) -> [Option<Hit>; 16] {
-        let tris = self.triangles.closest16(rays, lanes, range);
+        let block = packet16::Block::new(rays, lanes);
+        let tris = self.triangles.closest16(&block, lanes, range);
         // Spheres only count where they are nearer than the triangle hit.
         let t_max: [f32; 16] = std::array::from_fn(|i| tris[i].map_or(range.max, |h| h.1));
-        let balls = self.spheres.closest16(rays, lanes, range.min, &t_max);
+        let balls = self.spheres.closest16(&block, lanes, range.min, &t_max);
         let hit = |(index, t, u, v): MeshHit, kind| Hit {
             t,
             kind,
@@ -215,8 +216,9 @@ impl Scene {
     /// Which of the rays in `lanes` are blocked at a distance in `(t_min, t_max[i])`, each as
     /// `occluded` answers; as packets where the CPU has a kernel for them.
     pub fn occluded16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let blocked = self.triangles.any16(rays, lanes, t_min, t_max);
-        blocked | self.spheres.any16(rays, lanes & !blocked, t_min, t_max)
+        let block = packet16::Block::new(rays, lanes);
+        let blocked = self.triangles.any16(&block, lanes, t_min, t_max);
+        blocked | self.spheres.any16(&block, lanes & !blocked, t_min, t_max)
     }
 
     /// Whether anything blocks the ray inside `range`.

@@ -94,103 +94,106 @@ pub enum Prims<'a> {
     Spheres(&'a [Sphere]),
 }
 
-/// The nearest hits of the rays in `lanes` (bit `i` for ray `i`) at distances in
-/// `(t_min, t_max[i])`, with the active kernel; `None` when there is none. Lanes left out (and
-/// rays that hit nothing) answer `None`; the rays left out still count for the direction signs,
-/// so give them a copy of one that is in. Sphere hits have `u = v = 0`.
+/// Sixteen rays to trace together (a pixel block's camera, shadow or mirror rays), with what
+/// the kernel needs of them prepared once for every query on them. Lanes outside `lanes` hold
+/// a copy of a ray inside, so that they do not spoil the packet's direction signs.
+pub struct Block {
+    pub rays: [Ray; 16],
+    pub lanes: u16,
+    prepared: Option<(Kernel, Setup)>,
+}
+
+impl Block {
+    /// The rays in `lanes` (bit `i` for ray `i`), for the active kernel.
+    pub fn new(rays: &[Ray; 16], lanes: u16) -> Block {
+        Block::with_kernel(active(), rays, lanes)
+    }
+
+    /// As `new`, for the given kernel (`None`, or one this CPU cannot run: none).
+    pub fn with_kernel(kernel: Option<Kernel>, rays: &[Ray; 16], lanes: u16) -> Block {
+        let rays = fill_lanes(rays, lanes);
+        let prepared = kernel
+            .filter(|k| k.runs_here())
+            .map(|k| (k, Setup::new(&rays)));
+        Block {
+            rays,
+            lanes,
+            prepared,
+        }
+    }
+}
+
+/// The nearest hits of the block's rays in `lanes` (a subset of the block's) at distances in
+/// `(t_min, t_max[i])`; `None` when the block has no kernel. Lanes left out (and rays that hit
+/// nothing) answer `None`. Sphere hits have `u = v = 0`.
 #[inline]
 pub fn closest16(
     bvh: &Bvh4,
     prims: Prims,
-    rays: &[Ray; 16],
+    block: &Block,
     lanes: u16,
     t_min: f32,
     t_max: &[f32; 16],
 ) -> Option<[Option<MeshHit>; 16]> {
-    closest16_with(active()?, bvh, prims, rays, lanes, t_min, t_max)
-}
-
-/// As `closest16`, with the given kernel; `None` also when this CPU cannot run it.
-#[inline]
-pub fn closest16_with(
-    kernel: Kernel,
-    bvh: &Bvh4,
-    prims: Prims,
-    rays: &[Ray; 16],
-    lanes: u16,
-    t_min: f32,
-    t_max: &[f32; 16],
-) -> Option<[Option<MeshHit>; 16]> {
-    if !kernel.runs_here() {
-        return None;
-    }
-    let setup = Setup::new(rays);
+    let (kernel, setup) = block.prepared.as_ref()?;
+    let lanes = lanes & block.lanes;
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: the CPU has the features the chosen version is compiled for (checked above).
+        // SAFETY: the CPU has the features the chosen version is compiled for (`Block` only
+        // prepares for a kernel that runs here).
         Some(unsafe {
             match kernel {
-                Kernel::Avx512 => x86::closest16_avx512(bvh, prims, &setup, lanes, t_min, t_max),
-                Kernel::Avx2 => x86::closest16_avx2(bvh, prims, &setup, lanes, t_min, t_max),
+                Kernel::Avx512 => x86::closest16_avx512(bvh, prims, setup, lanes, t_min, t_max),
+                Kernel::Avx2 => x86::closest16_avx2(bvh, prims, setup, lanes, t_min, t_max),
             }
         })
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (bvh, prims, setup, lanes, t_min, t_max);
+        let _ = (bvh, prims, kernel, setup, lanes, t_min, t_max);
         None
     }
 }
 
-/// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])`, as the
-/// single-ray any-hit query answers for each; `None` when there is no kernel.
+/// Which of the block's rays in `lanes` hit something at a distance in `(t_min, t_max[i])`,
+/// as the single-ray any-hit query answers for each; `None` when the block has no kernel.
 #[inline]
 pub fn occluded16(
     bvh: &Bvh4,
     prims: Prims,
-    rays: &[Ray; 16],
+    block: &Block,
     lanes: u16,
     t_min: f32,
     t_max: &[f32; 16],
 ) -> Option<u16> {
-    occluded16_with(active()?, bvh, prims, rays, lanes, t_min, t_max)
-}
-
-/// As `occluded16`, with the given kernel; `None` also when this CPU cannot run it.
-#[inline]
-pub fn occluded16_with(
-    kernel: Kernel,
-    bvh: &Bvh4,
-    prims: Prims,
-    rays: &[Ray; 16],
-    lanes: u16,
-    t_min: f32,
-    t_max: &[f32; 16],
-) -> Option<u16> {
-    if !kernel.runs_here() {
-        return None;
-    }
-    let setup = Setup::new(rays);
+    let (kernel, setup) = block.prepared.as_ref()?;
+    let lanes = lanes & block.lanes;
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: as in `closest16_with`.
+        // SAFETY: as in `closest16`.
         Some(unsafe {
             match kernel {
-                Kernel::Avx512 => x86::occluded16_avx512(bvh, prims, &setup, lanes, t_min, t_max),
-                Kernel::Avx2 => x86::occluded16_avx2(bvh, prims, &setup, lanes, t_min, t_max),
+                Kernel::Avx512 => x86::occluded16_avx512(bvh, prims, setup, lanes, t_min, t_max),
+                Kernel::Avx2 => x86::occluded16_avx2(bvh, prims, setup, lanes, t_min, t_max),
             }
         })
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (bvh, prims, setup, lanes, t_min, t_max);
+        let _ = (bvh, prims, kernel, setup, lanes, t_min, t_max);
         None
     }
 }
 
-/// The rays with those outside `lanes` replaced by the first one inside, so that lanes left
-/// out do not spoil a packet's common direction signs.
-pub(crate) fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
+/// The lanes of `lanes` for which `f` says yes, as a mask.
+pub(crate) fn lanes_where(lanes: u16, mut f: impl FnMut(usize) -> bool) -> u16 {
+    (0..16)
+        .filter(|&i| lanes >> i & 1 == 1 && f(i))
+        .fold(0, |m, i| m | 1 << i)
+}
+
+/// The rays with those outside `lanes` replaced by the first one inside.
+fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
     if lanes == 0xFFFF || lanes == 0 {
         return *rays;
     }
@@ -212,29 +215,29 @@ struct Setup {
 
 impl Setup {
     fn new(rays: &[Ray; 16]) -> Setup {
-        let inv = rays.map(|r| crate::accel::bvh4::safe_recip(r.dir));
-        let mut near = [0usize; 3];
-        let mut mixed = false;
-        for (k, slot) in near.iter_mut().enumerate() {
-            let positive = inv[0][k] >= 0.0;
-            mixed |= inv.iter().any(|i| (i[k] >= 0.0) != positive);
-            *slot = if positive { 2 * k } else { 2 * k + 1 };
-        }
         let mut s = Setup {
-            near,
-            mixed,
+            near: [0; 3],
+            mixed: false,
             inv: [[0.0; 16]; 3],
             oi: [[0.0; 16]; 3],
             o: [[0.0; 16]; 3],
             d: [[0.0; 16]; 3],
         };
-        for (i, (r, inv)) in rays.iter().zip(&inv).enumerate() {
+        for (i, r) in rays.iter().enumerate() {
             for k in 0..3 {
-                s.inv[k][i] = inv[k];
-                s.oi[k][i] = r.origin[k] * inv[k];
                 s.o[k][i] = r.origin[k];
                 s.d[k][i] = r.dir[k];
             }
+        }
+        // Row by row, so that it vectorises; per lane exactly `safe_recip`.
+        for k in 0..3 {
+            for i in 0..16 {
+                s.inv[k][i] = crate::accel::bvh4::safe_recip1(s.d[k][i]);
+                s.oi[k][i] = s.o[k][i] * s.inv[k][i];
+            }
+            let positive = s.inv[k].iter().filter(|&&x| x >= 0.0).count();
+            s.mixed |= positive != 0 && positive != 16;
+            s.near[k] = if s.inv[k][0] >= 0.0 { 2 * k } else { 2 * k + 1 };
         }
         s
     }
@@ -1282,7 +1285,8 @@ mod tests {
                 };
                 let prims = Prims::Triangles(&mesh.blocks);
                 let t_max = [range.max; 16];
-                let got = closest16_with(kernel, &mesh.bvh, prims, &rays, lanes, range.min, &t_max)
+                let block = Block::with_kernel(Some(kernel), &rays, lanes);
+                let got = closest16(&mesh.bvh, prims, &block, lanes, range.min, &t_max)
                     .expect("the kernel runs here");
                 for (i, ray) in rays.iter().enumerate() {
                     let one = (lanes >> i & 1 == 1)
@@ -1327,7 +1331,8 @@ mod tests {
                     _ => g.next() * 12.0,
                 });
                 let prims = Prims::Triangles(&mesh.blocks);
-                let got = occluded16_with(kernel, &mesh.bvh, prims, &rays, lanes, t_min, &t_max)
+                let block = Block::with_kernel(Some(kernel), &rays, lanes);
+                let got = occluded16(&mesh.bvh, prims, &block, lanes, t_min, &t_max)
                     .expect("the kernel runs here");
                 for (i, ray) in rays.iter().enumerate() {
                     let one = lanes >> i & 1 == 1 && mesh.any(ray, Interval::new(t_min, t_max[i]));
@@ -1392,9 +1397,10 @@ mod tests {
                     _ => g.next() * 12.0,
                 });
                 let prims = Prims::Spheres(&group.shapes);
-                let got = closest16_with(kernel, &group.bvh, prims, &rays, lanes, t_min, &t_max)
+                let block = Block::with_kernel(Some(kernel), &rays, lanes);
+                let got = closest16(&group.bvh, prims, &block, lanes, t_min, &t_max)
                     .expect("the kernel runs here");
-                let any = occluded16_with(kernel, &group.bvh, prims, &rays, lanes, t_min, &t_max)
+                let any = occluded16(&group.bvh, prims, &block, lanes, t_min, &t_max)
                     .expect("the kernel runs here");
                 for (i, ray) in rays.iter().enumerate() {
                     let range = Interval::new(t_min, t_max[i]);
