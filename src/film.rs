@@ -25,10 +25,15 @@ impl Film {
 
     /// 8-bit RGB, row-major from the top-left.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.pixels.len() * 3);
-        for p in &self.pixels {
-            out.extend_from_slice(&to_bytes(*p));
-        }
+        use rayon::prelude::*;
+        let mut out = vec![0u8; self.pixels.len() * 3];
+        out.par_chunks_mut(3 * 4096)
+            .zip(self.pixels.par_chunks(4096))
+            .for_each(|(o, px)| {
+                for (o, p) in o.chunks_exact_mut(3).zip(px) {
+                    o.copy_from_slice(&to_bytes(*p));
+                }
+            });
         out
     }
 }
@@ -38,8 +43,11 @@ impl Film {
 /// come out one level brighter.
 #[inline]
 pub fn quantize(c: f32) -> u8 {
-    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
-    (c * 255.0) as u8
+    // NaN fails the first test and becomes 0.
+    let c = if c >= 0.0 { c.min(1.0) } else { 0.0 };
+    // SAFETY: `c` is in [0, 1] (or -0), so `c * 255` is in [0, 255]: a u8, which is what the
+    // unchecked conversion needs. Unlike a saturating `as`, it vectorises.
+    unsafe { (c * 255.0).to_int_unchecked::<u8>() }
 }
 
 #[inline]
@@ -50,6 +58,30 @@ pub fn to_bytes(c: Vec3) -> [u8; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quantize_is_the_clamped_truncation_for_every_kind_of_float() {
+        let reference = |c: f32| {
+            let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+            (c * 255.0) as u8
+        };
+        let special = [
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            f32::MIN_POSITIVE,
+            1.0,
+        ];
+        for c in special {
+            assert_eq!(quantize(c), reference(c), "{c}");
+        }
+        // Every 4099th bit pattern: all signs, exponents, NaNs and denormals.
+        for bits in (0..=u32::MAX).step_by(4099) {
+            let c = f32::from_bits(bits);
+            assert_eq!(quantize(c), reference(c), "{c} ({bits:#x})");
+        }
+    }
 
     #[test]
     fn quantize_clamps_and_rounds() {
