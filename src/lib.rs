@@ -87,7 +87,7 @@ pub fn render_str(text: &str) -> Result<film::Film, Vec<Diagnostic>> {
 }
 
 /// What the fuzz target runs on arbitrary bytes, and the tests that replay its corpus: parse,
-/// build with BVH validation, render every diagnostic, and render a 3x2 image when the scene
+/// build with BVH validation, render every diagnostic, and render a 5x4 image when the scene
 /// builds. Nothing in it may panic or hang. Returns whether the scene built.
 pub fn exercise(data: &[u8]) -> bool {
     let (desc, scene, diags) = load_str(
@@ -101,9 +101,10 @@ pub fn exercise(data: &[u8]) -> bool {
     let _ = diags.render("fuzz.test", &desc.source, true);
     let Some(scene) = scene else { return false };
     assert!(!diags.has_errors(), "a scene with errors was built");
+    // One 4x4 block (the packet path) and an edge column (the single-ray path).
     let opts = render::RenderOptions {
-        width: 3,
-        height: 2,
+        width: 5,
+        height: 4,
         threads: 1,
         progress: false,
         cancel: None,
