@@ -1,15 +1,16 @@
-//! Sixteen rays through the triangle BVH at once, one ray per SIMD lane: each child box is
-//! tested against all sixteen rays with one instruction per term (two with AVX2), and each
-//! triangle of a leaf against all the rays that enter the leaf. The camera rays of a 4x4 pixel
-//! block are one such packet, and so are the block's shadow rays toward each light and its
+//! Sixteen rays through a BVH at once, one ray per SIMD lane: each child box is tested against
+//! all sixteen rays with one instruction per term (two with AVX2), and each triangle or sphere
+//! of a leaf against all the rays that enter the leaf. The camera rays of a 4x4 pixel block are
+//! one such packet (a `Block`), and so are the block's shadow rays toward each light and its
 //! mirror rays (nearest hit and any hit). When the rays' directions agree in sign on each axis
 //! one near plane per axis serves all lanes; otherwise each lane picks its own.
 //!
 //! Per lane the arithmetic is exactly the single-ray walk's (`RaySetup::test`) and the single
-//! ray's triangle test (`Triangle4::intersect`), and ties between equally near triangles go to
-//! the lowest index as in `Mesh::leaf_hit`, so each ray gets bit for bit what it gets alone.
-//! The kernel is written once over a `Lanes` type and compiled for AVX-512 and for AVX2, the
-//! widest the CPU has chosen at run time; other CPUs use the 4-wide quad packets instead.
+//! ray's primitive test (`Triangle4::intersect`, `Sphere::intersect`), and ties between equally
+//! near primitives go to the lowest index as in `Mesh::leaf_hit` and `Group::closest`, so each
+//! ray gets bit for bit what it gets alone. The kernel is written once over a `Lanes` type and
+//! compiled for AVX-512 and for AVX2, the widest the CPU has chosen at run time; other CPUs
+//! trace camera blocks as 2x2 quads and the rest one ray at a time.
 
 use super::mesh::MeshHit;
 use crate::accel::Bvh4;
