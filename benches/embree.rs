@@ -6,14 +6,14 @@
 //! toward the light through both, on the same thread count. Prints Glint's throughput as a
 //! multiple of Embree's. Bindings are our own: the few functions used are declared below.
 
-use glint::math::{Interval, Ray, Vec3, RAY_EPSILON};
+use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::packet16::{self, Kernel};
 use glint::scene::BuildOptions;
 use rayon::prelude::*;
 use std::ffi::{c_char, c_void};
 mod common;
 
-use common::{camera_packets, camera_rays, count_parallel, pool, testscenes, time};
+use common::{camera_packets, camera_rays, count_parallel, pool, shadow_blocks, testscenes, time};
 
 #[allow(non_camel_case_types)]
 type RTCDevice = *mut c_void;
@@ -430,23 +430,7 @@ fn main() {
     );
     // The shadow rays of each 4x4 block's camera hits, as the renderer traces them: one
     // sixteen-lane packet per block (lanes that missed left out).
-    let shadow_blocks: Vec<([Ray; 16], u16, [f32; 16])> = blocks
-        .iter()
-        .map(|b| {
-            let mut out = ([Ray::new(Vec3::ZERO, Vec3::Z); 16], 0u16, [0.0f32; 16]);
-            for (i, r) in b.iter().enumerate() {
-                if let Some(hit) = scene.closest_hit(r, Interval::POSITIVE) {
-                    let p = r.at(hit.t);
-                    let s = light.sample(p);
-                    out.0[i] = Ray::new(p, s.dir);
-                    out.1 |= 1 << i;
-                    out.2[i] = s.distance;
-                }
-            }
-            out
-        })
-        .filter(|b| b.1 != 0)
-        .collect();
+    let shadow_blocks = shadow_blocks(&scene, &packets, &light);
     let n_sh16: usize = shadow_blocks
         .iter()
         .map(|b| b.1.count_ones() as usize)

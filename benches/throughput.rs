@@ -9,7 +9,7 @@ use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::BuildOptions;
 mod common;
 
-use common::{camera_packets, camera_rays, count_parallel, pool, testscenes, time};
+use common::{camera_packets, camera_rays, count_parallel, pool, shadow_blocks, testscenes, time};
 use std::path::Path;
 use std::process::Command;
 
@@ -79,6 +79,8 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
         None => Vec::new(),
     };
     let packets = camera_packets(&rays, w, h);
+    let blocks = light.map_or(Vec::new(), |l| shadow_blocks(&scene, &packets, &l));
+    let n_blocked: usize = blocks.iter().map(|b| b.1.count_ones() as usize).sum();
     for threads in [1, 2] {
         let pool = pool(threads);
         let tp = pool.install(|| {
@@ -105,14 +107,23 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
                 std::hint::black_box(n);
             })
         });
+        let tsp = pool.install(|| {
+            time(5, || {
+                let n = count_parallel(&blocks, |(r, l, d)| {
+                    scene.occluded16(r, *l, RAY_EPSILON, d) != 0
+                });
+                std::hint::black_box(n);
+            })
+        });
         println!(
-            "{threads} thread{}:        camera {:6.2} Mrays/s one at a time, {:6.2} in 4x4 packets ({}) ({} rays); shadow {:6.2} Mrays/s ({} rays)",
+            "{threads} thread{}:        camera {:6.2} Mrays/s one at a time, {:6.2} in 4x4 packets ({}) ({} rays); shadow {:6.2} Mrays/s one at a time, {:6.2} in 4x4-block packets ({} rays)",
             if threads == 1 { " " } else { "s" },
             rays.len() as f64 / t / 1e6,
             (packets.len() * 16) as f64 / tp / 1e6,
             glint::scene::packet16::active().map_or("2x2 quads", |k| k.name()),
             rays.len(),
             shadow.len() as f64 / ts.max(1e-12) / 1e6,
+            n_blocked as f64 / tsp.max(1e-12) / 1e6,
             shadow.len()
         );
     }

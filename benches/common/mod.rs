@@ -75,3 +75,35 @@ pub fn camera_packets(rays: &[Ray], w: u32, h: u32) -> Vec<[[Ray; 4]; 4]> {
         })
         .collect()
 }
+
+/// A block's shadow rays: the rays, the lanes that have one, and each ray's distance to the
+/// light.
+pub type ShadowBlock = ([Ray; 16], u16, [f32; 16]);
+
+/// The shadow rays toward `light` from the camera hits of each 4x4 block of `packets` (lane
+/// `4q + i` for ray `i` of quad `q`), as the renderer traces them: one packet per block, lanes
+/// that missed left out, blocks without a hit dropped.
+pub fn shadow_blocks(
+    scene: &glint::Scene,
+    packets: &[[[Ray; 4]; 4]],
+    light: &glint::lights::Light,
+) -> Vec<ShadowBlock> {
+    use glint::math::{Interval, Vec3};
+    packets
+        .iter()
+        .map(|b| {
+            let mut out = ([Ray::new(Vec3::ZERO, Vec3::Z); 16], 0u16, [0.0f32; 16]);
+            for (i, r) in b.iter().flatten().enumerate() {
+                if let Some(hit) = scene.closest_hit(r, Interval::POSITIVE) {
+                    let p = r.at(hit.t);
+                    let s = light.sample(p);
+                    out.0[i] = Ray::new(p, s.dir);
+                    out.1 |= 1 << i;
+                    out.2[i] = s.distance;
+                }
+            }
+            out
+        })
+        .filter(|b| b.1 != 0)
+        .collect()
+}
