@@ -9,11 +9,10 @@
 use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::packet16::{self, Kernel};
 use glint::scene::BuildOptions;
-use rayon::prelude::*;
 use std::ffi::{c_char, c_void};
 mod common;
 
-use common::{camera_packets, camera_rays, count_parallel, pool, shadow_blocks, testscenes, time};
+use common::{camera_packets, camera_rays, pool, shadow_blocks, testscenes, time, time_items};
 
 #[allow(non_camel_case_types)]
 type RTCDevice = *mut c_void;
@@ -331,29 +330,13 @@ fn main() {
         .collect();
 
     let mrays = |n: usize, t: f64| n as f64 / t / 1e6;
-    let g_cam = pool.install(|| {
-        time(7, || {
-            let n = count_parallel(&rays, |r| {
-                scene.closest_hit(r, Interval::POSITIVE).is_some()
-            });
-            std::hint::black_box(n);
-        })
+    let g_cam = time_items(&pool, 7, &rays, |r| {
+        usize::from(scene.closest_hit(r, Interval::POSITIVE).is_some())
     });
-    let e_cam = pool.install(|| {
-        time(7, || {
-            let n = count_parallel(&rays, |r| embree.intersect(r, f32::INFINITY).is_some());
-            std::hint::black_box(n);
-        })
+    let e_cam = time_items(&pool, 7, &rays, |r| {
+        usize::from(embree.intersect(r, f32::INFINITY).is_some())
     });
     // 16-wide packets of 4x4 pixel blocks, the coherent layout packets want.
-    let blocks: Vec<Vec<Ray>> = (0..h / 4)
-        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
-        .map(|(bx, by)| {
-            (0..16)
-                .map(|i| rays[((by * 4 + i / 4) * w + bx * 4 + i % 4) as usize])
-                .collect()
-        })
-        .collect();
     let packets = camera_packets(&rays, w, h);
     // Glint's packets with each kernel this CPU runs, then the 4-wide quads every CPU runs.
     let mut kernels: Vec<Option<Kernel>> = Kernel::all()
@@ -366,53 +349,21 @@ fn main() {
         .into_iter()
         .map(|k| {
             packet16::choose(k);
-            let t = pool.install(|| {
-                time(7, || {
-                    let n: usize = packets
-                        .par_chunks(64)
-                        .map(|c| {
-                            c.iter()
-                                .map(|p| {
-                                    scene
-                                        .closest_hits(p, Interval::POSITIVE)
-                                        .iter()
-                                        .flatten()
-                                        .filter(|h| h.is_some())
-                                        .count()
-                                })
-                                .sum::<usize>()
-                        })
-                        .sum();
-                    std::hint::black_box(n);
-                })
+            let t = time_items(&pool, 7, &packets, |p| {
+                let h = scene.closest_hits(p, Interval::POSITIVE);
+                h.iter().flatten().filter(|h| h.is_some()).count()
             });
             (k, t)
         })
         .collect();
     packet16::choose(Kernel::detect());
     let g_quad = g_pkts.iter().map(|&(_, t)| t).fold(f64::INFINITY, f64::min);
-    let e_pkt = pool.install(|| {
-        time(7, || {
-            let n: usize = blocks
-                .par_chunks(64)
-                .map(|c| c.iter().map(|b| embree.intersect16(b)).sum::<usize>())
-                .sum();
-            std::hint::black_box(n);
-        })
+    let e_pkt = time_items(&pool, 7, &packets, |p| embree.intersect16(p.as_flattened()));
+    let g_sh = time_items(&pool, 7, &shadow, |(r, d)| {
+        usize::from(scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
     });
-    let g_sh = pool.install(|| {
-        time(7, || {
-            let n = count_parallel(&shadow, |(r, d)| {
-                scene.occluded(r, Interval::new(RAY_EPSILON, *d))
-            });
-            std::hint::black_box(n);
-        })
-    });
-    let e_sh = pool.install(|| {
-        time(7, || {
-            let n = count_parallel(&shadow, |(r, d)| embree.occluded(r, RAY_EPSILON, *d));
-            std::hint::black_box(n);
-        })
+    let e_sh = time_items(&pool, 7, &shadow, |(r, d)| {
+        usize::from(embree.occluded(r, RAY_EPSILON, *d))
     });
     println!("camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(rays.len(), g_cam), mrays(rays.len(), e_cam), e_cam / g_cam);
     for (k, t) in &g_pkts {
@@ -449,50 +400,16 @@ fn main() {
         "shadow rays:     {same} of {n_sh16} agree on blocked or not; blocked counts agree with rtcOccluded16 in {same16} of {} packets",
         shadow_blocks.len()
     );
-    let g_sh16 = pool.install(|| {
-        time(7, || {
-            let n: u32 = shadow_blocks
-                .par_chunks(64)
-                .map(|c| {
-                    c.iter()
-                        .map(|(r, l, d)| scene.occluded16(r, *l, RAY_EPSILON, d).count_ones())
-                        .sum::<u32>()
-                })
-                .sum();
-            std::hint::black_box(n);
-        })
+    let g_sh16 = time_items(&pool, 7, &shadow_blocks, |(r, l, d)| {
+        scene.occluded16(r, *l, RAY_EPSILON, d).count_ones() as usize
     });
-    let e_sh1b = pool.install(|| {
-        time(7, || {
-            let n: usize = shadow_blocks
-                .par_chunks(64)
-                .map(|c| {
-                    c.iter()
-                        .map(|(r, l, d)| {
-                            (0..16)
-                                .filter(|&i| {
-                                    l >> i & 1 == 1 && embree.occluded(&r[i], RAY_EPSILON, d[i])
-                                })
-                                .count()
-                        })
-                        .sum::<usize>()
-                })
-                .sum();
-            std::hint::black_box(n);
-        })
+    let e_sh1b = time_items(&pool, 7, &shadow_blocks, |(r, l, d)| {
+        (0..16)
+            .filter(|&i| l >> i & 1 == 1 && embree.occluded(&r[i], RAY_EPSILON, d[i]))
+            .count()
     });
-    let e_sh16 = pool.install(|| {
-        time(7, || {
-            let n: usize = shadow_blocks
-                .par_chunks(64)
-                .map(|c| {
-                    c.iter()
-                        .map(|(r, l, d)| embree.occluded16(r, *l, RAY_EPSILON, d))
-                        .sum::<usize>()
-                })
-                .sum();
-            std::hint::black_box(n);
-        })
+    let e_sh16 = time_items(&pool, 7, &shadow_blocks, |(r, l, d)| {
+        embree.occluded16(r, *l, RAY_EPSILON, d)
     });
     println!("shadow rays:     Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x  ({} rays)", mrays(shadow.len(), g_sh), mrays(shadow.len(), e_sh), e_sh / g_sh, shadow.len());
     println!(

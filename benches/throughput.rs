@@ -9,7 +9,7 @@ use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::scene::BuildOptions;
 mod common;
 
-use common::{camera_packets, camera_rays, count_parallel, pool, shadow_blocks, testscenes, time};
+use common::{camera_packets, camera_rays, pool, shadow_blocks, testscenes, time, time_items};
 use std::path::Path;
 use std::process::Command;
 
@@ -83,37 +83,19 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
     let n_blocked: usize = blocks.iter().map(|b| b.1.count_ones() as usize).sum();
     for threads in [1, 2] {
         let pool = pool(threads);
-        let tp = pool.install(|| {
-            time(5, || {
-                let n = count_parallel(&packets, |p| {
-                    scene.closest_hits(p, Interval::POSITIVE)[0][0].is_some()
-                });
-                std::hint::black_box(n);
-            })
+        let hits = |p: &[[Ray; 4]; 4]| {
+            let h = scene.closest_hits(p, Interval::POSITIVE);
+            h.iter().flatten().filter(|h| h.is_some()).count()
+        };
+        let tp = time_items(&pool, 5, &packets, hits);
+        let t = time_items(&pool, 5, &rays, |r| {
+            usize::from(scene.closest_hit(r, Interval::POSITIVE).is_some())
         });
-        let t = pool.install(|| {
-            time(5, || {
-                let n = count_parallel(&rays, |r| {
-                    scene.closest_hit(r, Interval::POSITIVE).is_some()
-                });
-                std::hint::black_box(n);
-            })
+        let ts = time_items(&pool, 5, &shadow, |(r, d)| {
+            usize::from(scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
         });
-        let ts = pool.install(|| {
-            time(5, || {
-                let n = count_parallel(&shadow, |(r, d)| {
-                    scene.occluded(r, Interval::new(RAY_EPSILON, *d))
-                });
-                std::hint::black_box(n);
-            })
-        });
-        let tsp = pool.install(|| {
-            time(5, || {
-                let n = count_parallel(&blocks, |(r, l, d)| {
-                    scene.occluded16(r, *l, RAY_EPSILON, d) != 0
-                });
-                std::hint::black_box(n);
-            })
+        let tsp = time_items(&pool, 5, &blocks, |(r, l, d)| {
+            scene.occluded16(r, *l, RAY_EPSILON, d).count_ones() as usize
         });
         println!(
             "{threads} thread{}:        camera {:6.2} Mrays/s one at a time, {:6.2} in 4x4 packets ({}) ({} rays); shadow {:6.2} Mrays/s one at a time, {:6.2} in 4x4-block packets ({} rays)",

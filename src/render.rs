@@ -6,7 +6,7 @@
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters};
 use crate::math::{Interval, Ray};
-use crate::scene::{Hit, Scene};
+use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -94,26 +94,22 @@ fn render_in_pool(
                     let mut x = x0;
                     while x < x1 {
                         if dy + 4 <= h && x + 4 <= x1 {
-                            let origins = [(x, dy), (x + 2, dy), (x, dy + 2), (x + 2, dy + 2)];
-                            let quads = origins.map(|(qx, qy)| {
-                                [
-                                    ray(qx, y0 + qy),
-                                    ray(qx + 1, y0 + qy),
-                                    ray(qx, y0 + qy + 1),
-                                    ray(qx + 1, y0 + qy + 1),
-                                ]
+                            // Lane 4q + i: pixel i (row-major) of the block's 2x2 quad q,
+                            // the layout the 2x2-quad fallback walks.
+                            let pixel = |r: usize| {
+                                let (q, i) = (r as u32 / 4, r as u32 % 4);
+                                (x + 2 * (q % 2) + i % 2, dy + 2 * (q / 2) + i / 2)
+                            };
+                            let rays: [Ray; 16] = std::array::from_fn(|r| {
+                                let (px, py) = pixel(r);
+                                ray(px, y0 + py)
                             });
-                            let hits = scene.closest_hits(&quads, Interval::POSITIVE);
-                            let rays: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
-                            let hits: [Option<Hit>; 16] =
-                                std::array::from_fn(|r| hits[r / 4][r % 4]);
+                            let hits = scene.closest_hits16(&rays, 0xFFFF, Interval::POSITIVE);
                             let colors =
                                 integrator.radiance_from16(scene, &rays, &hits, &mut counters);
-                            for (q, &(qx, qy)) in origins.iter().enumerate() {
-                                for i in 0..4u32 {
-                                    let (px, py) = (qx + i % 2, qy + i / 2);
-                                    pixels[(py * width + px) as usize] = colors[4 * q + i as usize];
-                                }
+                            for (r, c) in colors.into_iter().enumerate() {
+                                let (px, py) = pixel(r);
+                                pixels[(py * width + px) as usize] = c;
                             }
                             x += 4;
                         } else {

@@ -39,13 +39,39 @@ pub fn pool(threads: usize) -> rayon::ThreadPool {
         .unwrap()
 }
 
+/// The sum of `f` over `items`, in parallel on the current pool: in chunks of 1024 small items
+/// (single rays) or 64 large ones (packets).
+pub fn sum_parallel<T: Sync>(items: &[T], f: impl Fn(&T) -> usize + Sync) -> usize {
+    use rayon::prelude::*;
+    let chunk = if std::mem::size_of::<T>() >= 256 {
+        64
+    } else {
+        1024
+    };
+    items
+        .par_chunks(chunk)
+        .map(|c| c.iter().map(&f).sum::<usize>())
+        .sum()
+}
+
 /// How many of `items` satisfy `f`, counted in parallel on the current pool.
 pub fn count_parallel<T: Sync>(items: &[T], f: impl Fn(&T) -> bool + Sync) -> usize {
-    use rayon::prelude::*;
-    items
-        .par_chunks(1024)
-        .map(|c| c.iter().filter(|x| f(x)).count())
-        .sum()
+    sum_parallel(items, |x| usize::from(f(x)))
+}
+
+/// Median seconds of `runs` passes over `items` on `pool`, each item worth `f(item)` (summed,
+/// so that the work cannot be optimised away).
+pub fn time_items<T: Sync>(
+    pool: &rayon::ThreadPool,
+    runs: usize,
+    items: &[T],
+    f: impl Fn(&T) -> usize + Sync,
+) -> f64 {
+    pool.install(|| {
+        time(runs, || {
+            std::hint::black_box(sum_parallel(items, &f));
+        })
+    })
 }
 
 /// The scene camera's primary rays through every pixel centre, row by row.

@@ -457,7 +457,14 @@ fn build_nodes(
     cbounds: Bounds4,
     policy: LeafPolicy,
 ) -> Vec<Node> {
-    let piece = build_piece(refs, bounds, cbounds, 0, 0, policy);
+    let root = Subtree {
+        refs,
+        bounds,
+        cbounds,
+        first: 0,
+        depth: 0,
+    };
+    let piece = build_piece(root, policy);
     if let Piece::Flat(v) = piece {
         return v;
     }
@@ -471,34 +478,62 @@ fn build_nodes(
     nodes
 }
 
-/// The subtree over `refs` as a piece: built in parallel halves while it is large.
-fn build_piece(
-    refs: &mut [PrimRef],
+/// The primitives of one subtree under construction: their references, which start at
+/// primitive slot `first`, their box and their centroids' box, and the subtree's depth.
+struct Subtree<'r> {
+    refs: &'r mut [PrimRef],
     bounds: Bounds4,
     cbounds: Bounds4,
     first: usize,
     depth: usize,
-    policy: LeafPolicy,
-) -> Piece {
-    let n = refs.len();
+}
+
+impl<'r> Subtree<'r> {
+    /// Splits it, or `None` when a leaf is better: the SAH's split, or past `MEDIAN_DEPTH` the
+    /// object median's. The children's references are partitioned in place.
+    fn split(self, policy: LeafPolicy) -> Result<[Subtree<'r>; 2], Subtree<'r>> {
+        let split = if self.depth < MEDIAN_DEPTH {
+            sah_split(self.refs, &self.bounds, &self.cbounds, policy)
+        } else {
+            median_split(self.refs, &self.cbounds)
+        };
+        let Some(split) = split else {
+            return Err(self);
+        };
+        let (left, right) = self.refs.split_at_mut(split.mid);
+        let child = |refs, (bounds, cbounds), first| Subtree {
+            refs,
+            bounds,
+            cbounds,
+            first,
+            depth: self.depth + 1,
+        };
+        Ok([
+            child(left, split.left, self.first),
+            child(right, split.right, self.first + split.mid),
+        ])
+    }
+
+    fn leaf(&self) -> Node {
+        leaf_node(self.bounds, self.first, self.refs.len())
+    }
+}
+
+/// The subtree as a piece: built in parallel halves while it is large.
+fn build_piece(t: Subtree, policy: LeafPolicy) -> Piece {
+    let n = t.refs.len();
     if n < PARALLEL_THRESHOLD {
         // At most 2n - 1 nodes: reserved once, so the run is never moved while it grows.
         let mut nodes = Vec::with_capacity(2 * n);
-        build_into(refs, bounds, cbounds, first, depth, policy, &mut nodes);
+        build_into(t, policy, &mut nodes);
         return Piece::Flat(nodes);
     }
-    let split = choose_split(refs, &bounds, &cbounds, depth, policy);
-    let Some(split) = split else {
-        return Piece::Flat(vec![leaf_node(bounds, first, n)]);
+    let bounds = t.bounds;
+    let [left, right] = match t.split(policy) {
+        Ok(children) => children,
+        Err(t) => return Piece::Flat(vec![t.leaf()]),
     };
-    let mid = split.mid;
-    let (left, right) = refs.split_at_mut(mid);
-    let (lb, lc) = split.left;
-    let (rb, rc) = split.right;
-    let (l, r) = rayon::join(
-        || build_piece(left, lb, lc, first, depth + 1, policy),
-        || build_piece(right, rb, rc, first + mid, depth + 1, policy),
-    );
+    let (l, r) = rayon::join(|| build_piece(left, policy), || build_piece(right, policy));
     Piece::Split {
         node: leaf_node(bounds, 0, 0),
         len: 1 + l.len() + r.len(),
@@ -507,52 +542,22 @@ fn build_piece(
     }
 }
 
-/// The split of a node at `depth`: the SAH's, or past `MEDIAN_DEPTH` the object median's.
-/// `None` when a leaf is better.
-fn choose_split(
-    refs: &mut [PrimRef],
-    bounds: &Bounds4,
-    cbounds: &Bounds4,
-    depth: usize,
-    policy: LeafPolicy,
-) -> Option<Split> {
-    if depth < MEDIAN_DEPTH {
-        sah_split(refs, bounds, cbounds, policy)
-    } else {
-        median_split(refs, cbounds)
-    }
-}
-
-/// Builds the subtree over `refs` (which start at primitive slot `first`, with box `bounds` and
-/// centroid box `cbounds`) on this thread and appends its nodes, depth first, to `nodes`.
-fn build_into(
-    refs: &mut [PrimRef],
-    bounds: Bounds4,
-    cbounds: Bounds4,
-    first: usize,
-    depth: usize,
-    policy: LeafPolicy,
-    nodes: &mut Vec<Node>,
-) {
-    let n = refs.len();
-    if n <= 1 {
-        nodes.push(leaf_node(bounds, first, n));
+/// Builds the subtree on this thread and appends its nodes, depth first, to `nodes`.
+fn build_into(t: Subtree, policy: LeafPolicy, nodes: &mut Vec<Node>) {
+    if t.refs.len() <= 1 {
+        nodes.push(t.leaf());
         return;
     }
-    let split = choose_split(refs, &bounds, &cbounds, depth, policy);
-    let Some(split) = split else {
-        nodes.push(leaf_node(bounds, first, n));
-        return;
+    let bounds = t.bounds;
+    let [left, right] = match t.split(policy) {
+        Ok(children) => children,
+        Err(t) => return nodes.push(t.leaf()),
     };
     let me = nodes.len();
     nodes.push(leaf_node(bounds, 0, 0));
-    let mid = split.mid;
-    let (left, right) = refs.split_at_mut(mid);
-    let (lb, lc) = split.left;
-    let (rb, rc) = split.right;
-    build_into(left, lb, lc, first, depth + 1, policy, nodes);
+    build_into(left, policy, nodes);
     nodes[me].offset = nodes.len() as u32;
-    build_into(right, rb, rc, first + mid, depth + 1, policy, nodes);
+    build_into(right, policy, nodes);
 }
 
 /// Chooses a split with binned SAH over all three axes (one pass over the primitives fills the

@@ -108,35 +108,17 @@ impl Group<Sphere> {
         t_min: f32,
         t_max: &[f32; 16],
     ) -> [Option<(u32, f32, f32, f32)>; 16] {
-        let lanes = lanes & block.lanes;
-        if self.is_empty() || lanes == 0 {
-            return [None; 16];
-        }
         let prims = Prims::Spheres(&self.shapes);
-        if let Some(h) = packet16::closest16(&self.bvh, prims, block, lanes, t_min, t_max) {
-            return h;
-        }
-        std::array::from_fn(|i| {
-            if lanes >> i & 1 == 1 {
-                self.closest(&block.rays[i], Interval::new(t_min, t_max[i]))
-            } else {
-                None
-            }
+        packet16::closest16_or(&self.bvh, prims, block, lanes, t_min, t_max, |i| {
+            self.closest(&block.rays[i], Interval::new(t_min, t_max[i]))
         })
     }
 
     /// Which of the block's rays in `lanes` hit a sphere at a distance in `(t_min, t_max[i])`,
     /// each as `any` answers; as one packet where the CPU has a kernel for it.
     pub fn any16(&self, block: &Block, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let lanes = lanes & block.lanes;
-        if self.is_empty() || lanes == 0 {
-            return 0;
-        }
         let prims = Prims::Spheres(&self.shapes);
-        if let Some(m) = packet16::occluded16(&self.bvh, prims, block, lanes, t_min, t_max) {
-            return m;
-        }
-        packet16::lanes_where(lanes, |i| {
+        packet16::occluded16_or(&self.bvh, prims, block, lanes, t_min, t_max, |i| {
             self.any(&block.rays[i], Interval::new(t_min, t_max[i]))
         })
     }

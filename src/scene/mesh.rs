@@ -230,44 +230,26 @@ impl Mesh {
     /// `closest` gives it; traced as one packet where the CPU has a kernel for it, else as four
     /// 2x2 quads (all lanes in) or one by one. Lanes left out answer `None`.
     pub fn closest16(&self, block: &Block, lanes: u16, range: Interval) -> [Option<MeshHit>; 16] {
-        let lanes = lanes & block.lanes;
-        if self.is_empty() || lanes == 0 {
-            return [None; 16];
-        }
-        let prims = Prims::Triangles(&self.blocks);
-        let t_max = [range.max; 16];
-        if let Some(h) = packet16::closest16(&self.bvh, prims, block, lanes, range.min, &t_max) {
-            return h;
-        }
-        let rays = &block.rays;
-        if lanes == 0xFFFF {
+        if lanes & block.lanes == 0xFFFF && !block.has_kernel() && !self.is_empty() {
             // No kernel here: four 2x2 quads (a pixel block's camera rays).
+            let rays = &block.rays;
             let quads: [[Ray; 4]; 4] =
                 std::array::from_fn(|q| std::array::from_fn(|i| rays[4 * q + i]));
             let hits = self.closest_packet(&quads, range);
             return std::array::from_fn(|r| hits[r / 4][r % 4]);
         }
-        std::array::from_fn(|i| {
-            if lanes >> i & 1 == 1 {
-                self.closest(&rays[i], range)
-            } else {
-                None
-            }
+        let prims = Prims::Triangles(&self.blocks);
+        let t_max = [range.max; 16];
+        packet16::closest16_or(&self.bvh, prims, block, lanes, range.min, &t_max, |i| {
+            self.closest(&block.rays[i], range)
         })
     }
 
     /// Which of the block's rays in `lanes` hit something at a distance in
     /// `(t_min, t_max[i])`, each as `any` answers; as one packet where the CPU has a kernel.
     pub fn any16(&self, block: &Block, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let lanes = lanes & block.lanes;
-        if self.is_empty() || lanes == 0 {
-            return 0;
-        }
         let prims = Prims::Triangles(&self.blocks);
-        if let Some(m) = packet16::occluded16(&self.bvh, prims, block, lanes, t_min, t_max) {
-            return m;
-        }
-        packet16::lanes_where(lanes, |i| {
+        packet16::occluded16_or(&self.bvh, prims, block, lanes, t_min, t_max, |i| {
             self.any(&block.rays[i], Interval::new(t_min, t_max[i]))
         })
     }

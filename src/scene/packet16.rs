@@ -105,6 +105,11 @@ pub struct Block {
 }
 
 impl Block {
+    /// Whether the block is prepared for a kernel (else queries on it answer `None`).
+    pub fn has_kernel(&self) -> bool {
+        self.prepared.is_some()
+    }
+
     /// The rays in `lanes` (bit `i` for ray `i`), for the active kernel.
     pub fn new(rays: &[Ray; 16], lanes: u16) -> Block {
         Block::with_kernel(active(), rays, lanes)
@@ -186,11 +191,44 @@ pub fn occluded16(
     }
 }
 
-/// The lanes of `lanes` for which `f` says yes, as a mask.
-pub(crate) fn lanes_where(lanes: u16, mut f: impl FnMut(usize) -> bool) -> u16 {
-    (0..16)
-        .filter(|&i| lanes >> i & 1 == 1 && f(i))
-        .fold(0, |m, i| m | 1 << i)
+/// `closest16`, or where the block has no kernel, `one(i)` for each ray `i` in `lanes`: what a
+/// mesh or a sphere group answers for a block.
+pub(crate) fn closest16_or(
+    bvh: &Bvh4,
+    prims: Prims,
+    block: &Block,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+    mut one: impl FnMut(usize) -> Option<MeshHit>,
+) -> [Option<MeshHit>; 16] {
+    let lanes = lanes & block.lanes;
+    if bvh.nodes.is_empty() || lanes == 0 {
+        return [None; 16];
+    }
+    closest16(bvh, prims, block, lanes, t_min, t_max)
+        .unwrap_or_else(|| std::array::from_fn(|i| if lanes >> i & 1 == 1 { one(i) } else { None }))
+}
+
+/// `occluded16`, or where the block has no kernel, `one(i)` for each ray `i` in `lanes`.
+pub(crate) fn occluded16_or(
+    bvh: &Bvh4,
+    prims: Prims,
+    block: &Block,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+    mut one: impl FnMut(usize) -> bool,
+) -> u16 {
+    let lanes = lanes & block.lanes;
+    if bvh.nodes.is_empty() || lanes == 0 {
+        return 0;
+    }
+    occluded16(bvh, prims, block, lanes, t_min, t_max).unwrap_or_else(|| {
+        (0..16)
+            .filter(|&i| lanes >> i & 1 == 1 && one(i))
+            .fold(0, |m, i| m | 1 << i)
+    })
 }
 
 /// The rays with those outside `lanes` replaced by the first one inside.
@@ -624,6 +662,25 @@ mod x86 {
         hit: L::M,
     }
 
+    impl<L: Lanes> Best<L> {
+        /// Primitive `index` hit at `t` (barycentrics `u`, `v`) by the lanes in `cand`: taken
+        /// where it is nearer, or as near with a lower index (`Mesh::leaf_hit`'s rule).
+        #[inline(always)]
+        fn offer(&mut self, cand: L::M, index: u32, t: L, u: L, v: L) {
+            let index = L::isplat(index);
+            let nearer = L::and(cand, t.lt(self.t));
+            let tie = L::and(L::and(cand, self.hit), t.eq(self.t));
+            let take = L::or(nearer, L::igt(tie, self.index, index));
+            if L::bits(take) != 0 {
+                self.t = L::select(take, t, self.t);
+                self.u = L::select(take, u, self.u);
+                self.v = L::select(take, v, self.v);
+                self.index = L::iselect(take, index, self.index);
+                self.hit = L::or(self.hit, take);
+            }
+        }
+    }
+
     #[target_feature(enable = "avx512f")]
     pub(super) fn closest16_avx512(
         bvh: &Bvh4,
@@ -745,29 +802,13 @@ mod x86 {
             best: &mut Best<L>,
         ) {
             let zero = L::splat(0.0);
-            for k in 0..count {
-                let index = child + k;
-                let rays = L::mask(rays);
+            let rays = L::mask(rays);
+            for index in child..child + count {
                 // Upper bounds as `Group::closest` sets them: inclusive of the best so far.
                 let bound = best.t.next_up_where(best.hit);
                 let (cand, t) = sphere_hit(&self.0[index as usize], rays, p, t_lo, bound);
-                if L::bits(cand) == 0 {
-                    continue;
-                }
-                let index = L::isplat(index);
-                let nearer = L::and(cand, t.lt(best.t));
-                let tie = L::igt(
-                    L::and(L::and(cand, best.hit), t.eq(best.t)),
-                    best.index,
-                    index,
-                );
-                let take = L::or(nearer, tie);
-                if L::bits(take) != 0 {
-                    best.t = L::select(take, t, best.t);
-                    best.u = L::select(take, zero, best.u);
-                    best.v = L::select(take, zero, best.v);
-                    best.index = L::iselect(take, index, best.index);
-                    best.hit = L::or(best.hit, take);
+                if L::bits(cand) != 0 {
+                    best.offer(cand, index, t, zero, zero);
                 }
             }
         }
@@ -1146,24 +1187,8 @@ mod x86 {
         let rays = L::mask(rays);
         for lane in 0..count.min(4) as usize {
             let (ok, t, u, v) = intersect(tri, lane, rays, p, t_lo);
-            if L::bits(ok) == 0 {
-                continue;
-            }
-            // Nearer, or as near with a lower index (`Mesh::leaf_hit`'s rule).
-            let index = L::isplat(4 * block + lane as u32);
-            let nearer = L::and(ok, t.lt(best.t));
-            let tie = L::igt(
-                L::and(L::and(ok, best.hit), t.eq(best.t)),
-                best.index,
-                index,
-            );
-            let take = L::or(nearer, tie);
-            if L::bits(take) != 0 {
-                best.t = L::select(take, t, best.t);
-                best.u = L::select(take, u, best.u);
-                best.v = L::select(take, v, best.v);
-                best.index = L::iselect(take, index, best.index);
-                best.hit = L::or(best.hit, take);
+            if L::bits(ok) != 0 {
+                best.offer(ok, 4 * block + lane as u32, t, u, v);
             }
         }
     }
