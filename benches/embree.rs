@@ -96,6 +96,30 @@ struct RTCRayHit16 {
 
 const INVALID: u32 = u32::MAX;
 
+impl RTCRayHit16 {
+    /// Sixteen rays (those outside `lanes` marked invalid), `tnear` 0 and `tfar` 0, every ray
+    /// mask bit set and no hit; with Embree's valid mask.
+    fn new(rays: &[Ray; 16], lanes: u16) -> (RTCRayHit16, [i32; 16]) {
+        // SAFETY: all fields are plain numbers, for which zero is a valid value.
+        let mut p: RTCRayHit16 = unsafe { std::mem::zeroed() };
+        let mut valid = [0i32; 16];
+        for (i, r) in rays.iter().enumerate() {
+            valid[i] = if lanes >> i & 1 == 1 { -1 } else { 0 };
+            p.org_x[i] = r.origin.x;
+            p.org_y[i] = r.origin.y;
+            p.org_z[i] = r.origin.z;
+            p.dir_x[i] = r.dir.x;
+            p.dir_y[i] = r.dir.y;
+            p.dir_z[i] = r.dir.z;
+        }
+        p.mask = [u32::MAX; 16];
+        p.geom_id = [INVALID; 16];
+        p.prim_id = [INVALID; 16];
+        p.inst_id = [INVALID; 16];
+        (p, valid)
+    }
+}
+
 #[link(name = "embree3")]
 extern "C" {
     fn rtcNewDevice(config: *const c_char) -> RTCDevice;
@@ -208,20 +232,9 @@ impl Embree {
     /// Tests the rays in `lanes` as one packet, each inside `(tnear, tfar[i])`; returns how
     /// many are blocked.
     fn occluded16(&self, rays: &[Ray; 16], lanes: u16, tnear: f32, tfar: &[f32; 16]) -> usize {
-        let mut p: RTCRayHit16 = unsafe { std::mem::zeroed() };
-        let mut valid = [0i32; 16];
-        for (i, r) in rays.iter().enumerate() {
-            valid[i] = if lanes >> i & 1 == 1 { -1 } else { 0 };
-            p.org_x[i] = r.origin.x;
-            p.org_y[i] = r.origin.y;
-            p.org_z[i] = r.origin.z;
-            p.dir_x[i] = r.dir.x;
-            p.dir_y[i] = r.dir.y;
-            p.dir_z[i] = r.dir.z;
-            p.tnear[i] = tnear;
-            p.tfar[i] = tfar[i];
-            p.mask[i] = u32::MAX;
-        }
+        let (mut p, valid) = RTCRayHit16::new(rays, lanes);
+        p.tnear = [tnear; 16];
+        p.tfar = *tfar;
         let mut ctx = IntersectContext::new(false);
         unsafe { rtcOccluded16(valid.as_ptr(), self.scene, &mut ctx, &mut p) };
         (0..16)
@@ -229,27 +242,13 @@ impl Embree {
             .count()
     }
 
-    /// Traces up to 16 rays as one packet; returns how many hit.
-    fn intersect16(&self, rays: &[Ray]) -> usize {
-        let mut p: RTCRayHit16 = unsafe { std::mem::zeroed() };
-        let mut valid = [0i32; 16];
-        for (i, r) in rays.iter().enumerate() {
-            valid[i] = -1;
-            p.org_x[i] = r.origin.x;
-            p.org_y[i] = r.origin.y;
-            p.org_z[i] = r.origin.z;
-            p.dir_x[i] = r.dir.x;
-            p.dir_y[i] = r.dir.y;
-            p.dir_z[i] = r.dir.z;
-            p.tfar[i] = f32::INFINITY;
-            p.mask[i] = u32::MAX;
-            p.geom_id[i] = INVALID;
-            p.prim_id[i] = INVALID;
-            p.inst_id[i] = INVALID;
-        }
+    /// Traces 16 rays as one packet; returns how many hit.
+    fn intersect16(&self, rays: &[Ray; 16]) -> usize {
+        let (mut p, valid) = RTCRayHit16::new(rays, 0xFFFF);
+        p.tfar = [f32::INFINITY; 16];
         let mut ctx = IntersectContext::new(true);
         unsafe { rtcIntersect16(valid.as_ptr(), self.scene, &mut ctx, &mut p) };
-        (0..rays.len()).filter(|&i| p.geom_id[i] != INVALID).count()
+        p.geom_id.iter().filter(|&&g| g != INVALID).count()
     }
 }
 
@@ -358,7 +357,9 @@ fn main() {
         .collect();
     packet16::choose(Kernel::detect());
     let g_quad = g_pkts.iter().map(|&(_, t)| t).fold(f64::INFINITY, f64::min);
-    let e_pkt = time_items(&pool, 7, &packets, |p| embree.intersect16(p.as_flattened()));
+    let e_pkt = time_items(&pool, 7, &packets, |p| {
+        embree.intersect16(&std::array::from_fn(|r| p[r / 4][r % 4]))
+    });
     let g_sh = time_items(&pool, 7, &shadow, |(r, d)| {
         usize::from(scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
     });
