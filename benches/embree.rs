@@ -6,9 +6,9 @@
 //! toward the light through both, on the same thread count. Prints Glint's throughput as a
 //! multiple of Embree's. Bindings are our own: the few functions used are declared below.
 
+use glint::accel::packet16::Kernel;
 use glint::math::{Interval, Ray, RAY_EPSILON};
-use glint::scene::packet16::{self, Kernel};
-use glint::scene::BuildOptions;
+use glint::BuildOptions;
 use std::ffi::{c_char, c_void};
 mod common;
 
@@ -269,12 +269,13 @@ fn main() {
     let bytes = std::fs::read(dir.join("scene7.test")).expect("scene7.test");
     let threads = 2;
     let pool = pool(threads);
-    let (_, scene, _) = glint::load_str("scene7", bytes.clone(), BuildOptions::default());
-    let scene = scene.expect("scene7 builds");
+    let scene = glint::load("scene7", bytes.clone(), BuildOptions::default(), |_, _| {})
+        .scene
+        .expect("scene7 builds");
     let vertices: Vec<[f32; 3]> = scene
         .triangles
-        .triangles()
-        .flat_map(|t| t.vertices().map(Into::into))
+        .iter()
+        .flat_map(|(_, t)| t.vertices().map(Into::into))
         .collect();
     println!(
         "scene7: {} triangles, {threads} threads, median of 7 runs",
@@ -284,7 +285,7 @@ fn main() {
     let t_glint_build = pool.install(|| {
         time(7, || {
             let (desc, _) = glint::scene_file::parse("s7", bytes.clone());
-            std::hint::black_box(glint::scene::build(&desc, BuildOptions::default()));
+            std::hint::black_box(glint::build::build(&desc, BuildOptions::default()));
         })
     });
     let boxes = scene.primitive_bounds();
@@ -337,29 +338,21 @@ fn main() {
     });
     // 16-wide packets of 4x4 pixel blocks, the coherent layout packets want.
     let packets = camera_packets(&rays, w, h);
-    // Glint's packets with each kernel this CPU runs, then the 4-wide quads every CPU runs.
-    let mut kernels: Vec<Option<Kernel>> = Kernel::all()
-        .into_iter()
-        .filter(|k| k.runs_here())
-        .map(Some)
-        .collect();
-    kernels.push(None);
-    let g_pkts: Vec<(Option<Kernel>, f64)> = kernels
+    // Glint's packets with each kernel this CPU runs (the portable one runs on every CPU).
+    let g_pkts: Vec<(Kernel, f64)> = Kernel::available()
         .into_iter()
         .map(|k| {
-            packet16::choose(k);
+            let mut scene = scene.clone();
+            scene.kernel = k;
             let t = time_items(&pool, 7, &packets, |p| {
-                let h = scene.closest_hits(p, Interval::POSITIVE);
-                h.iter().flatten().filter(|h| h.is_some()).count()
+                let h = scene.closest_hits16(p, 0xFFFF, Interval::POSITIVE);
+                h.iter().filter(|h| h.is_some()).count()
             });
             (k, t)
         })
         .collect();
-    packet16::choose(Kernel::detect());
-    let g_quad = g_pkts.iter().map(|&(_, t)| t).fold(f64::INFINITY, f64::min);
-    let e_pkt = time_items(&pool, 7, &packets, |p| {
-        embree.intersect16(&std::array::from_fn(|r| p[r / 4][r % 4]))
-    });
+    let g_best = g_pkts.iter().map(|&(_, t)| t).fold(f64::INFINITY, f64::min);
+    let e_pkt = time_items(&pool, 7, &packets, |p| embree.intersect16(p));
     let g_sh = time_items(&pool, 7, &shadow, |(r, d)| {
         usize::from(scene.occluded(r, Interval::new(RAY_EPSILON, *d)))
     });
@@ -368,7 +361,7 @@ fn main() {
     });
     println!("camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(rays.len(), g_cam), mrays(rays.len(), e_cam), e_cam / g_cam);
     for (k, t) in &g_pkts {
-        let name = k.map_or("4-wide quads", |k| k.name());
+        let name = k.name();
         println!(
             "camera packets:  Glint 4x4 packets, {name:>12} {:6.2} Mrays/s   {:.2}x of rtcIntersect1",
             mrays(rays.len(), *t),
@@ -378,7 +371,7 @@ fn main() {
     println!(
         "                 Embree rtcIntersect16 packets {:6.2} Mrays/s   Glint's fastest packets at {:.2}x of it",
         mrays(rays.len(), e_pkt),
-        e_pkt / g_quad
+        e_pkt / g_best
     );
     // The shadow rays of each 4x4 block's camera hits, as the renderer traces them: one
     // sixteen-lane packet per block (lanes that missed left out).

@@ -3,10 +3,13 @@
 //! Prints, for scene7 (from the course scenes, found as the tests find them) and for generated
 //! terrains: parse MB/s on one core, BVH build time, camera-ray and shadow-ray throughput on 1 and 2
 //! threads, and whole-process wall times of the release binary. Each figure is the median of
-//! several runs. `GLINT_BENCH_SIZES=100000,1000000,10000000` picks the generated terrain sizes.
+//! several runs. `GLINT_BENCH_SIZES=100000,1000000,10000000` picks the generated terrain sizes;
+//! `GLINT_KERNEL=portable` (or `avx2`, `avx512`) the packet kernel, to see what a CPU without
+//! AVX-512 or AVX2 gets.
 
+use glint::accel::packet16::Kernel;
 use glint::math::{Interval, Ray, RAY_EPSILON};
-use glint::scene::BuildOptions;
+use glint::BuildOptions;
 mod common;
 
 use common::{camera_packets, camera_rays, pool, shadow_blocks, testscenes, time, time_items};
@@ -38,10 +41,14 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
     assert!(!diags.has_errors());
     let t_build = pool(2).install(|| {
         time(5, || {
-            std::hint::black_box(glint::scene::build(&desc, BuildOptions::default()));
+            std::hint::black_box(glint::build::build(&desc, BuildOptions::default()));
         })
     });
-    let (scene, _) = glint::scene::build(&desc, BuildOptions::default());
+    let options = BuildOptions {
+        kernel: kernel(),
+        ..BuildOptions::default()
+    };
+    let (scene, _) = glint::build::build(&desc, options);
     let scene = scene.expect("builds");
     drop(desc);
     let boxes = scene.primitive_bounds();
@@ -83,9 +90,9 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
     let n_blocked: usize = blocks.iter().map(|b| b.1.count_ones() as usize).sum();
     for threads in [1, 2] {
         let pool = pool(threads);
-        let hits = |p: &[[Ray; 4]; 4]| {
-            let h = scene.closest_hits(p, Interval::POSITIVE);
-            h.iter().flatten().filter(|h| h.is_some()).count()
+        let hits = |p: &[Ray; 16]| {
+            let h = scene.closest_hits16(p, 0xFFFF, Interval::POSITIVE);
+            h.iter().filter(|h| h.is_some()).count()
         };
         let tp = time_items(&pool, 5, &packets, hits);
         let t = time_items(&pool, 5, &rays, |r| {
@@ -102,13 +109,22 @@ fn bench_scene(label: &str, bytes: Vec<u8>) {
             if threads == 1 { " " } else { "s" },
             rays.len() as f64 / t / 1e6,
             (packets.len() * 16) as f64 / tp / 1e6,
-            glint::scene::packet16::active().map_or("2x2 quads", |k| k.name()),
+            scene.kernel.name(),
             rays.len(),
             shadow.len() as f64 / ts.max(1e-12) / 1e6,
             n_blocked as f64 / tsp.max(1e-12) / 1e6,
             shadow.len()
         );
     }
+}
+
+/// The packet kernel to measure: `GLINT_KERNEL` (`avx512`, `avx2`, `portable`), else the
+/// fastest this CPU runs.
+fn kernel() -> Kernel {
+    std::env::var("GLINT_KERNEL")
+        .ok()
+        .and_then(|k| Kernel::from_name(&k))
+        .unwrap_or_default()
 }
 
 fn whole_process(scene: &Path, runs: usize) -> f64 {

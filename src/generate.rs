@@ -44,17 +44,13 @@ mod tests {
     #[test]
     fn terrain_builds_with_the_asked_size_and_faces_up() {
         let text = super::terrain(2000);
-        let (_, scene, diags) = crate::load_str(
-            "t",
-            text.into_bytes(),
-            crate::scene::BuildOptions {
-                validate_bvh: true,
-                ..Default::default()
-            },
-        );
-        assert!(!diags.has_errors(), "{:?}", diags.items);
-        let scene = scene.unwrap();
+        let options = crate::BuildOptions {
+            validate_bvh: true,
+            ..Default::default()
+        };
+        let (scene, messages) = crate::load_text("t", text.as_bytes(), options);
+        let scene = scene.unwrap_or_else(|| panic!("{messages}"));
         assert_eq!(scene.triangles.len(), 2 * 32 * 32);
-        assert!(scene.triangles.triangles().all(|t| t.normal().y > 0.0));
+        assert!(scene.triangles.iter().all(|(_, t)| t.normal().y > 0.0));
     }
 }

@@ -1,17 +1,19 @@
 //! Glint renders scenes written in the line-based format of the classic "simple ray tracer"
 //! course assignment.
 //!
-//! Data flows one way. [`scene_file::parse`] turns the file's bytes into a [`SceneDesc`]: plain
-//! data, one command per line with its location, and every diagnostic found. [`scene::build`]
-//! interprets it (transform stack, material state, vertex piles), reports problems at the line
-//! that caused them, and produces a [`Scene`]: world-space shapes in a BVH, lights and camera.
-//! [`render::render`] runs an [`integrators::Integrator`] over the image in tiles on all cores
-//! and fills a [`film::Film`], which [`output`] quantises and writes as PNG, PPM or TGA.
+//! Data flows one way, and [`load`] runs the first half of it: [`scene_file`] parses the file's
+//! bytes into a [`SceneDesc`] (plain data, one command per line with its location, and every
+//! diagnostic found); [`build`] replays it (transform stack, material state, vertex piles),
+//! reports problems at the line that caused them, and assembles a [`Scene`]: world-space shapes
+//! under BVHs ([`accel`]), lights and camera. [`render::render`] then runs an
+//! [`integrators::Integrator`] over the image in tiles on all cores and fills a [`film::Film`],
+//! which [`output`] quantises and writes as PNG, PPM or TGA.
 
 // `!(x > 0.0)` is how this code rejects NaN along with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
+pub mod build;
 pub mod camera;
 pub mod compare;
 pub mod film;
@@ -23,16 +25,17 @@ pub mod materials;
 pub mod math;
 pub mod output;
 pub mod render;
+pub mod sampling;
 pub mod scene;
 pub mod scene_file;
-#[cfg(test)]
-mod test_rng;
 
+pub use build::BuildOptions;
 pub use scene::Scene;
 pub use scene_file::SceneDesc;
 
 use scene_file::{Diagnostic, Diagnostics};
 use std::path::Path;
+use std::time::{Duration, Instant};
 
 /// Reads a scene file. Directories, missing files and unreadable files are errors that name it.
 pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
@@ -45,35 +48,76 @@ pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
     std::fs::read(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))
 }
 
-/// Parses and builds scene text: the scene when there was no error, and all diagnostics (those
-/// of the lines that parsed are checked even when others did not).
-pub fn load_str(
+/// What [`load`] gives back.
+pub struct Loaded {
+    /// The scene, when no error was found.
+    pub scene: Option<Scene>,
+    /// Every diagnostic, in the order found (the ones already given to the callback).
+    pub diagnostics: Diagnostics,
+    /// Time spent parsing.
+    pub parse_time: Duration,
+    /// Time spent building (replaying, checking, building the BVHs).
+    pub build_time: Duration,
+}
+
+/// The pipeline from a file's bytes to a scene: parse, replay and check, assemble. Every line
+/// that parsed is checked even when others did not, so one run reports every error.
+///
+/// `report(diagnostics, source)` is called as soon as a batch of diagnostics is known, with the
+/// text they point into: once after the commands have been checked, and once more (with an
+/// empty text; they point at no line) after the acceleration structures are built. The text and
+/// the commands are freed in between, which bounds the peak memory of large scenes.
+pub fn load(
     file_name: &str,
     source: Vec<u8>,
-    options: scene::BuildOptions,
-) -> (SceneDesc, Option<Scene>, Diagnostics) {
+    options: BuildOptions,
+    mut report: impl FnMut(&Diagnostics, &[u8]),
+) -> Loaded {
+    let t0 = Instant::now();
     let (desc, mut diags) = scene_file::parse(file_name, source);
-    let options = scene::BuildOptions {
+    let parse_time = t0.elapsed();
+    let t0 = Instant::now();
+    let options = BuildOptions {
         incomplete: diags.has_errors(),
         ..options
     };
-    let (scene, build_diags) = scene::build(&desc, options);
-    diags.extend(build_diags);
-    (desc, scene, diags)
+    let (interpreted, more) = build::interpret(&desc, options);
+    diags.extend(more);
+    report(&diags, &desc.source);
+    drop(desc);
+    let scene = interpreted.and_then(|i| {
+        let (scene, more) = i.assemble(options);
+        report(&more, &[]);
+        diags.extend(more);
+        scene
+    });
+    Loaded {
+        scene,
+        diagnostics: diags,
+        parse_time,
+        build_time: t0.elapsed(),
+    }
 }
 
-/// Renders a scene's text at its own size with the Whitted integrator, on all cores: the
-/// shortest path from text to pixels, for tests and examples.
-pub fn render_str(text: &str) -> Result<film::Film, Vec<Diagnostic>> {
-    let (_, scene, diags) = load_str(
-        "<string>",
-        text.as_bytes().to_vec(),
-        scene::BuildOptions {
-            validate_bvh: true,
-            ..Default::default()
-        },
-    );
-    let scene = scene.ok_or(diags.items)?;
+/// `load` for text in memory, collecting the rendered diagnostics (without colour) instead of
+/// printing them: the scene, or every diagnostic as text.
+pub fn load_text(file_name: &str, text: &[u8], options: BuildOptions) -> (Option<Scene>, String) {
+    let mut messages = String::new();
+    let loaded = load(file_name, text.to_vec(), options, |d, src| {
+        messages.push_str(&d.render(file_name, src, false))
+    });
+    (loaded.scene, messages)
+}
+
+/// Renders a scene's text at its own size with the Whitted integrator, on all cores, with the
+/// BVHs validated: the shortest path from text to pixels, for tests and examples.
+pub fn render_str(text: &str) -> Result<film::Film, String> {
+    let options = BuildOptions {
+        validate_bvh: true,
+        ..Default::default()
+    };
+    let (scene, messages) = load_text("<string>", text.as_bytes(), options);
+    let scene = scene.ok_or(messages)?;
     let opts = render::RenderOptions {
         width: scene.width,
         height: scene.height,
@@ -82,26 +126,29 @@ pub fn render_str(text: &str) -> Result<film::Film, Vec<Diagnostic>> {
         cancel: None,
     };
     let out = render::render(&scene, &integrators::Whitted::default(), &opts)
-        .map_err(|e| vec![Diagnostic::file_error(e.to_string())])?;
+        .map_err(|e| Diagnostic::file_error(e.to_string()).message)?;
     Ok(out.film)
 }
 
-/// What the fuzz target runs on arbitrary bytes, and the tests that replay its corpus: parse,
-/// build with BVH validation, render every diagnostic, and render a 5x4 image when the scene
-/// builds. Nothing in it may panic or hang. Returns whether the scene built.
+/// What the fuzz target runs on arbitrary bytes, and the tests that replay its corpus: the
+/// pipeline with BVH validation, every diagnostic rendered, and a 5x4 image rendered when the
+/// scene builds (one 4x4 packet block and an edge column of single rays), once with each packet
+/// kernel this CPU runs. Nothing in it may panic or hang. Returns whether the scene built.
 pub fn exercise(data: &[u8]) -> bool {
-    let (desc, scene, diags) = load_str(
-        "fuzz.test",
-        data.to_vec(),
-        scene::BuildOptions {
-            validate_bvh: true,
-            ..Default::default()
-        },
+    let options = BuildOptions {
+        validate_bvh: true,
+        ..Default::default()
+    };
+    let loaded = load("fuzz.test", data.to_vec(), options, |d, src| {
+        let _ = d.render("fuzz.test", src, true);
+    });
+    let Some(mut scene) = loaded.scene else {
+        return false;
+    };
+    assert!(
+        !loaded.diagnostics.has_errors(),
+        "a scene with errors was built"
     );
-    let _ = diags.render("fuzz.test", &desc.source, true);
-    let Some(scene) = scene else { return false };
-    assert!(!diags.has_errors(), "a scene with errors was built");
-    // One 4x4 block (the packet path) and an edge column (the single-ray path).
     let opts = render::RenderOptions {
         width: 5,
         height: 4,
@@ -109,6 +156,21 @@ pub fn exercise(data: &[u8]) -> bool {
         progress: false,
         cancel: None,
     };
-    render::render(&scene, &integrators::Whitted::default(), &opts).expect("a one-thread pool");
+    let mut first: Option<Vec<math::Vec3>> = None;
+    for kernel in accel::packet16::Kernel::available() {
+        scene.kernel = kernel;
+        let out = render::render(&scene, &integrators::Whitted::default(), &opts)
+            .expect("a one-thread pool");
+        match &first {
+            None => first = Some(out.film.pixels),
+            Some(f) => assert!(
+                f.iter()
+                    .zip(&out.film.pixels)
+                    .all(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)),
+                "the {} kernel renders differently",
+                kernel.name()
+            ),
+        }
+    }
     true
 }

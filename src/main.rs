@@ -5,11 +5,11 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use clap::Parser;
+use glint::accel::packet16::Kernel;
 use glint::integrators::Whitted;
 use glint::output::{check_writable, write_image};
 use glint::render::{render, RenderOptions};
-use glint::scene::BuildOptions;
-use glint::scene_file::{Diagnostics, SceneDesc};
+use glint::BuildOptions;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -51,6 +51,18 @@ struct Args {
     /// reference renderer does (smoother, but further from the reference images).
     #[arg(long)]
     float_reflections: bool,
+    /// The packet kernel: avx512, avx2 or portable (default: the fastest this CPU runs). Every
+    /// kernel gives the same image; this is for comparing their speed.
+    #[arg(long, value_name = "NAME", value_parser = parse_kernel)]
+    kernel: Option<Kernel>,
+}
+
+fn parse_kernel(s: &str) -> Result<Kernel, String> {
+    let k = Kernel::from_name(s).ok_or("expected avx512, avx2 or portable")?;
+    if !k.runs_here() {
+        return Err(format!("this CPU cannot run the {} kernel", k.name()));
+    }
+    Ok(k)
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -62,19 +74,10 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     if w == 0 || h == 0 {
         return Err("width and height must be positive".into());
     }
-    if u64::from(w) * u64::from(h) * glint::scene::build_limits::BYTES_PER_PIXEL
-        > glint::scene::build_limits::MAX_IMAGE_BYTES
-    {
+    if u64::from(w) * u64::from(h) * glint::build::BYTES_PER_PIXEL > glint::build::MAX_IMAGE_BYTES {
         return Err(format!("{w}x{h} is too large to render in memory"));
     }
     Ok((w, h))
-}
-
-fn print_diagnostics(diags: &Diagnostics, file_name: &str, source: &[u8]) {
-    eprint!(
-        "{}",
-        diags.render(file_name, source, std::io::stderr().is_terminal())
-    );
 }
 
 fn secs(d: Duration) -> f64 {
@@ -175,29 +178,18 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     let t_read = t_start.elapsed();
     let file_name = args.scene.display().to_string();
     let bytes = source.len();
-    let t0 = Instant::now();
-    let (desc, mut parse_diags) = glint::scene_file::parse(&file_name, source);
-    let t_parse = t0.elapsed();
-    let t0 = Instant::now();
     let options = BuildOptions {
-        incomplete: parse_diags.has_errors(),
+        kernel: args.kernel.unwrap_or_default(),
         ..BuildOptions::default()
     };
-    let (interpreted, build_diags) = glint::scene::interpret(&desc, options);
-    parse_diags.extend(build_diags);
-    // Everything that points into the file has been said: print it, and let the text and the
-    // commands go before the BVHs are built (the assembly's own messages name no line).
-    let SceneDesc { source, .. } = desc;
-    print_diagnostics(&parse_diags, &file_name, &source);
-    drop(source);
-    let scene = interpreted.and_then(|i| {
-        let (scene, more) = i.assemble(options);
-        print_diagnostics(&more, &file_name, &[]);
-        parse_diags.extend(more);
-        scene
+    // Messages are printed as soon as they are known, before the BVHs are built.
+    let color = std::io::stderr().is_terminal();
+    let loaded = glint::load(&file_name, source, options, |d, src| {
+        eprint!("{}", d.render(&file_name, src, color))
     });
-    let t_build = t0.elapsed();
-    let diags = parse_diags;
+    let (t_parse, t_build) = (loaded.parse_time, loaded.build_time);
+    let diags = loaded.diagnostics;
+    let scene = loaded.scene;
     let Some(scene) = scene else {
         let n = diags.error_count();
         eprintln!(
@@ -340,10 +332,7 @@ fn print_stats(
         c.total() as f64 / secs(render).max(1e-9) / 1e6
     );
     eprintln!(
-        "packets:     camera rays in 4x4 blocks, {}",
-        match glint::scene::packet16::active() {
-            Some(k) => format!("16 lanes with {}", k.name()),
-            None => "as 2x2 quads (no AVX2 or AVX-512 on this CPU)".to_string(),
-        }
+        "packets:     4x4 pixel blocks as 16-ray packets, {} kernel",
+        scene.kernel.name()
     );
 }

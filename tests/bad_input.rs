@@ -1,24 +1,12 @@
 //! Bad scene files, each with the exact diagnostics it must produce: the location, the message,
 //! the source line and the caret. Reviewed by hand; change them only deliberately.
 
-use glint::scene::BuildOptions;
+mod common;
 
 /// All diagnostics for `text`, rendered as the command line prints them (without colour).
 fn diagnostics(text: &[u8]) -> String {
-    let (desc, scene, diags) = glint::load_str(
-        "bad.test",
-        text.to_vec(),
-        BuildOptions {
-            validate_bvh: true,
-            ..Default::default()
-        },
-    );
-    let mut out = diags.render("bad.test", &desc.source, false);
-    out.push_str(if scene.is_some() {
-        "=> builds\n"
-    } else {
-        "=> refused\n"
-    });
+    let (mut out, built) = common::diagnostics("bad.test", text);
+    out.push_str(if built { "=> builds\n" } else { "=> refused\n" });
     out
 }
 

@@ -1,6 +1,6 @@
 //! Every example in docs/scene-format.md parses and builds without errors.
 
-use glint::scene::BuildOptions;
+mod common;
 
 #[test]
 fn every_example_in_the_format_reference_builds() {
@@ -18,22 +18,10 @@ fn every_example_in_the_format_reference_builds() {
     }
     assert!(examples.len() >= 6, "found {} examples", examples.len());
     for (i, text) in examples.iter().enumerate() {
-        let (desc, scene, diags) = glint::load_str(
-            "doc",
-            text.clone().into_bytes(),
-            BuildOptions {
-                validate_bvh: true,
-                ..Default::default()
-            },
-        );
-        let shown: String = diags
-            .items
-            .iter()
-            .map(|d| d.render("doc", &desc.source, false))
-            .collect();
+        let (messages, built) = common::diagnostics("doc", text.as_bytes());
         assert!(
-            scene.is_some() && !diags.has_errors(),
-            "example {i} fails:\n{text}\n{shown}"
+            built && !messages.contains(": error: "),
+            "example {i} fails:\n{text}\n{messages}"
         );
         glint::render_str(text).unwrap_or_else(|d| panic!("example {i}: {d:?}"));
     }

@@ -5,23 +5,32 @@
 
 use std::path::Path;
 
-fn replay(dir: &Path) -> usize {
+/// Replays every file in `dir`: how many there were, and how many built a scene.
+fn replay(dir: &Path) -> (usize, usize) {
     let Ok(entries) = std::fs::read_dir(dir) else {
-        return 0;
+        return (0, 0);
     };
-    let mut n = 0;
+    let (mut n, mut built) = (0, 0);
     for e in entries.flatten() {
-        glint::exercise(&std::fs::read(e.path()).unwrap());
+        built += usize::from(glint::exercise(&std::fs::read(e.path()).unwrap()));
         n += 1;
     }
-    n
+    (n, built)
 }
 
 #[test]
 fn fuzz_corpus_and_artifacts_never_panic() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
-    let corpus = replay(&root.join("corpus/parse_build"));
-    let artifacts = replay(&root.join("artifacts/parse_build"));
+    let (corpus, built) = replay(&root.join("corpus/parse_build"));
+    let (artifacts, _) = replay(&root.join("artifacts/parse_build"));
     assert!(corpus > 20, "the fuzz corpus is missing ({corpus} files)");
-    eprintln!("replayed {corpus} corpus inputs and {artifacts} artifacts");
+    // The corpus must reach the renderer too, not only the parser's refusals (most of a
+    // minimised corpus is distinct error paths: 60 of 1,717 inputs built when this was written).
+    assert!(
+        built >= 20,
+        "only {built} of {corpus} corpus inputs build a scene"
+    );
+    eprintln!(
+        "replayed {corpus} corpus inputs ({built} built and rendered) and {artifacts} artifacts"
+    );
 }

@@ -1,113 +1,442 @@
-//! Camera rays traced four at a time give exactly what one at a time gives: same primitive,
-//! same distance, same barycentrics, bit for bit.
+//! The scene's ray queries checked against each other and against brute force: sixteen-ray
+//! packets (with every kernel this CPU runs) give bit for bit what single rays give, and single
+//! rays give what testing every primitive gives. Then the integrator's block path against its
+//! single-pixel path, and a whole render with every kernel.
 
-use glint::math::{Interval, Ray, Vec3};
-use glint::scene::BuildOptions;
+mod common;
 
-fn scene(text: &str) -> glint::Scene {
-    let (_, scene, diags) = glint::load_str(
-        "p.test",
-        text.as_bytes().to_vec(),
-        BuildOptions {
-            validate_bvh: true,
-            ..Default::default()
-        },
-    );
-    scene.unwrap_or_else(|| panic!("{:?}", diags.items))
+use common::Rng;
+use glint::accel::packet16::{Kernel, RayPacket};
+use glint::accel::PrimHit;
+use glint::geometry::{Sphere, Triangle};
+use glint::math::{Interval, Mat4, Ray, Vec3};
+use glint::scene::{Hit, Kind, PrimInfo, Spheres, Triangles};
+use glint::Scene;
+
+const INFO: PrimInfo = PrimInfo {
+    material: 0,
+    normals: PrimInfo::FLAT,
+};
+
+fn key(h: Option<PrimHit>) -> Option<(u32, u32, u32, u32)> {
+    h.map(|h| h.bits())
 }
 
-fn key(h: Option<glint::scene::Hit>) -> Option<(glint::scene::Kind, u32, u32, u32, u32)> {
+fn hit_key(h: Option<Hit>) -> Option<(Kind, u32, u32, u32, u32)> {
     h.map(|h| (h.kind, h.index, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))
 }
 
-/// Each quad alone as a packet, and runs of four quads as one packet, against single rays.
-fn check(scene: &glint::Scene, quads: &[[Ray; 4]]) {
-    for (k, q) in quads.iter().enumerate() {
-        let packet = scene.closest_hits(&[*q], Interval::POSITIVE);
-        for i in 0..4 {
-            let one = scene.closest_hit(&q[i], Interval::POSITIVE);
-            assert_eq!(key(packet[0][i]), key(one), "quad {k}, ray {i}");
-        }
-    }
-    for (k, group) in quads.chunks_exact(4).enumerate() {
-        let group = [group[0], group[1], group[2], group[3]];
-        let packet = scene.closest_hits(&group, Interval::POSITIVE);
-        for q in 0..4 {
-            for i in 0..4 {
-                let one = scene.closest_hit(&group[q][i], Interval::POSITIVE);
-                assert_eq!(key(packet[q][i]), key(one), "group {k}, quad {q}, ray {i}");
+/// Every kernel this CPU runs; the portable one runs everywhere, so the list is never empty.
+fn kernels() -> Vec<Kernel> {
+    let k = Kernel::available();
+    eprintln!(
+        "kernels tested on this CPU: {}",
+        k.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+    );
+    assert!(k.contains(&Kernel::Portable));
+    k
+}
+
+/// Small random triangles, a third of them given six times over (more than a leaf holds), and
+/// copies of one large triangle among them, so that rays meet equally near triangles in
+/// different leaves and the tie rule decides.
+fn triangle_soup(g: &mut Rng) -> Triangles {
+    let mut tris = Vec::new();
+    for i in 0..3000 {
+        let c = g.signed_vec3() * 4.0;
+        let t = Triangle::new(c, c + g.vec3() * 0.6, c + g.vec3() * 0.6);
+        tris.push(t);
+        if i % 3 == 0 {
+            for _ in 0..5 {
+                tris.push(t);
             }
         }
+        if i % 100 == 0 {
+            tris.push(Triangle::new(
+                Vec3::new(-4.0, -4.0, 0.1),
+                Vec3::new(4.0, -4.0, 0.1),
+                Vec3::new(0.0, 4.0, 0.1),
+            ));
+        }
+    }
+    let n = tris.len();
+    Triangles::new(tris, vec![INFO; n])
+}
+
+/// Spheres and ellipsoids under random transforms, some repeated (the big ones more times than
+/// a leaf holds), so that equally near spheres in different leaves meet the tie rule.
+fn sphere_soup(g: &mut Rng) -> Spheres {
+    let mut shapes = Vec::new();
+    for i in 0..1500 {
+        let c = g.signed_vec3() * 6.0;
+        let m = Mat4::from_scale_rotation_translation(
+            Vec3::ONE + g.vec3() * 2.0,
+            glam::Quat::from_axis_angle(g.direction(), g.uniform() * 3.0),
+            Vec3::ZERO,
+        );
+        let r = if i % 50 == 0 {
+            2.0
+        } else {
+            0.05 + g.uniform() * 0.3
+        };
+        let s = Sphere::new(m, c, r).expect("a valid sphere");
+        shapes.push(s);
+        let copies = if i % 50 == 0 {
+            11
+        } else {
+            usize::from(i % 5 == 0)
+        };
+        for _ in 0..copies {
+            shapes.push(s);
+        }
+    }
+    let n = shapes.len();
+    Spheres::new(shapes, vec![INFO; n])
+}
+
+/// Packets of four kinds: camera-like (one origin, one direction octant, narrow or wide),
+/// directions of mixed signs from one origin, and rays from scattered origins every which way
+/// (as shadow and mirror rays of a pixel block can be); some lanes left out.
+fn packet(g: &mut Rng, k: usize) -> ([Ray; 16], u16) {
+    let origin = g.signed_vec3() * 8.0;
+    let toward = g.signed_vec3() * 2.0;
+    let rays: [Ray; 16] = std::array::from_fn(|i| match k % 4 {
+        0 | 1 => {
+            let spread = if k.is_multiple_of(4) { 0.05 } else { 0.6 };
+            let jitter = Vec3::new((i % 4) as f32, (i / 4) as f32, g.uniform()) * spread;
+            Ray::new(origin, (toward + jitter - origin).normalize())
+        }
+        2 => Ray::new(Vec3::ZERO, g.direction()),
+        _ => Ray::new(g.signed_vec3() * 5.0, g.direction()),
+    });
+    let lanes = if k % 5 == 4 {
+        0b1011_0110_1101_0011
+    } else {
+        0xFFFF
+    };
+    (rays, lanes)
+}
+
+#[test]
+fn triangle_packets_give_the_single_ray_answers() {
+    for kernel in kernels() {
+        let mut g = Rng::new(11);
+        let tris = triangle_soup(&mut g);
+        let mut hits = 0;
+        for k in 0..600 {
+            let (rays, lanes) = packet(&mut g, k);
+            let range = match k % 3 {
+                0 => Interval::POSITIVE,
+                1 => Interval::new(0.5, f32::INFINITY),
+                _ => Interval::new(0.0, 9.0),
+            };
+            let p = RayPacket::new(kernel, &rays, lanes);
+            assert_eq!(p.kernel(), kernel);
+            let got = tris.closest16(&p, lanes, range);
+            for (i, ray) in rays.iter().enumerate() {
+                let one = (lanes >> i & 1 == 1)
+                    .then(|| tris.closest(ray, range))
+                    .flatten();
+                hits += usize::from(one.is_some());
+                assert_eq!(key(got[i]), key(one), "{kernel:?}, packet {k}, ray {i}");
+            }
+        }
+        assert!(
+            hits > 2000,
+            "{kernel:?}: only {hits} hits, the test tests little"
+        );
     }
 }
 
-/// 2x2 pixel blocks over the whole image, as the render loop makes them.
-fn camera_quads(s: &glint::Scene, w: u32, h: u32) -> Vec<[Ray; 4]> {
-    let r = |x: u32, y: u32| s.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h);
-    (0..h / 2)
-        .flat_map(|by| (0..w / 2).map(move |bx| (bx, by)))
+#[test]
+fn triangle_packets_give_the_single_ray_any_hits() {
+    for kernel in kernels() {
+        let mut g = Rng::new(12);
+        let tris = triangle_soup(&mut g);
+        let (mut blocked, mut open) = (0, 0);
+        for k in 0..600 {
+            let (rays, lanes) = packet(&mut g, k);
+            let t_min = if k % 2 == 0 { 0.0 } else { 1e-4 };
+            let t_max: [f32; 16] = std::array::from_fn(|i| match (k + i) % 3 {
+                0 => f32::INFINITY,
+                _ => g.uniform() * 12.0,
+            });
+            let p = RayPacket::new(kernel, &rays, lanes);
+            let got = tris.any16(&p, lanes, t_min, &t_max);
+            for (i, ray) in rays.iter().enumerate() {
+                let one = lanes >> i & 1 == 1 && tris.any(ray, Interval::new(t_min, t_max[i]));
+                blocked += usize::from(one);
+                open += usize::from(!one);
+                assert_eq!(got >> i & 1 == 1, one, "{kernel:?}, packet {k}, ray {i}");
+            }
+        }
+        assert!(
+            blocked > 1000 && open > 1000,
+            "{kernel:?}: {blocked} blocked, {open} open"
+        );
+    }
+}
+
+#[test]
+fn sphere_packets_give_the_single_ray_answers() {
+    for kernel in kernels() {
+        let mut g = Rng::new(13);
+        let balls = sphere_soup(&mut g);
+        let (mut hits, mut blocked) = (0, 0);
+        for k in 0..600 {
+            let (rays, lanes) = packet(&mut g, k);
+            let t_min = if k % 2 == 0 { 0.0 } else { 1e-4 };
+            let t_max: [f32; 16] = std::array::from_fn(|i| match (k + i) % 3 {
+                0 => f32::INFINITY,
+                _ => g.uniform() * 12.0,
+            });
+            let p = RayPacket::new(kernel, &rays, lanes);
+            let got = balls.closest16(&p, lanes, t_min, &t_max);
+            let any = balls.any16(&p, lanes, t_min, &t_max);
+            for (i, ray) in rays.iter().enumerate() {
+                let range = Interval::new(t_min, t_max[i]);
+                let on = lanes >> i & 1 == 1;
+                let one = on.then(|| balls.closest(ray, range)).flatten();
+                hits += usize::from(one.is_some());
+                assert_eq!(key(got[i]), key(one), "{kernel:?}, packet {k}, ray {i}");
+                let b = on && balls.any(ray, range);
+                blocked += usize::from(b);
+                assert_eq!(
+                    any >> i & 1 == 1,
+                    b,
+                    "{kernel:?}, packet {k}, ray {i} (any)"
+                );
+            }
+        }
+        assert!(
+            hits > 1000 && blocked > 1000,
+            "{kernel:?}: {hits} hits, {blocked} blocked"
+        );
+    }
+}
+
+/// A random scene in the file format: triangles (some repeated), spheres, ellipsoids under
+/// rotations and scales, nested transforms.
+fn random_scene(g: &mut Rng) -> String {
+    let mut s = String::from("size 8 8\ncamera 0 0 20 0 0 0 0 1 0 45\npoint 0 10 10 1 1 1\n");
+    let mut verts = 0;
+    for i in 0..400 {
+        match g.below(6) {
+            0 | 1 => {
+                let c = g.signed_vec3() * 5.0;
+                for _ in 0..3 {
+                    let v = c + g.signed_vec3();
+                    s.push_str(&format!("vertex {} {} {}\n", v.x, v.y, v.z));
+                }
+                verts += 3;
+                let copies = if i % 7 == 0 { 3 } else { 1 };
+                for _ in 0..copies {
+                    s.push_str(&format!("tri {} {} {}\n", verts - 3, verts - 2, verts - 1));
+                }
+            }
+            2 | 3 => {
+                let c = g.signed_vec3() * 5.0;
+                s.push_str(&format!(
+                    "sphere {} {} {} {}\n",
+                    c.x,
+                    c.y,
+                    c.z,
+                    0.1 + g.uniform()
+                ));
+            }
+            4 => {
+                let a = g.direction();
+                let k = g.vec3() * 2.0 + Vec3::splat(0.3);
+                s.push_str(&format!(
+                    "pushTransform\nrotate {} {} {} {}\nscale {} {} {}\n",
+                    a.x,
+                    a.y,
+                    a.z,
+                    g.range(-180.0, 180.0),
+                    k.x,
+                    k.y,
+                    k.z
+                ));
+                let c = g.signed_vec3() * 3.0;
+                s.push_str(&format!(
+                    "sphere {} {} {} {}\n",
+                    c.x,
+                    c.y,
+                    c.z,
+                    0.2 + g.uniform()
+                ));
+                s.push_str("popTransform\n");
+            }
+            _ => {
+                let t = g.signed_vec3();
+                s.push_str(&format!("translate {} {} {}\n", t.x, t.y, t.z));
+            }
+        }
+    }
+    s
+}
+
+/// The nearest hit by testing every primitive: triangles first, then spheres nearer than the
+/// triangle hit, lowest index winning ties, as the scene's query is specified.
+fn brute_closest(s: &Scene, ray: &Ray, range: Interval) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    for (i, t) in s.triangles.iter() {
+        if let Some((d, u, v)) = t.intersect(ray, range) {
+            if best.is_none_or(|b| d < b.t || (d == b.t && i < b.index)) {
+                best = Some(Hit {
+                    t: d,
+                    kind: Kind::Triangle,
+                    index: i,
+                    u,
+                    v,
+                });
+            }
+        }
+    }
+    let limit = best.map_or(range.max, |b| b.t);
+    let mut ball: Option<Hit> = None;
+    for (i, sp) in s.spheres.shapes.iter().enumerate() {
+        let i = i as u32;
+        if let Some(d) = sp.intersect(ray, Interval::new(range.min, limit)) {
+            if ball.is_none_or(|b| d < b.t || (d == b.t && i < b.index)) {
+                ball = Some(Hit {
+                    t: d,
+                    kind: Kind::Sphere,
+                    index: i,
+                    u: 0.0,
+                    v: 0.0,
+                });
+            }
+        }
+    }
+    ball.or(best)
+}
+
+fn brute_occluded(s: &Scene, ray: &Ray, range: Interval) -> bool {
+    s.triangles
+        .iter()
+        .any(|(_, t)| t.intersect(ray, range).is_some())
+        || s.spheres
+            .shapes
+            .iter()
+            .any(|sp| sp.intersect(ray, range).is_some())
+}
+
+/// Random rays, a quarter of them along an axis (zero direction components).
+fn random_ray(g: &mut Rng) -> Ray {
+    let o = g.signed_vec3() * 12.0;
+    let d = if g.below(4) == 0 {
+        let mut d = Vec3::ZERO;
+        d[g.below(3) as usize] = if g.below(2) == 0 { 1.0 } else { -1.0 };
+        d
+    } else {
+        (g.signed_vec3() * 6.0 - o).normalize_or(Vec3::X)
+    };
+    Ray::new(o, d)
+}
+
+#[test]
+fn scene_queries_agree_with_brute_force() {
+    let mut g = Rng::new(21);
+    let (mut hits, mut spheres, mut blocked) = (0, 0, 0);
+    for n in 0..6 {
+        let mut scene = common::scene(&random_scene(&mut g));
+        assert!(scene.triangles.len() > 100 && scene.spheres.len() > 100);
+        for k in 0..40 {
+            let rays: [Ray; 16] = std::array::from_fn(|_| random_ray(&mut g));
+            let range = if k % 2 == 0 {
+                Interval::POSITIVE
+            } else {
+                Interval::new(1e-3, g.range(2.0, 20.0))
+            };
+            let t_max = [range.max; 16];
+            let want: Vec<Option<Hit>> = rays
+                .iter()
+                .map(|r| brute_closest(&scene, r, range))
+                .collect();
+            let want_any: Vec<bool> = rays
+                .iter()
+                .map(|r| brute_occluded(&scene, r, range))
+                .collect();
+            for (i, r) in rays.iter().enumerate() {
+                assert_eq!(
+                    hit_key(scene.closest_hit(r, range)),
+                    hit_key(want[i]),
+                    "scene {n}, ray {k}/{i}"
+                );
+                assert_eq!(
+                    scene.occluded(r, range),
+                    want_any[i],
+                    "scene {n}, ray {k}/{i} (any)"
+                );
+                hits += usize::from(want[i].is_some());
+                spheres += usize::from(want[i].is_some_and(|h| h.kind == Kind::Sphere));
+                blocked += usize::from(want_any[i]);
+            }
+            for kernel in Kernel::available() {
+                scene.kernel = kernel;
+                let got = scene.closest_hits16(&rays, 0xFFFF, range);
+                let any = scene.occluded16(&rays, 0xFFFF, range.min, &t_max);
+                for i in 0..16 {
+                    assert_eq!(
+                        hit_key(got[i]),
+                        hit_key(want[i]),
+                        "{kernel:?}: scene {n}, packet {k}, ray {i}"
+                    );
+                    assert_eq!(
+                        any >> i & 1 == 1,
+                        want_any[i],
+                        "{kernel:?}: scene {n}, packet {k}, ray {i} (any)"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        hits > 1000 && spheres > 300 && blocked > 1000,
+        "{hits} hits ({spheres} on spheres), {blocked} blocked"
+    );
+}
+
+/// 4x4 pixel blocks over the whole image, lanes as the render loop lays them out.
+fn camera_blocks(s: &Scene, w: u32, h: u32) -> Vec<[Ray; 16]> {
+    (0..h / 4)
+        .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
         .map(|(bx, by)| {
-            [
-                r(2 * bx, 2 * by),
-                r(2 * bx + 1, 2 * by),
-                r(2 * bx, 2 * by + 1),
-                r(2 * bx + 1, 2 * by + 1),
-            ]
+            std::array::from_fn(|r| {
+                let (q, i) = (r as u32 / 4, r as u32 % 4);
+                let (x, y) = (4 * bx + 2 * (q % 2) + i % 2, 4 * by + 2 * (q / 2) + i / 2);
+                s.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h)
+            })
         })
         .collect()
 }
 
+/// Camera blocks of a terrain traced as packets, with every kernel, against single rays.
 #[test]
 fn terrain_camera_packets_match_single_rays() {
-    let s = scene(&glint::generate::terrain(20_000));
-    check(&s, &camera_quads(&s, 160, 120));
+    let mut s = common::scene(&glint::generate::terrain(20_000));
+    let blocks = camera_blocks(&s, 160, 120);
+    let mut hits = 0;
+    for kernel in kernels() {
+        s.kernel = kernel;
+        for (k, rays) in blocks.iter().enumerate() {
+            let got = s.closest_hits16(rays, 0xFFFF, Interval::POSITIVE);
+            for i in 0..16 {
+                let one = s.closest_hit(&rays[i], Interval::POSITIVE);
+                hits += usize::from(one.is_some());
+                assert_eq!(
+                    hit_key(got[i]),
+                    hit_key(one),
+                    "{kernel:?}, block {k}, ray {i}"
+                );
+            }
+        }
+    }
+    assert!(hits > 10_000, "{hits} hits");
 }
 
-#[test]
-fn mixed_scene_with_spheres_and_incoherent_packets() {
-    let mut text = String::from("size 64 48\ncamera 0 0 6 0 0 0 0 1 0 50\n");
-    text.push_str(
-        &glint::generate::terrain(2_000)
-            .lines()
-            .skip(3)
-            .filter(|l| !l.starts_with("size") && !l.starts_with("camera"))
-            .collect::<Vec<_>>()
-            .join("\n"),
-    );
-    text.push_str("\nsphere 0 1 0 1.5\nsphere 2 0.5 1 0.7\nscale 2 1 1\nsphere -2 1 -1 0.8\n");
-    let s = scene(&text);
-    check(&s, &camera_quads(&s, 64, 48));
-    // Packets whose rays point every which way (they fall back to single rays) and packets of
-    // parallel rays from different origins.
-    let mut seed = 7u64;
-    let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-    };
-    let quads: Vec<[Ray; 4]> = (0..500)
-        .map(|_| {
-            let d = Vec3::new(next(), next() - 1.0, next()).normalize();
-            let o = Vec3::new(next() * 5.0, 6.0, next() * 5.0);
-            [0, 1, 2, 3].map(|i| {
-                if i == 3 && next() > 0.5 {
-                    Ray::new(o, Vec3::new(next(), next(), next()).normalize())
-                } else {
-                    Ray::new(o + Vec3::new(0.1 * i as f32, 0.0, 0.05 * i as f32), d)
-                }
-            })
-        })
-        .collect();
-    check(&s, &quads);
-}
-
-/// The integrator's block path (camera hits, then each light's shadow rays and the mirror
-/// rays of sixteen pixels traced as packets) gives every pixel exactly the colour the
-/// one-ray-at-a-time path gives.
-#[test]
-fn whitted_blocks_shade_as_single_pixels_do() {
-    use glint::integrators::{Integrator, RayCounters, Whitted};
+fn shading_scene(extra: &str) -> Scene {
     let mut text = String::from(
         "size 48 32\ncamera 0 6 9 0 0 0 0 1 0 55\nmaxdepth 4\n\
          point 3 8 2 1 1 1\ndirectional -1 2 1 0.3 0.3 0.4\nattenuation 1 0.05 0\n",
@@ -118,9 +447,20 @@ fn whitted_blocks_shade_as_single_pixels_do() {
             text.push('\n');
         }
     }
-    text.push_str("specular 0.6 0.6 0.6\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n");
-    text.push_str("specular 0 0 0\ndiffuse 0.8 0.2 0.2\nsphere -2.5 1 1 0.9\n");
-    let s = scene(&text);
+    text.push_str(extra);
+    common::scene(&text)
+}
+
+/// The integrator's block path (camera hits, then each light's shadow rays and the mirror rays
+/// of sixteen pixels traced as packets) gives every pixel exactly the colour the
+/// one-ray-at-a-time path gives.
+#[test]
+fn whitted_blocks_shade_as_single_pixels_do() {
+    use glint::integrators::{Integrator, RayCounters, Whitted};
+    let s = shading_scene(
+        "specular 0.6 0.6 0.6\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n\
+         specular 0 0 0\ndiffuse 0.8 0.2 0.2\nsphere -2.5 1 1 0.9\n",
+    );
     let (w, h) = (48u32, 32u32);
     for whitted in [
         Whitted::default(),
@@ -129,23 +469,17 @@ fn whitted_blocks_shade_as_single_pixels_do() {
         },
     ] {
         let (mut c1, mut c16) = (RayCounters::default(), RayCounters::default());
-        for by in 0..h / 4 {
-            for bx in 0..w / 4 {
-                let rays: [Ray; 16] = std::array::from_fn(|i| {
-                    let (x, y) = (bx * 4 + i as u32 % 4, by * 4 + i as u32 / 4);
-                    s.camera.ray(x as f32 + 0.5, y as f32 + 0.5, w, h)
-                });
-                let hits: [Option<glint::scene::Hit>; 16] =
-                    std::array::from_fn(|i| s.closest_hit(&rays[i], Interval::POSITIVE));
-                let block = whitted.radiance_from16(&s, &rays, &hits, &mut c16);
-                for i in 0..16 {
-                    let one = whitted.radiance_from(&s, &rays[i], hits[i], &mut c1);
-                    assert_eq!(
-                        one.to_array().map(f32::to_bits),
-                        block[i].to_array().map(f32::to_bits),
-                        "block ({bx}, {by}), pixel {i}"
-                    );
-                }
+        for rays in camera_blocks(&s, w, h) {
+            let hits: [Option<Hit>; 16] =
+                std::array::from_fn(|i| s.closest_hit(&rays[i], Interval::POSITIVE));
+            let block = whitted.radiance_from16(&s, &rays, &hits, &mut c16);
+            for i in 0..16 {
+                let one = whitted.radiance_from(&s, &rays[i], hits[i], &mut c1);
+                assert_eq!(
+                    one.to_array().map(f32::to_bits),
+                    block[i].to_array().map(f32::to_bits),
+                    "pixel {i}"
+                );
             }
         }
         assert_eq!(c1, c16, "the same rays are counted");
@@ -154,46 +488,41 @@ fn whitted_blocks_shade_as_single_pixels_do() {
 }
 
 /// A whole render (camera, shadow and mirror packets) is byte for byte the same with every
-/// packet kernel this CPU runs and with the 2x2 quads. The kernel choice is process-wide, which
-/// the other tests here do not mind: every choice gives the same answers.
+/// packet kernel this CPU runs.
 #[test]
 fn every_kernel_renders_the_same_image() {
-    use glint::scene::packet16::{self, Kernel};
-    let mut text = String::from(
-        "size 64 48\ncamera 0 6 9 0 0 0 0 1 0 55\nmaxdepth 3\n\
-         point 3 8 2 1 1 1\ndirectional -1 2 1 0.3 0.3 0.4\n",
-    );
-    for l in glint::generate::terrain(5_000).lines().skip(1) {
-        if !l.starts_with("size") && !l.starts_with("camera") && !l.starts_with("maxdepth") {
-            text.push_str(l);
-            text.push('\n');
-        }
-    }
-    text.push_str("specular 0.7 0.7 0.7\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n");
-    let mut choices: Vec<Option<Kernel>> = Kernel::all()
-        .into_iter()
-        .filter(|k| k.runs_here())
-        .map(Some)
-        .collect();
-    choices.push(None);
-    let images: Vec<Vec<f32>> = choices
+    use glint::render::{render, RenderOptions};
+    let mut s = shading_scene("specular 0.7 0.7 0.7\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n");
+    let opts = RenderOptions {
+        width: 64,
+        height: 48,
+        threads: 2,
+        progress: false,
+        cancel: None,
+    };
+    let kernels = kernels();
+    let images: Vec<Vec<u32>> = kernels
         .iter()
         .map(|&k| {
-            packet16::choose(k);
-            let film = glint::render_str(&text).expect("renders");
-            film.pixels.iter().flat_map(|p| p.to_array()).collect()
+            s.kernel = k;
+            let film = render(&s, &glint::integrators::Whitted::default(), &opts)
+                .expect("a pool")
+                .film;
+            film.pixels
+                .iter()
+                .flat_map(|p| p.to_array().map(f32::to_bits))
+                .collect()
         })
         .collect();
-    packet16::choose(Kernel::detect());
     assert!(
-        images[0].iter().any(|&v| v > 0.0),
+        images[0].iter().any(|&v| f32::from_bits(v) > 0.0),
         "a black image tests nothing"
     );
-    for (k, img) in choices.iter().zip(&images).skip(1) {
-        let same = img
-            .iter()
-            .zip(&images[0])
-            .all(|(a, b)| a.to_bits() == b.to_bits());
-        assert!(same, "{k:?} renders differently from {:?}", choices[0]);
+    for (k, img) in kernels.iter().zip(&images).skip(1) {
+        assert!(
+            img == &images[0],
+            "{k:?} renders differently from {:?}",
+            kernels[0]
+        );
     }
 }

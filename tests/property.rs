@@ -2,28 +2,21 @@
 //! however mangled, makes parse or build panic. A small deterministic generator keeps the
 //! cases reproducible (the seed is in every failure message).
 
-use glint::scene::BuildOptions;
+mod common;
 
-struct Rng(u64);
+use common::Rng;
 
-impl Rng {
-    fn next(&mut self) -> u64 {
-        // SplitMix64.
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn float(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
+/// Numbers and tuples spelled the ways the format allows.
+trait Spell {
+    fn num(&mut self, lo: f32, hi: f32) -> String;
+    fn color(&mut self) -> String;
+    fn point(&mut self) -> String;
+}
+
+impl Spell for Rng {
     fn num(&mut self, lo: f32, hi: f32) -> String {
         // Mix the spellings the format allows.
-        let v = self.float(lo, hi);
+        let v = self.range(lo, hi);
         match self.below(4) {
             0 => format!("{v}"),
             1 => format!("{v:.2}"),
@@ -119,7 +112,11 @@ fn valid_scene(rng: &mut Rng) -> String {
             13 => format!("diffuse {}", rng.color()),
             14 => format!("specular {}", rng.color()),
             15 => format!("shininess {}", rng.num(0.0, 100.0)),
-            _ => format!("# a comment {}\n\nemission {}\t", rng.next(), rng.color()),
+            _ => format!(
+                "# a comment {}\n\nemission {}\t",
+                rng.next_u64(),
+                rng.color()
+            ),
         };
         s.push_str(&line);
         s.push_str(if rng.below(5) == 0 { " \r\n" } else { "\n" });
@@ -130,19 +127,11 @@ fn valid_scene(rng: &mut Rng) -> String {
 #[test]
 fn random_valid_scenes_parse_build_and_render() {
     for seed in 0..400 {
-        let text = valid_scene(&mut Rng(seed));
-        let (_, scene, diags) = glint::load_str(
-            "gen.test",
-            text.clone().into_bytes(),
-            BuildOptions {
-                validate_bvh: true,
-                ..Default::default()
-            },
-        );
-        let errors: Vec<_> = diags.items.iter().filter(|d| d.is_error()).collect();
+        let text = valid_scene(&mut Rng::new(seed));
+        let (messages, built) = common::diagnostics("gen.test", text.as_bytes());
         assert!(
-            errors.is_empty() && scene.is_some(),
-            "seed {seed}: {errors:?}\n{text}"
+            built && !messages.contains(": error: "),
+            "seed {seed}: {messages}\n{text}"
         );
         glint::render_str(&text).unwrap_or_else(|d| panic!("seed {seed}: {d:?}"));
     }
@@ -199,10 +188,18 @@ fn mangle(rng: &mut Rng, text: &str) -> Vec<u8> {
 
 #[test]
 fn mangled_scenes_never_panic() {
+    let mut built = 0;
     for seed in 0..3000 {
-        let mut rng = Rng(seed);
+        let mut rng = Rng::new(seed);
         let text = valid_scene(&mut rng);
         // Parse, build, diagnostics and a tiny render: what the fuzz target runs.
-        glint::exercise(&mangle(&mut rng, &text));
+        built += usize::from(glint::exercise(&mangle(&mut rng, &text)));
     }
+    // Both paths must be taken, or the test exercises only one (99 of 3000 built when this
+    // was written: most mangling makes an error).
+    assert!(
+        (30..2970).contains(&built),
+        "{built} of 3000 mangled scenes built"
+    );
+    eprintln!("{built} of 3000 mangled scenes built, the others were refused");
 }

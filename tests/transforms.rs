@@ -2,27 +2,12 @@
 
 use glint::lights::Light;
 use glint::math::{Interval, Ray, Vec3};
-use glint::scene::BuildOptions;
 use glint::Scene;
 
+mod common;
+
 fn build(body: &str) -> Scene {
-    let text = format!("size 8 8\ncamera 0 0 10 0 0 0 0 1 0 45\n{body}");
-    let (desc, scene, diags) = glint::load_str(
-        "t.test",
-        text.into_bytes(),
-        BuildOptions {
-            validate_bvh: true,
-            ..Default::default()
-        },
-    );
-    scene.unwrap_or_else(|| {
-        let t: String = diags
-            .items
-            .iter()
-            .map(|d| d.render("t.test", &desc.source, false))
-            .collect();
-        panic!("{t}")
-    })
+    common::scene(&format!("size 8 8\ncamera 0 0 10 0 0 0 0 1 0 45\n{body}"))
 }
 
 fn close(a: Vec3, b: Vec3) -> bool {

@@ -83,21 +83,17 @@ pub fn camera_rays(scene: &glint::Scene) -> Vec<Ray> {
         .collect()
 }
 
-/// Those rays as the render loop traces them: 4x4 pixel blocks of four 2x2 quads.
-pub fn camera_packets(rays: &[Ray], w: u32, h: u32) -> Vec<[[Ray; 4]; 4]> {
+/// Those rays as the render loop traces them: 4x4 pixel blocks, one packet of sixteen each,
+/// lane `4q + i` for pixel `i` (row-major) of the block's 2x2 quad `q`.
+pub fn camera_packets(rays: &[Ray], w: u32, h: u32) -> Vec<[Ray; 16]> {
     (0..h / 4)
         .flat_map(|by| (0..w / 4).map(move |bx| (bx, by)))
         .map(|(bx, by)| {
-            let at = |dx: u32, dy: u32| rays[((4 * by + dy) * w + 4 * bx + dx) as usize];
-            let quad = |qx: u32, qy: u32| {
-                [
-                    at(qx, qy),
-                    at(qx + 1, qy),
-                    at(qx, qy + 1),
-                    at(qx + 1, qy + 1),
-                ]
-            };
-            [quad(0, 0), quad(2, 0), quad(0, 2), quad(2, 2)]
+            std::array::from_fn(|r| {
+                let (q, i) = (r as u32 / 4, r as u32 % 4);
+                let (dx, dy) = (2 * (q % 2) + i % 2, 2 * (q / 2) + i / 2);
+                rays[((4 * by + dy) * w + 4 * bx + dx) as usize]
+            })
         })
         .collect()
 }
@@ -106,12 +102,12 @@ pub fn camera_packets(rays: &[Ray], w: u32, h: u32) -> Vec<[[Ray; 4]; 4]> {
 /// light.
 pub type ShadowBlock = ([Ray; 16], u16, [f32; 16]);
 
-/// The shadow rays toward `light` from the camera hits of each 4x4 block of `packets` (lane
-/// `4q + i` for ray `i` of quad `q`), as the renderer traces them: one packet per block, lanes
-/// that missed left out, blocks without a hit dropped.
+/// The shadow rays toward `light` from the camera hits of each 4x4 block of `packets`, as the
+/// renderer traces them: one packet per block, lanes that missed left out, blocks without a hit
+/// dropped.
 pub fn shadow_blocks(
     scene: &glint::Scene,
-    packets: &[[[Ray; 4]; 4]],
+    packets: &[[Ray; 16]],
     light: &glint::lights::Light,
 ) -> Vec<ShadowBlock> {
     use glint::math::{Interval, Vec3};
@@ -119,7 +115,7 @@ pub fn shadow_blocks(
         .iter()
         .map(|b| {
             let mut out = ([Ray::new(Vec3::ZERO, Vec3::Z); 16], 0u16, [0.0f32; 16]);
-            for (i, r) in b.iter().flatten().enumerate() {
+            for (i, r) in b.iter().enumerate() {
                 if let Some(hit) = scene.closest_hit(r, Interval::POSITIVE) {
                     let p = r.at(hit.t);
                     let s = light.sample(p);

@@ -739,15 +739,15 @@ fn median_split(refs: &mut [PrimRef], cbounds: &Bounds4) -> Option<Split> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::Lcg;
+    use crate::sampling::Rng;
 
     /// A small deterministic generator for test data.
     /// Boxes of random spheres.
     fn boxes(n: usize, seed: u64) -> Vec<Aabb> {
-        let mut g = Lcg(seed);
+        let mut g = Rng::new(seed);
         (0..n)
             .map(|_| {
-                let (c, r) = (g.vec() * 20.0 - 10.0, 0.05 + g.next() * 0.5);
+                let (c, r) = (g.vec3() * 20.0 - 10.0, 0.05 + g.uniform() * 0.5);
                 Aabb::new(c - r, c + r)
             })
             .collect()

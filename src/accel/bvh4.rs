@@ -264,105 +264,6 @@ impl Bvh4 {
         }
     }
 
-    /// Traverses for a packet of `N` quads of rays at once: `leaf(child, count, rays, t_max)`
-    /// handles a leaf for the rays in the bit mask `rays` (bit `4 * q + i` is ray `i` of quad
-    /// `q`) and may lower their bounds in `t_max`. `rays` starts as the rays to trace. A leaf is
-    /// visited for exactly the rays that enter its box, with the same arithmetic per ray as the
-    /// single-ray walk, so per-ray results are the single-ray ones (up to ties between equally
-    /// near primitives, which the leaf callback must break by itself).
-    #[inline]
-    pub fn walk_packet<const N: usize>(
-        &self,
-        p: &[Quad; N],
-        rays: u32,
-        t_min: f32,
-        t_max: &mut [Vec4; N],
-        mut leaf: impl FnMut(u32, u32, u32, &mut [Vec4; N]),
-    ) {
-        if self.nodes.is_empty() || rays == 0 {
-            return;
-        }
-        let mut stack = [MaybeUninit::<PacketEntry>::uninit(); STACK];
-        let mut sp = 0usize;
-        let mut cur = PacketEntry {
-            child: 0,
-            count: 0,
-            rays,
-            t: t_min,
-        };
-        loop {
-            if cur.count > 0 {
-                leaf(cur.child, cur.count, cur.rays, t_max);
-            } else {
-                let n = &self.nodes[cur.child as usize];
-                let mut hits = [PacketEntry::default(); 4];
-                let mut k = 0;
-                for slot in 0..4 {
-                    if !n.is_used(slot) {
-                        continue;
-                    }
-                    let mut mask = 0u32;
-                    let mut t = f32::INFINITY;
-                    // The child's six planes, splatted once for all quads.
-                    let planes: [Vec4; 6] =
-                        std::array::from_fn(|row| Vec4::splat(n.bounds[row][slot]));
-                    for (q, quad) in p.iter().enumerate() {
-                        if cur.rays >> (4 * q) & 0xF == 0 {
-                            continue;
-                        }
-                        let (tnear, enters) = quad.test(&planes, t_min, t_max[q] * CULL_SLACK);
-                        let hit = enters.bitmask();
-                        if hit != 0 {
-                            mask |= hit << (4 * q);
-                            t = t.min(Vec4::select(enters, tnear, Vec4::INFINITY).min_element());
-                        }
-                    }
-                    let rays = mask & cur.rays;
-                    if rays != 0 {
-                        hits[k] = PacketEntry {
-                            child: n.child[slot],
-                            count: n.count[slot],
-                            rays,
-                            t,
-                        };
-                        k += 1;
-                    }
-                }
-                if k > 0 {
-                    sort_packet_entries(&mut hits[..k]);
-                    for e in hits[1..k].iter().rev() {
-                        if sp < STACK {
-                            stack[sp] = MaybeUninit::new(*e);
-                            sp += 1;
-                        }
-                    }
-                    cur = hits[0];
-                    continue;
-                }
-            }
-            loop {
-                if sp == 0 {
-                    return;
-                }
-                sp -= 1;
-                // SAFETY: the entries below `sp` were all written.
-                let e = unsafe { stack[sp].assume_init() };
-                // Worth visiting while some of its rays may still find something nearer.
-                let mut bound = f32::NEG_INFINITY;
-                let mut m = e.rays;
-                while m != 0 {
-                    let r = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    bound = bound.max(t_max[r / 4][r % 4]);
-                }
-                if e.t <= bound * CULL_SLACK {
-                    cur = e;
-                    break;
-                }
-            }
-        }
-    }
-
     /// Whether any primitive is hit inside `range`; stops at the first.
     #[inline]
     pub fn any_hit(
@@ -527,77 +428,6 @@ impl Bvh4 {
     }
 }
 
-/// Four rays' slab-test terms, lane `i` for ray `i`: a quad of a packet.
-#[derive(Clone, Copy, Debug)]
-pub struct Quad {
-    near: [usize; 3],
-    inv: [Vec4; 3],
-    oi: [Vec4; 3],
-}
-
-impl Quad {
-    /// `None` when the rays' directions differ in sign on some axis.
-    pub fn new(rays: &[Ray; 4]) -> Option<Quad> {
-        let inv = rays.map(|r| safe_recip(r.dir));
-        let mut near = [0usize; 3];
-        for (k, slot) in near.iter_mut().enumerate() {
-            let positive = inv.map(|i| i[k] >= 0.0);
-            if positive.iter().any(|&p| p != positive[0]) {
-                return None;
-            }
-            *slot = if positive[0] { 2 * k } else { 2 * k + 1 };
-        }
-        let lanes = |f: &dyn Fn(usize) -> f32| Vec4::new(f(0), f(1), f(2), f(3));
-        let axis = |k: usize| lanes(&|i| inv[i][k]);
-        let oi = |k: usize| lanes(&|i| rays[i].origin[k] * inv[i][k]);
-        Some(Quad {
-            near,
-            inv: [axis(0), axis(1), axis(2)],
-            oi: [oi(0), oi(1), oi(2)],
-        })
-    }
-
-    /// Entry distances of the four rays into a child box given by its six planes (splatted, in
-    /// `Node4::bounds` row order), and which of the rays enter it within `(t_min, t_max)`. Per
-    /// lane, the same arithmetic as `RaySetup::test`.
-    #[inline(always)]
-    fn test(&self, planes: &[Vec4; 6], t_min: f32, t_max: Vec4) -> (Vec4, glam::BVec4A) {
-        let mut tnear = Vec4::splat(t_min);
-        let mut tfar = t_max;
-        for k in 0..3 {
-            let nr = self.near[k];
-            let lo = planes[nr] * self.inv[k] - self.oi[k];
-            let hi = planes[nr ^ 1] * self.inv[k] - self.oi[k];
-            tnear = tnear.max(lo);
-            tfar = tfar.min(hi);
-        }
-        (tnear, tnear.cmple(tfar))
-    }
-}
-
-#[derive(Clone, Copy, Default)]
-struct PacketEntry {
-    child: u32,
-    count: u32,
-    /// The rays that enter it.
-    rays: u32,
-    /// The nearest of their entry distances.
-    t: f32,
-}
-
-/// The packet walk's own copy of `sort_entries`: a generic version shared by both walks
-/// measured 10% slower on packets (scene7 camera rays, 0.84x -> 0.76x of Embree).
-#[inline(always)]
-fn sort_packet_entries(v: &mut [PacketEntry]) {
-    for i in 1..v.len() {
-        let mut j = i;
-        while j > 0 && v[j - 1].t > v[j].t {
-            v.swap(j - 1, j);
-            j -= 1;
-        }
-    }
-}
-
 /// A traversal stack entry: an inner node (`count` 0) or a leaf, and where the ray enters it.
 #[derive(Clone, Copy, Default)]
 struct Entry {
@@ -654,7 +484,7 @@ fn collapse(bvh: &Bvh, b: usize, out_index: usize, out: &mut Vec<Node4>) {
 mod tests {
     use super::*;
     use crate::accel::brute;
-    use crate::test_rng::Lcg;
+    use crate::sampling::Rng;
 
     fn sphere_t(c: Vec3, r: f32, ray: &Ray, t_min: f32, t_max: f32) -> Option<f32> {
         let oc = ray.origin - c;
@@ -679,9 +509,9 @@ mod tests {
             (300, 5),
             (20_000, 6),
         ] {
-            let mut g = Lcg(seed);
+            let mut g = Rng::new(seed);
             let spheres: Vec<(Vec3, f32)> = (0..n)
-                .map(|_| (g.vec() * 20.0 - 10.0, 0.05 + g.next() * 0.5))
+                .map(|_| (g.vec3() * 20.0 - 10.0, 0.05 + g.uniform() * 0.5))
                 .collect();
             let boxes: Vec<Aabb> = spheres
                 .iter()
@@ -692,10 +522,10 @@ mod tests {
             let ordered: Vec<Aabb> = bvh2.order.iter().map(|&i| boxes[i as usize]).collect();
             bvh.validate(&ordered).unwrap();
             for _ in 0..400 {
-                let o = g.vec() * 30.0 - 15.0;
-                let mut d = g.vec() * 2.0 - 1.0;
+                let o = g.vec3() * 30.0 - 15.0;
+                let mut d = g.vec3() * 2.0 - 1.0;
                 // Axis-parallel rays (zero direction components) are common in real scenes.
-                let k = g.next();
+                let k = g.uniform();
                 if k < 0.2 {
                     d.y = 0.0;
                 } else if k < 0.3 {
@@ -703,7 +533,14 @@ mod tests {
                     d.z = 0.0;
                 }
                 let ray = Ray::new(o, d.normalize());
-                let range = Interval::new(0.0, if g.next() < 0.3 { 6.0 } else { f32::INFINITY });
+                let range = Interval::new(
+                    0.0,
+                    if g.uniform() < 0.3 {
+                        6.0
+                    } else {
+                        f32::INFINITY
+                    },
+                );
                 let test = |i: u32, t_max: f32| {
                     let (c, r) = spheres[i as usize];
                     sphere_t(c, r, &ray, range.min, t_max)

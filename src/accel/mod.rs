@@ -5,6 +5,9 @@
 pub mod brute;
 pub mod bvh;
 pub mod bvh4;
+pub mod hit;
+pub mod packet16;
 
 pub use bvh::{Bvh, BvhStats, LeafPolicy};
 pub use bvh4::Bvh4;
+pub use hit::PrimHit;

@@ -116,25 +116,32 @@ impl Triangle4 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_rng::Lcg;
+    use crate::sampling::Rng;
 
     /// Each component uniform in [-1, 1).
-    fn signed(g: &mut Lcg) -> Vec3 {
-        g.vec() * 2.0 - 1.0
+    fn signed(g: &mut Rng) -> Vec3 {
+        g.vec3() * 2.0 - 1.0
     }
     use crate::math::Interval;
 
     #[test]
     fn lanes_match_the_scalar_test_bit_for_bit() {
-        let mut g = Lcg(3);
+        let mut g = Rng::new(3);
         for _ in 0..2000 {
-            let n = 1 + (g.next() * 3.99) as usize;
+            let n = 1 + (g.uniform() * 3.99) as usize;
             let tris: Vec<Triangle> = (0..n)
                 .map(|_| Triangle::new(signed(&mut g), signed(&mut g), signed(&mut g)))
                 .collect();
             let packed = Triangle4::pack(&tris);
             let ray = Ray::new(signed(&mut g) * 3.0, signed(&mut g).normalize());
-            let range = Interval::new(0.0, if g.next() > 0.75 { 2.0 } else { f32::INFINITY });
+            let range = Interval::new(
+                0.0,
+                if g.uniform() > 0.75 {
+                    2.0
+                } else {
+                    f32::INFINITY
+                },
+            );
             let (mask, t, u, v) = packed.intersect(&Ray4::new(&ray), range.min, range.max);
             for lane in 0..4 {
                 let expect = tris.get(lane).and_then(|tri| tri.intersect(&ray, range));

@@ -2,23 +2,16 @@
 //! BVH's leaf order; materials, shading normals, lights and camera; and the two ray queries the
 //! integrators use, `closest_hit` and `occluded`.
 
-mod build;
-mod group;
-mod mesh;
-pub mod packet16;
+mod spheres;
+mod triangles;
 
-pub use build::{build, interpret, BuildOptions, Interpreted};
-pub use group::Group;
-pub use mesh::{Mesh, MeshHit};
+pub use spheres::Spheres;
+pub use triangles::Triangles;
 
-/// The limits `build` applies to scene values.
-pub mod build_limits {
-    pub use super::build::{BYTES_PER_PIXEL, DEFAULT_MAX_DEPTH, MAX_DEPTH_CAP, MAX_IMAGE_BYTES};
-}
-
-use crate::accel::BvhStats;
+use crate::accel::packet16::{Kernel, RayPacket};
+use crate::accel::{BvhStats, PrimHit};
 use crate::camera::Camera;
-use crate::geometry::{Sphere, Surface};
+use crate::geometry::Surface;
 use crate::lights::Light;
 use crate::materials::Material;
 use crate::math::{Aabb, Interval, Ray, Vec3};
@@ -62,14 +55,36 @@ pub struct Scene {
     /// show 4 mirror bounces for the default `maxdepth 5`.
     pub max_bounces: u32,
     pub camera: Camera,
-    pub triangles: Mesh,
-    pub spheres: Group<Sphere>,
+    pub triangles: Triangles,
+    pub spheres: Spheres,
     /// World-space vertex normals of `trinormal` triangles.
     pub vertex_normals: Vec<[Vec3; 3]>,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     /// The scene's own `output` file name, if it gave one.
     pub output: Option<String>,
+    /// The packet kernel its sixteen-ray queries use (any gives the same answers).
+    pub kernel: Kernel,
+}
+
+impl Hit {
+    /// The hit of a ray on the scene from its nearest triangle hit and its nearest sphere hit
+    /// no further away (the sphere query was bounded by the triangle hit, so a sphere hit wins).
+    #[inline]
+    fn nearer(triangle: Option<PrimHit>, sphere: Option<PrimHit>) -> Option<Hit> {
+        let (h, kind) = match (sphere, triangle) {
+            (Some(h), _) => (h, Kind::Sphere),
+            (None, Some(h)) => (h, Kind::Triangle),
+            (None, None) => return None,
+        };
+        Some(Hit {
+            t: h.t,
+            kind,
+            index: h.index,
+            u: h.u,
+            v: h.v,
+        })
+    }
 }
 
 /// Everything the shading code needs about a hit.
@@ -92,7 +107,7 @@ impl Scene {
 
     /// The boxes of all primitives (triangles, then spheres), as the BVHs were built over.
     pub fn primitive_bounds(&self) -> Vec<Aabb> {
-        let t = self.triangles.triangles().map(|t| t.bounds());
+        let t = self.triangles.iter().map(|(_, t)| t.bounds());
         t.chain(self.spheres.shapes.iter().map(Surface::bounds))
             .collect()
     }
@@ -119,106 +134,38 @@ impl Scene {
     /// The nearest hit inside `range`.
     #[inline]
     pub fn closest_hit(&self, ray: &Ray, range: Interval) -> Option<Hit> {
-        let mut best = None;
         let mut range = range;
-        if let Some((index, t, u, v)) = self.triangles.closest(ray, range) {
-            range.max = t;
-            best = Some(Hit {
-                t,
-                kind: Kind::Triangle,
-                index,
-                u,
-                v,
-            });
+        let tri = self.triangles.closest(ray, range);
+        if let Some(h) = tri {
+            range.max = h.t;
         }
-        if let Some((index, t, u, v)) = self.spheres.closest(ray, range) {
-            best = Some(Hit {
-                t,
-                kind: Kind::Sphere,
-                index,
-                u,
-                v,
-            });
-        }
-        best
-    }
-
-    /// The nearest hits of `N` quads of rays, each exactly as `closest_hit` gives it; traced
-    /// as one packet (coherent camera rays make good ones).
-    #[inline]
-    pub fn closest_hits<const N: usize>(
-        &self,
-        quads: &[[Ray; 4]; N],
-        range: Interval,
-    ) -> [[Option<Hit>; 4]; N] {
-        if N == 4 {
-            let flat: [Ray; 16] = std::array::from_fn(|r| quads[r / 4][r % 4]);
-            let hits = self.closest_hits16(&flat, 0xFFFF, range);
-            return std::array::from_fn(|q| std::array::from_fn(|i| hits[4 * q + i]));
-        }
-        let tris = self.triangles.closest_packet(quads, range);
-        let mut out = [[None; 4]; N];
-        for q in 0..N {
-            for i in 0..4 {
-                let mut range = range;
-                if let Some((index, t, u, v)) = tris[q][i] {
-                    range.max = t;
-                    out[q][i] = Some(Hit {
-                        t,
-                        kind: Kind::Triangle,
-                        index,
-                        u,
-                        v,
-                    });
-                }
-                if let Some((index, t, u, v)) = self.spheres.closest(&quads[q][i], range) {
-                    out[q][i] = Some(Hit {
-                        t,
-                        kind: Kind::Sphere,
-                        index,
-                        u,
-                        v,
-                    });
-                }
-            }
-        }
-        out
+        let ball = self.spheres.closest(ray, range);
+        Hit::nearer(tri, ball)
     }
 
     /// The nearest hits of the rays in `lanes` (bit `i` for ray `i`), each exactly as
-    /// `closest_hit` gives it; lanes left out answer `None`. Traced as packets (triangles,
-    /// then spheres) where the CPU has a kernel for them.
+    /// `closest_hit` gives it; lanes left out answer `None`. Traced as packets of sixteen
+    /// (triangles, then spheres) with the scene's kernel.
     pub fn closest_hits16(
         &self,
         rays: &[Ray; 16],
         lanes: u16,
         range: Interval,
     ) -> [Option<Hit>; 16] {
-        let block = packet16::Block::new(rays, lanes);
-        let tris = self.triangles.closest16(&block, lanes, range);
+        let packet = RayPacket::new(self.kernel, rays, lanes);
+        let tris = self.triangles.closest16(&packet, lanes, range);
         // Spheres only count where they are nearer than the triangle hit.
-        let t_max: [f32; 16] = std::array::from_fn(|i| tris[i].map_or(range.max, |h| h.1));
-        let balls = self.spheres.closest16(&block, lanes, range.min, &t_max);
-        let hit = |(index, t, u, v): MeshHit, kind| Hit {
-            t,
-            kind,
-            index,
-            u,
-            v,
-        };
-        std::array::from_fn(|i| {
-            balls[i]
-                .map(|h| hit(h, Kind::Sphere))
-                .or(tris[i].map(|h| hit(h, Kind::Triangle)))
-        })
+        let t_max: [f32; 16] = std::array::from_fn(|i| tris[i].map_or(range.max, |h| h.t));
+        let balls = self.spheres.closest16(&packet, lanes, range.min, &t_max);
+        std::array::from_fn(|i| Hit::nearer(tris[i], balls[i]))
     }
 
     /// Which of the rays in `lanes` are blocked at a distance in `(t_min, t_max[i])`, each as
-    /// `occluded` answers; as packets where the CPU has a kernel for them.
+    /// `occluded` answers; traced as packets of sixteen with the scene's kernel.
     pub fn occluded16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let block = packet16::Block::new(rays, lanes);
-        let blocked = self.triangles.any16(&block, lanes, t_min, t_max);
-        blocked | self.spheres.any16(&block, lanes & !blocked, t_min, t_max)
+        let packet = RayPacket::new(self.kernel, rays, lanes);
+        let blocked = self.triangles.any16(&packet, lanes, t_min, t_max);
+        blocked | self.spheres.any16(&packet, lanes & !blocked, t_min, t_max)
     }
 
     /// Whether anything blocks the ray inside `range`.

@@ -5,8 +5,37 @@
 use glint::film::Film;
 use glint::integrators::Whitted;
 use glint::render::{render, RenderOptions};
-use glint::scene::BuildOptions;
+use glint::{BuildOptions, Scene};
 use std::path::{Path, PathBuf};
+
+#[allow(unused_imports)]
+pub use glint::sampling::Rng;
+
+/// Build options for tests: the BVHs validated after every build.
+pub fn validating() -> BuildOptions {
+    BuildOptions {
+        validate_bvh: true,
+        ..Default::default()
+    }
+}
+
+/// Builds a scene from its text (BVHs validated), or panics with its diagnostics.
+pub fn scene(text: &str) -> Scene {
+    scene_named("test.test", text.as_bytes())
+}
+
+/// `scene`, for the bytes of a file called `name`.
+pub fn scene_named(name: &str, bytes: &[u8]) -> Scene {
+    let (scene, messages) = glint::load_text(name, bytes, validating());
+    scene.unwrap_or_else(|| panic!("{name} did not build:\n{messages}"))
+}
+
+/// Every diagnostic for `text`, rendered as the command line prints them (without colour), and
+/// whether the scene built.
+pub fn diagnostics(name: &str, text: &[u8]) -> (String, bool) {
+    let (scene, messages) = glint::load_text(name, text, validating());
+    (messages, scene.is_some())
+}
 
 /// The folder of the course's official scenes, or `None` (after saying so loudly) when it is
 /// absent. With `GLINT_REQUIRE_TESTSCENES=1` an absent folder fails the test instead.
@@ -33,23 +62,7 @@ pub fn testscenes() -> Option<PathBuf> {
 /// Parses, builds (validating the BVH) and renders a scene file at its own size.
 pub fn render_file(path: &Path, threads: usize) -> Film {
     let source = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let name = path.display().to_string();
-    let (desc, scene, diags) = glint::load_str(
-        &name,
-        source,
-        BuildOptions {
-            validate_bvh: true,
-            ..Default::default()
-        },
-    );
-    let scene = scene.unwrap_or_else(|| {
-        let text: String = diags
-            .items
-            .iter()
-            .map(|d| d.render(&name, &desc.source, false))
-            .collect();
-        panic!("{name} did not build:\n{text}")
-    });
+    let scene = scene_named(&path.display().to_string(), &source);
     let opts = RenderOptions {
         width: scene.width,
         height: scene.height,

@@ -1,0 +1,285 @@
+//! Sixteen rays through a 4-wide BVH at once, one ray per SIMD lane: each child box is tested
+//! against all sixteen rays with one instruction per term (two with AVX2), and each triangle or
+//! sphere of a leaf against all the rays that enter the leaf. The renderer traces a 4x4 pixel
+//! block's camera rays as one such packet, and so the block's shadow rays toward each light and
+//! its mirror rays (nearest hit and any hit). When the rays' directions agree in sign on each
+//! axis one near plane per axis serves all lanes; otherwise each lane picks its own.
+//!
+//! Per lane the arithmetic is exactly the single ray's (the box test of `bvh4`, the primitive
+//! tests of `geometry`), and ties between equally near primitives go to the lowest index as in
+//! the single-ray queries, so each ray gets bit for bit what it gets alone, whichever kernel
+//! traces it. The kernel is written once over the `Lanes` trait (`lanes.rs`) and compiled for
+//! AVX-512 and AVX2 (`x86.rs`) and for plain arrays (`portable.rs`, any CPU); `packet.rs` holds
+//! the rays as the kernel reads them, `walk.rs` the two tree walks, `leaves.rs` the primitive
+//! tests.
+
+mod lanes;
+mod leaves;
+mod packet;
+mod portable;
+mod walk;
+#[cfg(target_arch = "x86_64")]
+mod x86;
+
+use crate::accel::{Bvh4, PrimHit};
+use crate::geometry::{Sphere, Triangle4};
+use crate::math::Ray;
+use packet::Rows;
+use portable::{Anywhere, Portable};
+
+/// A compiled version of the sixteen-lane kernel. Every version gives the same answers; they
+/// differ only in speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kernel {
+    /// One 512-bit register of sixteen lanes (x86-64 with AVX-512F).
+    Avx512,
+    /// Two 256-bit registers of eight lanes (x86-64 with AVX2).
+    Avx2,
+    /// Arrays of sixteen the compiler vectorises for the target's baseline (any CPU).
+    Portable,
+}
+
+impl Default for Kernel {
+    /// The fastest version this CPU runs.
+    fn default() -> Kernel {
+        Kernel::detect()
+    }
+}
+
+impl Kernel {
+    /// The fastest version this CPU runs.
+    pub fn detect() -> Kernel {
+        Kernel::all()
+            .into_iter()
+            .find(|k| k.runs_here())
+            .unwrap_or(Kernel::Portable)
+    }
+
+    /// Every version, fastest first.
+    pub fn all() -> [Kernel; 3] {
+        [Kernel::Avx512, Kernel::Avx2, Kernel::Portable]
+    }
+
+    /// The versions this CPU runs, fastest first.
+    pub fn available() -> Vec<Kernel> {
+        Kernel::all()
+            .into_iter()
+            .filter(|k| k.runs_here())
+            .collect()
+    }
+
+    /// Whether this CPU has what the version is compiled for.
+    pub fn runs_here(self) -> bool {
+        !matches!(Isa::of(self), Isa::Portable(_)) || self == Kernel::Portable
+    }
+
+    /// A name for messages: `AVX-512`, `AVX2` or `portable`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Avx512 => "AVX-512",
+            Kernel::Avx2 => "AVX2",
+            Kernel::Portable => "portable",
+        }
+    }
+
+    /// The version a name in any case names (`avx512`, `avx-512`, `avx2`, `portable`).
+    pub fn from_name(name: &str) -> Option<Kernel> {
+        let key: String = name
+            .chars()
+            .filter(|c| c.is_ascii_alphanumeric())
+            .collect::<String>()
+            .to_ascii_lowercase();
+        match key.as_str() {
+            "avx512" => Some(Kernel::Avx512),
+            "avx2" => Some(Kernel::Avx2),
+            "portable" => Some(Kernel::Portable),
+            _ => None,
+        }
+    }
+}
+
+/// A kernel with the proof that this CPU runs it.
+#[derive(Clone, Copy, Debug)]
+enum Isa {
+    #[cfg(target_arch = "x86_64")]
+    Avx512(x86::Avx512Cpu),
+    #[cfg(target_arch = "x86_64")]
+    Avx2(x86::Avx2Cpu),
+    Portable(Anywhere),
+}
+
+impl Isa {
+    /// `kernel` where the CPU runs it, else the portable one.
+    fn of(kernel: Kernel) -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let isa = match kernel {
+                Kernel::Avx512 => x86::Avx512Cpu::detect().map(Isa::Avx512),
+                Kernel::Avx2 => x86::Avx2Cpu::detect().map(Isa::Avx2),
+                Kernel::Portable => None,
+            };
+            if let Some(isa) = isa {
+                return isa;
+            }
+        }
+        let _ = kernel;
+        Isa::Portable(Anywhere)
+    }
+}
+
+/// What a packet is traced against: triangles packed four to a `Triangle4`, or spheres, each
+/// under its own 4-wide BVH (whose leaves index them).
+#[derive(Clone, Copy, Debug)]
+pub enum Prims<'a> {
+    /// Triangle packs: a leaf `(child, count)` is pack `child`'s first `count` triangles.
+    Triangles(&'a [Triangle4]),
+    /// Spheres: a leaf `(child, count)` is spheres `child..child + count`.
+    Spheres(&'a [Sphere]),
+}
+
+/// Sixteen rays to trace together (a pixel block's camera, shadow or mirror rays), prepared
+/// once for every query on them, with the kernel that traces them. Lanes outside `lanes` hold a
+/// copy of a ray inside, so that they do not spoil the packet's direction signs.
+pub struct RayPacket {
+    /// The rays, lane `i` for ray `i`.
+    pub rays: [Ray; 16],
+    /// The lanes that hold a ray to trace (bit `i` for lane `i`).
+    pub lanes: u16,
+    isa: Isa,
+    rows: Rows,
+}
+
+impl RayPacket {
+    /// The rays in `lanes` (bit `i` for ray `i`), traced with `kernel` (or, where this CPU
+    /// does not run it, with the portable one).
+    pub fn new(kernel: Kernel, rays: &[Ray; 16], lanes: u16) -> RayPacket {
+        let rays = fill_lanes(rays, lanes);
+        RayPacket {
+            rows: Rows::new(&rays),
+            rays,
+            lanes,
+            isa: Isa::of(kernel),
+        }
+    }
+
+    /// The kernel that traces this packet.
+    pub fn kernel(&self) -> Kernel {
+        match self.isa {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512(_) => Kernel::Avx512,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2(_) => Kernel::Avx2,
+            Isa::Portable(_) => Kernel::Portable,
+        }
+    }
+}
+
+/// The nearest hits of the packet's rays in `lanes` (a subset of its lanes) at distances in
+/// `(t_min, t_max[i])`. Lanes left out, and rays that hit nothing, answer `None`. Sphere hits
+/// have `u = v = 0`.
+#[inline]
+pub fn closest16(
+    bvh: &Bvh4,
+    prims: Prims,
+    packet: &RayPacket,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> [Option<PrimHit>; 16] {
+    let lanes = lanes & packet.lanes;
+    if bvh.nodes.is_empty() || lanes == 0 {
+        return [None; 16];
+    }
+    let rows = &packet.rows;
+    match packet.isa {
+        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512(cpu) => unsafe { closest_avx512(cpu, bvh, prims, rows, lanes, t_min, t_max) },
+        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2(cpu) => unsafe { closest_avx2(cpu, bvh, prims, rows, lanes, t_min, t_max) },
+        Isa::Portable(cpu) => {
+            walk::closest16::<Portable>(cpu, bvh, prims, rows, lanes, t_min, t_max)
+        }
+    }
+}
+
+/// Which of the packet's rays in `lanes` hit something at a distance in `(t_min, t_max[i])`,
+/// as the single-ray any-hit query answers for each (bit `i` for ray `i`).
+#[inline]
+pub fn occluded16(
+    bvh: &Bvh4,
+    prims: Prims,
+    packet: &RayPacket,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    let lanes = lanes & packet.lanes;
+    if bvh.nodes.is_empty() || lanes == 0 {
+        return 0;
+    }
+    let rows = &packet.rows;
+    match packet.isa {
+        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512(cpu) => unsafe { occluded_avx512(cpu, bvh, prims, rows, lanes, t_min, t_max) },
+        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2(cpu) => unsafe { occluded_avx2(cpu, bvh, prims, rows, lanes, t_min, t_max) },
+        Isa::Portable(cpu) => {
+            walk::occluded16::<Portable>(cpu, bvh, prims, rows, lanes, t_min, t_max)
+        }
+    }
+}
+
+/// The kernel's entry points for one instruction set: the generic walks compiled with it.
+macro_rules! entry_points {
+    ($feature:literal, $lanes:ty, $cpu:ty, $closest:ident, $occluded:ident) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        fn $closest(
+            cpu: $cpu,
+            bvh: &Bvh4,
+            prims: Prims,
+            rows: &Rows,
+            lanes: u16,
+            t_min: f32,
+            t_max: &[f32; 16],
+        ) -> [Option<PrimHit>; 16] {
+            walk::closest16::<$lanes>(cpu, bvh, prims, rows, lanes, t_min, t_max)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        fn $occluded(
+            cpu: $cpu,
+            bvh: &Bvh4,
+            prims: Prims,
+            rows: &Rows,
+            lanes: u16,
+            t_min: f32,
+            t_max: &[f32; 16],
+        ) -> u16 {
+            walk::occluded16::<$lanes>(cpu, bvh, prims, rows, lanes, t_min, t_max)
+        }
+    };
+}
+
+entry_points!(
+    "avx512f",
+    x86::Avx512,
+    x86::Avx512Cpu,
+    closest_avx512,
+    occluded_avx512
+);
+entry_points!("avx2", x86::Avx2, x86::Avx2Cpu, closest_avx2, occluded_avx2);
+
+/// The rays with those outside `lanes` replaced by the first one inside.
+fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
+    if lanes == 0xFFFF || lanes == 0 {
+        return *rays;
+    }
+    let first = rays[lanes.trailing_zeros() as usize];
+    std::array::from_fn(|i| if lanes >> i & 1 == 1 { rays[i] } else { first })
+}

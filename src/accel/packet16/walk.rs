@@ -1,0 +1,271 @@
+//! The packet walks of a 4-wide BVH: nearest hit (children nearest first, each ray dropping
+//! boxes beyond its own nearest hit) and any hit (depth first, each ray dropping out once
+//! blocked). Per lane, the box test is the single-ray walk's.
+
+use super::lanes::Lanes;
+use super::leaves::{Balls, Leaves, Tris};
+use super::packet::{Best, Packet, Rows};
+use super::Prims;
+use crate::accel::bvh4::{Bvh4, Node4, CULL_SLACK, STACK};
+use crate::accel::PrimHit;
+use std::mem::MaybeUninit;
+
+/// The nearest hits of the rays in `lanes` at distances in `(t_min, t_max[i])`.
+#[inline(always)]
+pub(super) fn closest16<L: Lanes>(
+    cpu: L::Cpu,
+    bvh: &Bvh4,
+    prims: Prims,
+    rows: &Rows,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> [Option<PrimHit>; 16] {
+    let p = Packet::<L>::new(cpu, rows);
+    let mut best = Best::<L>::none(cpu, t_max);
+    if !bvh.nodes.is_empty() && lanes != 0 {
+        match (prims, rows.mixed) {
+            (Prims::Triangles(t), true) => {
+                walk::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
+            }
+            (Prims::Triangles(t), false) => {
+                walk::<L, _, false>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
+            }
+            (Prims::Spheres(s), true) => {
+                walk::<L, _, true>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
+            }
+            (Prims::Spheres(s), false) => {
+                walk::<L, _, false>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
+            }
+        }
+    }
+    let (mut t, mut u, mut v) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
+    let mut index = [0u32; 16];
+    best.t.store(&mut t);
+    best.u.store(&mut u);
+    best.v.store(&mut v);
+    L::istore(best.index, &mut index);
+    let hit = L::bits(best.hit);
+    std::array::from_fn(|i| {
+        (hit >> i & 1 == 1).then_some(PrimHit {
+            index: index[i],
+            t: t[i],
+            u: u[i],
+            v: v[i],
+        })
+    })
+}
+
+/// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])`.
+#[inline(always)]
+pub(super) fn occluded16<L: Lanes>(
+    cpu: L::Cpu,
+    bvh: &Bvh4,
+    prims: Prims,
+    rows: &Rows,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    if bvh.nodes.is_empty() || lanes == 0 {
+        return 0;
+    }
+    let p = Packet::<L>::new(cpu, rows);
+    match (prims, rows.mixed) {
+        (Prims::Triangles(t), true) => {
+            walk_any::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, t_max)
+        }
+        (Prims::Triangles(t), false) => {
+            walk_any::<L, _, false>(bvh, &Tris(t), &p, lanes, t_min, t_max)
+        }
+        (Prims::Spheres(s), true) => {
+            walk_any::<L, _, true>(bvh, &Balls(s), &p, lanes, t_min, t_max)
+        }
+        (Prims::Spheres(s), false) => {
+            walk_any::<L, _, false>(bvh, &Balls(s), &p, lanes, t_min, t_max)
+        }
+    }
+}
+
+/// A waiting child of the nearest-hit walk.
+#[derive(Clone, Copy)]
+struct Entry<L> {
+    child: u32,
+    count: u32,
+    /// The rays that enter it.
+    rays: u16,
+    /// Where the first of them enters it: the key children are visited in.
+    t: f32,
+    /// Where each ray enters it: at a pop, rays whose nearest hit has since come closer than
+    /// that are dropped, lane by lane, as a single ray's walk drops the entry.
+    tnear: L,
+}
+
+/// Entry and exit distances of the rays into child `slot` of `n`, clipped to `[tnear, tfar]`.
+/// With one near plane per axis for all rays, per lane exactly the single-ray box test. With
+/// `MIXED` each lane takes the nearer of the two planes itself: for a box with `min <= max`
+/// that is the same plane the single ray takes (the products and differences keep their order
+/// under rounding), so the same distances, up to the sign of a zero, which no comparison sees.
+#[inline(always)]
+fn slab<L: Lanes, const MIXED: bool>(
+    p: &Packet<L>,
+    n: &Node4,
+    slot: usize,
+    mut tnear: L,
+    mut tfar: L,
+) -> (L, L) {
+    for axis in 0..3 {
+        let nr = if MIXED { 2 * axis } else { p.near[axis] };
+        let a = p.splat(n.bounds[nr][slot]).mul(p.inv[axis]).sub(p.oi[axis]);
+        let b = p
+            .splat(n.bounds[nr ^ 1][slot])
+            .mul(p.inv[axis])
+            .sub(p.oi[axis]);
+        if MIXED {
+            tnear = tnear.max(a.min(b));
+            tfar = tfar.min(a.max(b));
+        } else {
+            tnear = tnear.max(a);
+            tfar = tfar.min(b);
+        }
+    }
+    (tnear, tfar)
+}
+
+/// Any hit: the tree depth first, no ordering, each ray dropping out as soon as it is blocked,
+/// the walk ending when all are.
+#[inline(always)]
+fn walk_any<L: Lanes, P: Leaves<L>, const MIXED: bool>(
+    bvh: &Bvh4,
+    prims: &P,
+    p: &Packet<L>,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    let t_lo = p.splat(t_min);
+    let t_hi = L::load(p.cpu, t_max);
+    let mut blocked = 0u16;
+    // Uninitialised: zeroing it would cost more than a short walk. The tree's depth is checked
+    // against `STACK` when it is built, so a push never finds it full.
+    let mut stack = [MaybeUninit::<(u32, u16)>::uninit(); STACK];
+    stack[0] = MaybeUninit::new((0, lanes));
+    let mut sp = 1usize;
+    while sp > 0 {
+        sp -= 1;
+        // SAFETY: the entries below `sp` were all written.
+        let (node, rays) = unsafe { stack[sp].assume_init() };
+        let rays = rays & !blocked;
+        if rays == 0 {
+            continue;
+        }
+        let n = &bvh.nodes[node as usize];
+        let mut live = p.mask(rays);
+        for slot in 0..4 {
+            if !n.is_used(slot) {
+                continue;
+            }
+            let (tnear, tfar) = slab::<L, MIXED>(p, n, slot, t_lo, t_hi);
+            let bits = L::bits(L::and(tnear.le(tfar), live));
+            if bits == 0 {
+                continue;
+            }
+            if n.count[slot] > 0 {
+                blocked |= prims.any(n.child[slot], n.count[slot], bits, p, t_lo, t_hi);
+                if lanes & !blocked == 0 {
+                    return blocked;
+                }
+                live = p.mask(rays & !blocked);
+            } else {
+                debug_assert!(sp < STACK, "traversal stack overflow");
+                stack[sp] = MaybeUninit::new((n.child[slot], bits));
+                sp += 1;
+            }
+        }
+    }
+    blocked
+}
+
+/// Nearest hit: nearest children first; a leaf is tested for exactly the rays that enter its
+/// box before their current nearest hit (with the walks' common slack).
+#[inline(always)]
+fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
+    bvh: &Bvh4,
+    prims: &P,
+    p: &Packet<L>,
+    lanes: u16,
+    t_min: f32,
+    best: &mut Best<L>,
+) {
+    let nodes = &bvh.nodes[..];
+    let t_lo = p.splat(t_min);
+    let slack = p.splat(CULL_SLACK);
+    // Uninitialised, and never overflowing, as in `walk_any`.
+    let mut stack = [MaybeUninit::<Entry<L>>::uninit(); STACK];
+    let mut sp = 0usize;
+    let mut cur = Entry {
+        child: 0,
+        count: 0,
+        rays: lanes,
+        t: t_min,
+        tnear: t_lo,
+    };
+    loop {
+        if cur.count > 0 {
+            prims.nearest(cur.child, cur.count, cur.rays, p, t_lo, best);
+        } else {
+            let n = &nodes[cur.child as usize];
+            let mut hits = [cur; 4];
+            let mut k = 0;
+            let t_far = best.t.mul(slack);
+            let active = p.mask(cur.rays);
+            for slot in 0..4 {
+                if !n.is_used(slot) {
+                    continue;
+                }
+                let (tnear, tfar) = slab::<L, MIXED>(p, n, slot, t_lo, t_far);
+                let bits = L::bits(L::and(tnear.le(tfar), active));
+                if bits != 0 {
+                    hits[k] = Entry {
+                        child: n.child[slot],
+                        count: n.count[slot],
+                        rays: bits,
+                        t: tnear.lane(bits.trailing_zeros() as usize),
+                        tnear,
+                    };
+                    k += 1;
+                }
+            }
+            if k > 0 {
+                for i in 1..k {
+                    let mut j = i;
+                    while j > 0 && hits[j - 1].t > hits[j].t {
+                        hits.swap(j - 1, j);
+                        j -= 1;
+                    }
+                }
+                for e in hits[1..k].iter().rev() {
+                    debug_assert!(sp < STACK, "traversal stack overflow");
+                    stack[sp] = MaybeUninit::new(*e);
+                    sp += 1;
+                }
+                cur = hits[0];
+                continue;
+            }
+        }
+        // Next: the nearest waiting entry some of whose rays may still find something nearer.
+        loop {
+            if sp == 0 {
+                return;
+            }
+            sp -= 1;
+            // SAFETY: the entries below `sp` were all written.
+            let e = unsafe { stack[sp].assume_init() };
+            let live = e.rays & L::bits(e.tnear.le(best.t.mul(slack)));
+            if live != 0 {
+                cur = Entry { rays: live, ..e };
+                break;
+            }
+        }
+    }
+}

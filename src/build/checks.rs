@@ -1,0 +1,74 @@
+//! The checks on the scene as a whole, once every command has been replayed: a missing `size`
+//! or `camera`, an image that must come out black.
+
+use super::{BuildOptions, Builder, Interpreted, MAX_ERRORS};
+use crate::scene_file::Diagnostic;
+use crate::scene_file::Diagnostics;
+
+impl Builder<'_> {
+    pub(super) fn finish(mut self, options: BuildOptions) -> (Option<Interpreted>, Diagnostics) {
+        self.resolve_triangles();
+        if self.degenerate > 10 {
+            self.diags.push(Diagnostic::file_warning(format!(
+                "{} degenerate triangles skipped in all (the first 10 are shown)",
+                self.degenerate
+            )));
+        }
+        self.diags.hidden_errors += self.errors.saturating_sub(MAX_ERRORS);
+        if options.incomplete {
+            return (None, self.diags);
+        }
+        if self.size.is_none() && !self.diags.has_errors() {
+            self.diags.push(Diagnostic::file_error("no 'size' command: the image size is unknown (add e.g. 'size 640 480' as the first line)"));
+        }
+        if self.camera.is_none() && !self.diags.has_errors() {
+            self.diags.push(Diagnostic::file_error(
+                "no 'camera' command: add 'camera fromx fromy fromz atx aty atz upx upy upz fovy'",
+            ));
+        }
+        let lit = !self.geo.lights.is_empty()
+            || self
+                .geo
+                .materials
+                .iter()
+                .any(|m| m.emission.max_element() > 0.0 || m.ambient.max_element() > 0.0);
+        let empty = self.geo.triangles.is_empty() && self.geo.spheres.is_empty();
+        if !lit && !empty {
+            self.diags.push(Diagnostic::file_warning(
+                "the scene has no light and nothing emissive or ambient: the image will be black",
+            ));
+        }
+        if empty && !self.diags.has_errors() {
+            self.diags.push(Diagnostic::file_warning(
+                "the scene holds no geometry: the image will be black",
+            ));
+        }
+        if self.diags.has_errors() {
+            return (None, self.diags);
+        }
+        let (Some((width, height)), Some(camera)) = (self.size, self.camera) else {
+            return (None, self.diags);
+        };
+        let interpreted = Interpreted {
+            width,
+            height,
+            camera,
+            max_depth: self.max_depth,
+            output: self.output,
+            geo: self.geo,
+        };
+        (Some(interpreted), self.diags)
+    }
+}
+
+/// A byte count for messages, in MiB or GiB.
+pub(super) fn human_bytes(b: u128) -> String {
+    const GIB: f64 = (1u64 << 30) as f64;
+    const MIB: f64 = (1u64 << 20) as f64;
+    let b = b as f64;
+    if b >= GIB {
+        format!("{:.1} GiB", b / GIB)
+    } else {
+        format!("{:.1} MiB", b / MIB)
+    }
+}

@@ -1,0 +1,200 @@
+//! Replaying one command: the transform stack, material state, vertex piles, lights and the
+//! image settings, each checked where it is given.
+
+use super::checks::human_bytes;
+use super::{Builder, BYTES_PER_PIXEL, MAX_DEPTH_CAP, MAX_IMAGE_BYTES};
+use crate::camera::{Camera, CameraError};
+use crate::geometry::Sphere;
+use crate::lights::Light;
+use crate::math::{transform::rotation, Mat4, Transform, Vec3};
+use crate::scene::PrimInfo;
+use crate::scene_file::{CommandKind, Loc};
+
+impl Builder<'_> {
+    pub(super) fn command(&mut self, kind: &CommandKind, loc: Loc) {
+        use CommandKind as K;
+        match *kind {
+            K::Size { width, height } => {
+                if width <= 0 || height <= 0 {
+                    self.error_line(loc, format!("image size must be positive, found {width}x{height}"));
+                    return;
+                }
+                let bytes = (width as u128) * (height as u128) * u128::from(BYTES_PER_PIXEL);
+                if width > u32::MAX as i64 || height > u32::MAX as i64 || bytes > u128::from(MAX_IMAGE_BYTES) {
+                    self.error_line(
+                        loc,
+                        format!(
+                            "image size {width}x{height} is too large: rendering it would need {} of memory, and the limit is {}",
+                            human_bytes(bytes),
+                            human_bytes(u128::from(MAX_IMAGE_BYTES))
+                        ),
+                    );
+                    return;
+                }
+                if self.size.is_some() {
+                    self.warn_at(loc, 0, "'size' given again; this one replaces the earlier one");
+                }
+                self.size = Some((width as u32, height as u32));
+            }
+            K::MaxDepth(d) => {
+                if d < 0 {
+                    self.error_at(loc, 1, format!("maxdepth must not be negative, found {d}"));
+                } else if d > i64::from(MAX_DEPTH_CAP) {
+                    self.warn_at(loc, 1, format!("maxdepth {d} is surely a typo; using {MAX_DEPTH_CAP}"));
+                    self.max_depth = MAX_DEPTH_CAP;
+                } else {
+                    self.max_depth = d as u32;
+                }
+            }
+            K::Output(ref name) => self.output = Some(name.clone()),
+            K::Camera(ref c) => match Camera::look_at(c.from, c.at, c.up, c.fovy) {
+                Ok(c) => {
+                    if self.camera.is_some() {
+                        self.warn_at(loc, 0, "a second 'camera'; this one replaces the earlier one");
+                    }
+                    self.camera = Some(c);
+                }
+                Err(CameraError::EyeAtTarget) => self.error_line(loc, "the camera's eye and target are the same point, so it looks nowhere"),
+                Err(CameraError::UpParallelToView) => {
+                    self.error_at(loc, 7, "the camera's up vector is zero or parallel to the view direction, so the image has no 'up'")
+                }
+                Err(CameraError::FieldOfView) => {
+                    self.error_at(loc, 10, format!("the field of view must be between 0 and 180 degrees (exclusive), found {}", c.fovy))
+                }
+            },
+            K::Sphere { center, radius } => {
+                if !(radius > 0.0) {
+                    self.error_at(loc, 4, format!("sphere radius must be positive, found {radius}"));
+                    return;
+                }
+                match Sphere::new(self.current, center, radius) {
+                    Some(s) => {
+                        let info = self.info(PrimInfo::FLAT);
+                        self.geo.spheres.push(s);
+                        self.geo.sphere_infos.push(info);
+                    }
+                    None => self.error_line(loc, "this sphere's transform cannot be inverted"),
+                }
+            }
+            K::MaxVerts(n) | K::MaxVertNorms(n) => {
+                if n < 0 {
+                    self.error_at(loc, 1, format!("the vertex count must not be negative, found {n}"));
+                    return;
+                }
+                let slot = if matches!(kind, K::MaxVerts(_)) { &mut self.max_verts } else { &mut self.max_vert_norms };
+                *slot = Some((n as usize, false));
+            }
+            K::Vertex(p) => {
+                self.vertices.push(p);
+                let count = self.vertices.len();
+                self.check_max(loc, count, false);
+            }
+            K::VertexNormal { position, normal } => {
+                if normal.length_squared() == 0.0 {
+                    self.error_at(loc, 4, "a vertex normal must not be zero");
+                    return;
+                }
+                self.vertex_normals.push((position, normal));
+                let count = self.vertex_normals.len();
+                self.check_max(loc, count, true);
+            }
+            K::Tri(idx) => self.triangle(loc, idx, false),
+            K::TriNormal(idx) => self.triangle(loc, idx, true),
+            K::Translate(t) => self.transform(loc, Mat4::from_translation(t), "translate"),
+            K::Rotate { axis, degrees } => {
+                if !(axis.length_squared() > 0.0) {
+                    self.error_line(loc, "cannot rotate about a zero axis");
+                    return;
+                }
+                self.transform(loc, rotation(axis, degrees), "rotate");
+            }
+            K::Scale(s) => self.transform(loc, Mat4::from_scale(s), "scale"),
+            K::PushTransform => self.stack.push(self.current),
+            K::PopTransform => match self.stack.pop() {
+                Some(m) => {
+                    self.current = m;
+                    self.transform_id = None;
+                }
+                None => self.error_at(loc, 0, "'popTransform' without a matching 'pushTransform'"),
+            },
+            K::Directional { direction, color } => {
+                let d = self.current.transform_vector3(direction);
+                if !(d.length_squared() > 0.0) {
+                    self.error_line(loc, "a directional light needs a non-zero direction");
+                    return;
+                }
+                self.geo.lights.push(Light::Directional { direction: d.normalize(), color });
+            }
+            K::Point { position, color } => {
+                let position = self.current.transform_point3(position);
+                self.geo.lights.push(Light::Point { position, color, attenuation: self.attenuation });
+            }
+            K::Attenuation { constant, linear, quadratic } => {
+                if constant < 0.0 || linear < 0.0 || quadratic < 0.0 {
+                    self.error_line(loc, "attenuation coefficients must not be negative");
+                } else if constant == 0.0 && linear == 0.0 && quadratic == 0.0 {
+                    self.error_line(loc, "attenuation 0 0 0 would make point lights infinitely bright");
+                } else {
+                    self.attenuation = Vec3::new(constant, linear, quadratic);
+                }
+            }
+            K::Ambient(c) => self.set_material(|m| m.ambient = c),
+            K::Diffuse(c) => self.set_material(|m| m.diffuse = c),
+            K::Specular(c) => self.set_material(|m| m.specular = c),
+            K::Emission(c) => self.set_material(|m| m.emission = c),
+            K::Shininess(s) => {
+                if s < 0.0 {
+                    self.error_at(loc, 1, format!("shininess must not be negative, found {s}"));
+                    return;
+                }
+                self.set_material(|m| m.shininess = s);
+            }
+        }
+    }
+
+    /// Right-multiplies the current transform, refusing results that cannot be inverted.
+    fn transform(&mut self, loc: Loc, m: Mat4, what: &str) {
+        let next = self.current * m;
+        if !next.is_finite() {
+            self.error_line(
+                loc,
+                format!("this {what} makes the current transform overflow"),
+            );
+            return;
+        }
+        if Transform::from_matrix(next).is_none() {
+            self.error_line(
+                loc,
+                format!("this {what} makes the current transform singular (it flattens space, so nothing under it can be drawn)"),
+            );
+            return;
+        }
+        self.current = next;
+        self.transform_id = None;
+    }
+
+    /// Warns once when a pile grows past its declared `maxverts` / `maxvertnorms`.
+    fn check_max(&mut self, loc: Loc, count: usize, normals: bool) {
+        let slot = if normals {
+            self.max_vert_norms
+        } else {
+            self.max_verts
+        };
+        if let Some((max, warned)) = slot {
+            if count > max && !warned {
+                let (cmd, limit) = if normals {
+                    ("vertexnormal", "maxvertnorms")
+                } else {
+                    ("vertex", "maxverts")
+                };
+                self.warn_at(loc, 0, format!("this is {cmd} number {count}, beyond the declared {limit} {max}; it is used anyway"));
+                let slot = if normals {
+                    &mut self.max_vert_norms
+                } else {
+                    &mut self.max_verts
+                };
+                *slot = Some((max, true));
+            }
+        }
+    }
+}

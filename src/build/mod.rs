@@ -1,0 +1,187 @@
+//! Build: `SceneDesc` → `Scene`. This is where the format's semantics live: the transform stack
+//! (right-multiplied, as OpenGL's modelview), material state captured by each object when it
+//! is created, the vertex piles, and the checks whose messages point back at the source line.
+//!
+//! It runs in two halves. `interpret` replays the commands in file order (`commands.rs`),
+//! queues triangles and works out their geometry in parallel at the end (`triangles.rs`), and
+//! makes the whole-scene checks (`checks.rs`); it needs the description, whose text every
+//! message points into. `Interpreted::assemble` (`assemble.rs`) then builds the acceleration
+//! structures from world-space shapes alone, so the description can be freed first.
+
+mod assemble;
+mod checks;
+mod commands;
+mod triangles;
+
+pub use assemble::Interpreted;
+
+use crate::accel::packet16::Kernel;
+use crate::camera::Camera;
+use crate::geometry::{Sphere, Triangle};
+use crate::lights::Light;
+use crate::materials::Material;
+use crate::math::{Mat4, Vec3};
+use crate::scene::{PrimInfo, Scene};
+use crate::scene_file::{parser::MAX_ERRORS, CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
+use triangles::PendingTri;
+
+/// The default `maxdepth`.
+pub const DEFAULT_MAX_DEPTH: u32 = 5;
+/// A larger `maxdepth` is taken for a typo: it is capped here, with a warning.
+pub const MAX_DEPTH_CAP: u32 = 64;
+/// The largest image `size` accepts, in bytes of render memory (16 bytes a pixel).
+pub const MAX_IMAGE_BYTES: u64 = 16 << 30;
+/// Bytes of memory a pixel needs while rendering and writing.
+pub const BYTES_PER_PIXEL: u64 = 16;
+
+/// How to build: checks to run and choices that do not change the image.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BuildOptions {
+    /// Check the BVH's invariants after building it (tests turn this on).
+    pub validate_bvh: bool,
+    /// Some lines failed to parse: every line that did is still checked (so one run reports all
+    /// the errors), but the whole-scene checks (a missing `size` or `camera`, a black image) are
+    /// skipped, as they may be about the lines that failed, and no scene is returned.
+    pub incomplete: bool,
+    /// The packet kernel the scene's sixteen-ray queries use (default: the fastest this CPU
+    /// runs; every kernel gives the same answers).
+    pub kernel: Kernel,
+}
+
+/// What the commands create, in world space and file order.
+#[derive(Default)]
+struct Geometry {
+    triangles: Vec<Triangle>,
+    triangle_infos: Vec<PrimInfo>,
+    spheres: Vec<Sphere>,
+    sphere_infos: Vec<PrimInfo>,
+    /// World-space vertex normals of `trinormal` triangles.
+    shading_normals: Vec<[Vec3; 3]>,
+    materials: Vec<Material>,
+    lights: Vec<Light>,
+}
+
+struct Builder<'a> {
+    desc: &'a SceneDesc,
+    diags: Diagnostics,
+    stack: Vec<Mat4>,
+    current: Mat4,
+    material: Material,
+    material_dirty: bool,
+    attenuation: Vec3,
+    vertices: Vec<Vec3>,
+    vertex_normals: Vec<(Vec3, Vec3)>,
+    max_verts: Option<(usize, bool)>,
+    max_vert_norms: Option<(usize, bool)>,
+    geo: Geometry,
+    size: Option<(u32, u32)>,
+    camera: Option<Camera>,
+    max_depth: u32,
+    output: Option<String>,
+    degenerate: usize,
+    /// Triangles checked but not yet built (see `resolve_triangles`).
+    pending: Vec<PendingTri>,
+    errors: usize,
+    /// The distinct transforms the pending triangles use, and the current one's index there.
+    transforms: Vec<Mat4>,
+    transform_id: Option<u32>,
+}
+
+/// The first half of `build`: replays the commands and checks them. `None` when any error was
+/// found.
+pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted>, Diagnostics) {
+    let mut b = Builder {
+        desc,
+        diags: Diagnostics::default(),
+        stack: Vec::new(),
+        current: Mat4::IDENTITY,
+        material: Material::default(),
+        material_dirty: true,
+        attenuation: Vec3::new(1.0, 0.0, 0.0),
+        vertices: Vec::new(),
+        vertex_normals: Vec::new(),
+        max_verts: None,
+        max_vert_norms: None,
+        geo: Geometry::default(),
+        size: None,
+        camera: None,
+        max_depth: DEFAULT_MAX_DEPTH,
+        output: None,
+        degenerate: 0,
+        pending: Vec::new(),
+        errors: 0,
+        transforms: Vec::new(),
+        transform_id: None,
+    };
+    // Size the big piles once: growing them by doubling copies hundreds of megabytes for
+    // scenes of millions of triangles.
+    let (mut verts, mut tris) = (0, 0);
+    for cmd in &desc.commands {
+        match cmd.kind {
+            CommandKind::Vertex(_) | CommandKind::VertexNormal { .. } => verts += 1,
+            CommandKind::Tri(_) | CommandKind::TriNormal(_) => tris += 1,
+            _ => {}
+        }
+    }
+    b.vertices.reserve(verts);
+    b.pending.reserve(tris);
+    for cmd in &desc.commands {
+        b.command(&cmd.kind, cmd.loc);
+    }
+    b.finish(options)
+}
+
+/// Builds the scene. Returns `None` for the scene when any error was found; the diagnostics
+/// hold every error and warning either way.
+pub fn build(desc: &SceneDesc, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
+    let (interpreted, mut diags) = interpret(desc, options);
+    let Some(interpreted) = interpreted else {
+        return (None, diags);
+    };
+    let (scene, more) = interpreted.assemble(options);
+    diags.extend(more);
+    (scene, diags)
+}
+
+impl Builder<'_> {
+    /// Errors past `MAX_ERRORS` are counted, not kept.
+    fn keep_error(&mut self) -> bool {
+        self.errors += 1;
+        self.errors <= MAX_ERRORS
+    }
+
+    fn error_at(&mut self, loc: Loc, token: usize, msg: impl Into<String>) {
+        if self.keep_error() {
+            let span = self.desc.token_span(loc, token);
+            self.diags.push(Diagnostic::error(span, msg));
+        }
+    }
+
+    fn warn_at(&mut self, loc: Loc, token: usize, msg: impl Into<String>) {
+        let span = self.desc.token_span(loc, token);
+        self.diags.push(Diagnostic::warning(span, msg));
+    }
+
+    fn error_line(&mut self, loc: Loc, msg: impl Into<String>) {
+        if self.keep_error() {
+            let span = self.desc.line_span(loc);
+            self.diags.push(Diagnostic::error(span, msg));
+        }
+    }
+
+    fn material_index(&mut self) -> u32 {
+        if self.material_dirty {
+            self.geo.materials.push(self.material);
+            self.material_dirty = false;
+        }
+        (self.geo.materials.len() - 1) as u32
+    }
+
+    fn set_material(&mut self, f: impl FnOnce(&mut Material)) {
+        let before = self.material;
+        f(&mut self.material);
+        if self.material != before {
+            self.material_dirty = true;
+        }
+    }
+}

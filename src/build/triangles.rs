@@ -1,0 +1,170 @@
+//! Triangles: each `tri` / `trinormal` is checked when it is read (its vertex indices against
+//! the pile it uses) and queued; their world-space geometry is worked out for all of them at
+//! once, in parallel, when the file has been read.
+
+use super::Builder;
+use crate::geometry::Triangle;
+use crate::math::Mat3;
+use crate::scene::PrimInfo;
+use crate::scene_file::Loc;
+use rayon::prelude::*;
+
+/// A checked `tri` or `trinormal`: vertex indices into its pile, the transform and material it
+/// was created under, and where it came from.
+pub(super) struct PendingTri {
+    v: [u32; 3],
+    smooth: bool,
+    transform: u32,
+    material: u32,
+    loc: Loc,
+}
+
+impl Builder<'_> {
+    /// Checks and resolves a vertex index of `tri` (`normals` false) or `trinormal` (true).
+    fn vertex_index(&mut self, loc: Loc, arg: usize, index: i64, normals: bool) -> Option<usize> {
+        let (len, other_len, command, pile, other_command) = if normals {
+            (
+                self.vertex_normals.len(),
+                self.vertices.len(),
+                "trinormal",
+                "vertexnormal",
+                "tri",
+            )
+        } else {
+            (
+                self.vertices.len(),
+                self.vertex_normals.len(),
+                "tri",
+                "vertex",
+                "trinormal",
+            )
+        };
+        if index < 0 {
+            self.error_at(
+                loc,
+                arg,
+                format!("vertex index {index} is negative: '{pile}' entries are numbered from 0"),
+            );
+            return None;
+        }
+        if (index as u64) < len as u64 {
+            return Some(index as usize);
+        }
+        let defined = if len == 0 {
+            format!("no '{pile}' has been given yet")
+        } else {
+            format!(
+                "only {len} '{pile}' entr{} so far (0 to {})",
+                if len == 1 { "y" } else { "ies" },
+                len - 1
+            )
+        };
+        let mut msg = format!("vertex index {index} is out of range for '{command}': {defined}");
+        if (index as u64) < other_len as u64 {
+            let other_pile = if normals { "vertex" } else { "vertexnormal" };
+            msg.push_str(&format!(
+                "; index {index} exists among the '{other_pile}' entries, which '{other_command}' uses (the two piles are separate)"
+            ));
+        }
+        self.error_at(loc, arg, msg);
+        None
+    }
+
+    pub(super) fn info(&mut self, normals: u32) -> PrimInfo {
+        PrimInfo {
+            material: self.material_index(),
+            normals,
+        }
+    }
+
+    /// Checks a `tri` / `trinormal` now and queues it: the geometry is worked out for all
+    /// triangles at once, in parallel, when the file has been read.
+    pub(super) fn triangle(&mut self, loc: Loc, idx: [i64; 3], smooth: bool) {
+        let mut v = [0u32; 3];
+        let mut ok = true;
+        for (k, &i) in idx.iter().enumerate() {
+            match self.vertex_index(loc, k + 1, i, smooth) {
+                Some(index) => v[k] = index as u32,
+                None => ok = false,
+            }
+        }
+        if !ok {
+            return;
+        }
+        let transform = match self.transform_id {
+            Some(id) => id,
+            None => {
+                self.transforms.push(self.current);
+                let id = (self.transforms.len() - 1) as u32;
+                self.transform_id = Some(id);
+                id
+            }
+        };
+        let material = self.material_index();
+        self.pending.push(PendingTri {
+            v,
+            smooth,
+            transform,
+            material,
+            loc,
+        });
+    }
+
+    /// World-space geometry of the queued triangles, in file order; degenerate ones are skipped
+    /// with a warning.
+    pub(super) fn resolve_triangles(&mut self) {
+        let (vertices, vertex_normals, transforms) =
+            (&self.vertices, &self.vertex_normals, &self.transforms);
+        let pending = std::mem::take(&mut self.pending);
+        let position = |p: &PendingTri, v: u32| {
+            let local = if p.smooth {
+                vertex_normals[v as usize].0
+            } else {
+                vertices[v as usize]
+            };
+            transforms[p.transform as usize].transform_point3(local)
+        };
+        let mut tris: Vec<Triangle> = pending
+            .par_iter()
+            .map(|p| {
+                let [a, b, c] = p.v.map(|v| position(p, v));
+                Triangle::new(a, b, c)
+            })
+            .collect();
+        let keep: Vec<bool> = tris
+            .par_iter()
+            .map(|t| t.double_area() > 0.0 && t.normal().is_finite())
+            .collect();
+        let normal_matrices: Vec<Mat3> = transforms
+            .iter()
+            .map(|m| Mat3::from_mat4(*m).inverse().transpose())
+            .collect();
+        let mut infos = Vec::with_capacity(tris.len());
+        for (p, &ok) in pending.iter().zip(&keep) {
+            if !ok {
+                self.degenerate += 1;
+                if self.degenerate <= 10 {
+                    self.warn_at(p.loc, 0, "degenerate triangle (zero area) skipped");
+                }
+                continue;
+            }
+            let normals = if p.smooth {
+                let nm = normal_matrices[p.transform as usize];
+                let ns =
+                    p.v.map(|v| (nm * self.vertex_normals[v as usize].1).normalize_or_zero());
+                self.geo.shading_normals.push(ns);
+                (self.geo.shading_normals.len() - 1) as u32
+            } else {
+                PrimInfo::FLAT
+            };
+            infos.push(PrimInfo {
+                material: p.material,
+                normals,
+            });
+        }
+        let mut flags = keep.iter();
+        tris.retain(|_| *flags.next().unwrap_or(&false));
+        self.geo.triangles = tris;
+        self.geo.triangle_infos = infos;
+    }
+}

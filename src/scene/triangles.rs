@@ -1,0 +1,241 @@
+//! All the triangles of a scene: a 4-wide BVH whose leaves hold up to four triangles packed as
+//! one `Triangle4` (a "pack"), tested at once. Leaf `(pack, count)` holds triangles
+//! `4 * pack ..+ count`; the per-triangle arrays use the same numbering, padded to whole packs.
+//! The packs are the only copy of the geometry: about 64 bytes a triangle in all, with the BVH.
+
+use crate::accel::packet16::{self, Prims, RayPacket};
+use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy, PrimHit};
+use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
+use crate::math::{Aabb, Interval, Ray};
+use crate::scene::PrimInfo;
+use rayon::prelude::*;
+
+/// The nearest hit so far of one ray.
+#[derive(Clone, Copy, Debug)]
+struct Best {
+    index: u32,
+    t: f32,
+    u: f32,
+    v: f32,
+}
+
+const NO_HIT: u32 = u32::MAX;
+
+impl Best {
+    fn none(t_max: f32) -> Best {
+        Best {
+            index: NO_HIT,
+            t: t_max,
+            u: 0.0,
+            v: 0.0,
+        }
+    }
+}
+
+/// Leaves of at most one pack, costed per pack by the SAH.
+const POLICY: LeafPolicy = LeafPolicy { max: 4, width: 4 };
+
+/// The scene's triangles under one BVH, packed four at a time.
+#[derive(Clone, Debug, Default)]
+pub struct Triangles {
+    /// Shading data of triangle `i` (lane `i % 4` of pack `i / 4`); padding repeats a neighbour.
+    pub infos: Vec<PrimInfo>,
+    /// The triangles, four to a pack, in the BVH's leaf order.
+    pub packs: Vec<Triangle4>,
+    /// The 4-wide BVH; its leaves index `packs`.
+    pub bvh: Bvh4,
+    /// Whether lane `i` holds a real triangle.
+    used: Vec<bool>,
+    count: usize,
+}
+
+impl Triangles {
+    /// Builds the BVH over the triangles (shading data `infos[i]` for triangle `i`) and packs
+    /// them in its leaf order.
+    pub fn new(tris: Vec<Triangle>, infos: Vec<PrimInfo>) -> Triangles {
+        let count = tris.len();
+        if count == 0 {
+            return Triangles::default();
+        }
+        let boxes: Vec<Aabb> = tris.iter().map(Surface::bounds).collect();
+        let binary = Bvh::build_with(&boxes, POLICY);
+        let mut bvh = Bvh4::from_binary(&binary);
+        // Leaf by leaf in node order, a pack each: first number them, then pack them all in
+        // parallel.
+        let mut leaves: Vec<(u32, u32)> = Vec::new();
+        bvh.for_each_leaf_mut(|child, n| {
+            leaves.push((*child, n));
+            *child = (leaves.len() - 1) as u32;
+        });
+        let order = &binary.order;
+        let slots = |&(first, n): &(u32, u32)| {
+            let s = &order[first as usize..(first + n) as usize];
+            // Padding lanes repeat the last triangle's shading data; `used` tells them apart.
+            std::array::from_fn::<usize, 4, _>(|lane| s[lane.min(s.len() - 1)] as usize)
+        };
+        let packs: Vec<Triangle4> = leaves
+            .par_iter()
+            .map(|leaf| {
+                let s = slots(leaf);
+                let tris: [Triangle; 4] = s.map(|i| tris[i]);
+                Triangle4::pack(&tris[..leaf.1 as usize])
+            })
+            .collect();
+        let infos: Vec<PrimInfo> = leaves
+            .par_iter()
+            .flat_map_iter(|leaf| slots(leaf).map(|i| infos[i]))
+            .collect();
+        let used: Vec<bool> = leaves
+            .iter()
+            .flat_map(|&(_, n)| (0..4).map(move |lane| lane < n))
+            .collect();
+        Triangles {
+            count,
+            infos,
+            packs,
+            used,
+            bvh,
+        }
+    }
+
+    /// Number of triangles (padding not counted).
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Whether there are no triangles.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Triangle `i` in storage numbering.
+    #[inline]
+    pub fn triangle(&self, i: usize) -> Triangle {
+        self.packs[i / 4].lane(i % 4)
+    }
+
+    /// The real triangles with their indices, in storage order (padding skipped).
+    pub fn iter(&self) -> impl Iterator<Item = (u32, Triangle)> + '_ {
+        (0..self.used.len())
+            .filter(|&i| self.used[i])
+            .map(|i| (i as u32, self.triangle(i)))
+    }
+
+    /// The box around all the triangles.
+    pub fn bounds(&self) -> Aabb {
+        self.bvh.bounds()
+    }
+
+    /// The BVH's figures.
+    pub fn stats(&self) -> BvhStats {
+        self.bvh.stats()
+    }
+
+    /// Bytes held for the triangles: packed geometry, shading data and BVH.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.packs.len() * size_of::<Triangle4>()
+            + self.infos.len() * size_of::<PrimInfo>()
+            + self.used.len()
+            + self.bvh.memory_bytes()
+    }
+
+    /// Checks the BVH against the triangles' boxes, and that padding lanes hold no data.
+    pub fn validate(&self) -> Result<(), String> {
+        let boxes: Vec<Aabb> = (0..self.used.len())
+            .map(|i| {
+                if self.used[i] {
+                    self.triangle(i).bounds()
+                } else {
+                    Aabb::EMPTY
+                }
+            })
+            .collect();
+        self.bvh.validate_strided(&boxes, 4)?;
+        for (b, pack) in self.packs.iter().enumerate() {
+            let lanes: Vec<Triangle> = (0..4)
+                .filter(|&l| self.used[4 * b + l])
+                .map(|l| pack.lane(l))
+                .collect();
+            if Triangle4::pack(&lanes) != *pack {
+                return Err(format!("pack {b} has data in its padding lanes"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The nearest hit inside `range`. Of hits at the same distance the lowest index wins, so
+    /// the answer does not depend on the order leaves are visited in.
+    #[inline]
+    pub fn closest(&self, ray: &Ray, range: Interval) -> Option<PrimHit> {
+        let r4 = Ray4::new(ray);
+        let mut best = Best::none(range.max);
+        self.bvh.closest_leaf(ray, range, |pack, _, _| {
+            self.leaf_hit(pack, &r4, range.min, &mut best)
+                .then_some((best.index, best.t))
+        })?;
+        Some(PrimHit {
+            index: best.index,
+            t: best.t,
+            u: best.u,
+            v: best.v,
+        })
+    }
+
+    /// The nearest hits of the packet's rays in `lanes` (a subset of its lanes), each as
+    /// `closest` gives it. Lanes left out answer `None`.
+    pub fn closest16(
+        &self,
+        packet: &RayPacket,
+        lanes: u16,
+        range: Interval,
+    ) -> [Option<PrimHit>; 16] {
+        let prims = Prims::Triangles(&self.packs);
+        packet16::closest16(&self.bvh, prims, packet, lanes, range.min, &[range.max; 16])
+    }
+
+    /// Which of the packet's rays in `lanes` hit a triangle at a distance in
+    /// `(t_min, t_max[i])`, each as `any` answers (bit `i` for ray `i`).
+    pub fn any16(&self, packet: &RayPacket, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        let prims = Prims::Triangles(&self.packs);
+        packet16::occluded16(&self.bvh, prims, packet, lanes, t_min, t_max)
+    }
+
+    /// Tests pack `pack` against one ray, improving `best`; whether it did.
+    #[inline(always)]
+    fn leaf_hit(&self, pack: u32, r4: &Ray4, t_min: f32, best: &mut Best) -> bool {
+        // Inclusive of the best distance so far, for the tie rule; open while there is none.
+        let bound = if best.index == NO_HIT {
+            best.t
+        } else {
+            best.t.next_up()
+        };
+        let (mut mask, t, u, v) = self.packs[pack as usize].intersect(r4, t_min, bound);
+        let mut improved = false;
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let index = 4 * pack + lane as u32;
+            if t[lane] < best.t || (t[lane] == best.t && index < best.index) {
+                *best = Best {
+                    index,
+                    t: t[lane],
+                    u: u[lane],
+                    v: v[lane],
+                };
+                improved = true;
+            }
+        }
+        improved
+    }
+
+    /// Whether any triangle is hit inside `range`; stops at the first.
+    #[inline]
+    pub fn any(&self, ray: &Ray, range: Interval) -> bool {
+        let r4 = Ray4::new(ray);
+        let packs = &self.packs[..];
+        self.bvh.any_leaf(ray, range, |pack, _| {
+            packs[pack as usize].intersect(&r4, range.min, range.max).0 != 0
+        })
+    }
+}
