@@ -33,7 +33,7 @@ pub use build::BuildOptions;
 pub use scene::Scene;
 pub use scene_file::SceneDesc;
 
-use scene_file::{Diagnostic, Diagnostics};
+use scene_file::{Diagnostic, Diagnostics, Sources};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -63,15 +63,16 @@ pub struct Loaded {
 /// The pipeline from a file's bytes to a scene: parse, replay and check, assemble. Every line
 /// that parsed is checked even when others did not, so one run reports every error.
 ///
-/// `report(diagnostics, source)` is called as soon as a batch of diagnostics is known, with the
-/// text they point into: once after the commands have been checked, and once more (with an
-/// empty text; they point at no line) after the acceleration structures are built. The text and
-/// the commands are freed in between, which bounds the peak memory of large scenes.
+/// `report(diagnostics, sources)` is called as soon as a batch of diagnostics is known, with the
+/// files they point into: once after the commands have been checked, and once more (with the
+/// files' names but not their texts; these point at no line) after the acceleration structures
+/// are built. The texts and the commands are freed in between, which bounds the peak memory of
+/// large scenes.
 pub fn load(
     file_name: &str,
     source: Vec<u8>,
     options: BuildOptions,
-    mut report: impl FnMut(&Diagnostics, &[u8]),
+    mut report: impl FnMut(&Diagnostics, &Sources),
 ) -> Loaded {
     let t0 = Instant::now();
     let (desc, mut diags) = scene_file::parse(file_name, source);
@@ -83,11 +84,11 @@ pub fn load(
     };
     let (interpreted, more) = build::interpret(&desc, options);
     diags.extend(more);
-    report(&diags, &desc.source);
+    report(&diags, &desc.sources());
     drop(desc);
     let scene = interpreted.and_then(|i| {
         let (scene, more) = i.assemble(options);
-        report(&more, &[]);
+        report(&more, &Sources::one(file_name, &[]));
         diags.extend(more);
         scene
     });
@@ -104,7 +105,7 @@ pub fn load(
 pub fn load_text(file_name: &str, text: &[u8], options: BuildOptions) -> (Option<Scene>, String) {
     let mut messages = String::new();
     let loaded = load(file_name, text.to_vec(), options, |d, src| {
-        messages.push_str(&d.render(file_name, src, false))
+        messages.push_str(&d.render(src, false))
     });
     (loaded.scene, messages)
 }
@@ -140,7 +141,7 @@ pub fn exercise(data: &[u8]) -> bool {
         ..Default::default()
     };
     let loaded = load("fuzz.test", data.to_vec(), options, |d, src| {
-        let _ = d.render("fuzz.test", src, true);
+        let _ = d.render(src, true);
     });
     let Some(mut scene) = loaded.scene else {
         return false;

@@ -185,7 +185,7 @@ fn run(args: &Args) -> Result<ExitCode, String> {
     // Messages are printed as soon as they are known, before the BVHs are built.
     let color = std::io::stderr().is_terminal();
     let loaded = glint::load(&file_name, source, options, |d, src| {
-        eprint!("{}", d.render(&file_name, src, color))
+        eprint!("{}", d.render(src, color))
     });
     let (t_parse, t_build) = (loaded.parse_time, loaded.build_time);
     let diags = loaded.diagnostics;

@@ -62,6 +62,7 @@ pub struct Bvh4 {
     bounds: Aabb,
 }
 
+/// Entries in a traversal stack (kept on the machine stack, uninitialised).
 pub(crate) const STACK: usize = 192;
 
 /// The reciprocal of a direction with zero components replaced by tiny ones of the same sign,
@@ -140,7 +141,39 @@ impl Bvh4 {
         } else {
             collapse(bvh, 0, 0, &mut out.nodes);
         }
+        // The walks keep their stacks on the machine stack, `STACK` entries deep, and a level
+        // of the tree can leave at most three entries waiting. The binary build bounds its
+        // depth (object-median splits past `MEDIAN_DEPTH`), so this holds for any input;
+        // checked here, in every build, so that a change to the build cannot break it quietly.
+        let depth = out.depth();
+        assert!(
+            3 * depth < STACK,
+            "BVH depth {depth} exceeds what the traversal stack ({STACK} entries) allows"
+        );
         out
+    }
+
+    /// The number of node levels (0 for an empty tree).
+    pub fn depth(&self) -> usize {
+        if self.nodes.is_empty() {
+            return 0;
+        }
+        // Children come after their parent in the array, so one pass in order suffices.
+        let mut level = vec![0usize; self.nodes.len()];
+        level[0] = 1;
+        let mut deepest = 1;
+        for (i, n) in self.nodes.iter().enumerate() {
+            for slot in 0..4 {
+                if n.is_used(slot) && n.count[slot] == 0 {
+                    let c = n.child[slot] as usize;
+                    if c > i && c < level.len() {
+                        level[c] = level[i] + 1;
+                        deepest = deepest.max(level[c]);
+                    }
+                }
+            }
+        }
+        deepest
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -238,10 +271,10 @@ impl Bvh4 {
                     if k > 1 {
                         sort_entries(&mut hits[..k]);
                         for e in hits[1..k].iter().rev() {
-                            if sp < STACK {
-                                stack[sp] = MaybeUninit::new(*e);
-                                sp += 1;
-                            }
+                            // Never full: the depth is checked against `STACK` when built.
+                            debug_assert!(sp < STACK, "traversal stack overflow");
+                            stack[sp] = MaybeUninit::new(*e);
+                            sp += 1;
                         }
                     }
                     cur = hits[0];
@@ -304,7 +337,9 @@ impl Bvh4 {
                     if leaf(n.child[i], n.count[i]) {
                         return true;
                     }
-                } else if sp < STACK {
+                } else {
+                    // Never full: the depth is checked against `STACK` when built.
+                    debug_assert!(sp < STACK, "traversal stack overflow");
                     stack[sp] = MaybeUninit::new(n.child[i]);
                     sp += 1;
                 }
@@ -554,6 +589,25 @@ mod tests {
                 });
                 assert_eq!(any, expect.is_some());
             }
+        }
+    }
+
+    /// Boxes the SAH cannot separate (all equal, or nested in a long chain) still give a tree
+    /// the fixed-size traversal stacks can walk.
+    #[test]
+    fn degenerate_inputs_stay_within_the_stack() {
+        let same = vec![Aabb::new(Vec3::ZERO, Vec3::ONE); 100_000];
+        let chain: Vec<Aabb> = (0..100_000)
+            .map(|i| {
+                let s = 1.0 + i as f32 * 1e-3;
+                Aabb::new(Vec3::splat(-s), Vec3::splat(s))
+            })
+            .collect();
+        for boxes in [same, chain] {
+            let b4 = Bvh4::from_binary(&Bvh::build(&boxes));
+            b4.validate(&boxes).unwrap();
+            assert!(3 * b4.depth() < STACK, "depth {}", b4.depth());
+            assert!(b4.depth() > 3, "a real tree: depth {}", b4.depth());
         }
     }
 

@@ -2,7 +2,8 @@
 //! order, each remembering where it came from. Nothing here is interpreted yet: the transform
 //! stack, the material state and index checks belong to the build step.
 
-use super::diagnostics::Span;
+use super::diagnostics::{FileId, Sources, Span};
+use super::lexer::{line_from, Tokens};
 use crate::math::Vec3;
 
 /// One command of the scene file, with its arguments already converted to numbers.
@@ -68,86 +69,90 @@ pub struct CameraDesc {
 /// Where a command's line starts, so that any of its tokens can be found again for a message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Loc {
+    /// The file the line is in.
+    pub file: FileId,
     /// 1-based line number.
     pub line: u32,
     /// Byte offset of the line's first byte in the file.
     pub line_start: u32,
 }
 
+/// One command and where it was written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Command {
+    /// What it says, its arguments converted.
     pub kind: CommandKind,
+    /// Its line.
     pub loc: Loc,
 }
 
-/// A parsed scene file: its name, its bytes (kept for messages) and its commands.
+/// A file the description was read from: its name as messages show it, and its bytes.
+#[derive(Clone, Debug, Default)]
+pub struct SourceFile {
+    /// The name messages show (the path as given).
+    pub name: String,
+    /// The file's bytes, kept for messages.
+    pub text: Vec<u8>,
+}
+
+/// A parsed scene: the files it was read from (`FileId(i)` is `files[i]`; the scene file is
+/// first) and its commands, in file order.
 #[derive(Clone, Debug, Default)]
 pub struct SceneDesc {
-    pub file_name: String,
-    pub source: Vec<u8>,
+    /// The source files, the scene file first.
+    pub files: Vec<SourceFile>,
+    /// Every command that parsed, in order.
     pub commands: Vec<Command>,
 }
 
 impl SceneDesc {
+    /// The files' names and texts, for rendering diagnostics.
+    pub fn sources(&self) -> Sources<'_> {
+        let mut s = Sources::default();
+        for f in &self.files {
+            s.add(&f.name, &f.text);
+        }
+        s
+    }
+
+    fn text(&self, file: FileId) -> &[u8] {
+        self.files
+            .get(usize::from(file.0))
+            .map_or(&[][..], |f| &f.text[..])
+    }
+
     /// The span of token `index` on the command's line: 0 is the command name, 1 the first
     /// argument. Past the last token, a one-byte span just after the line's end.
     pub fn token_span(&self, loc: Loc, index: usize) -> Span {
-        token_span(&self.source, loc, index)
+        let line = line_from(self.text(loc.file), loc.line_start as usize);
+        let mut tokens = Tokens::new(line);
+        let span = |(s, e): (usize, usize)| Span {
+            file: loc.file,
+            line: loc.line,
+            col: s as u32 + 1,
+            len: (e - s) as u32,
+        };
+        match tokens.clone().nth(index) {
+            Some(t) => span(t),
+            None => {
+                let end = tokens.by_ref().last().map_or(0, |(_, e)| e);
+                span((end + 1, end + 2))
+            }
+        }
     }
 
     /// The span covering the whole command (its name through its last argument).
     pub fn line_span(&self, loc: Loc) -> Span {
-        let tokens = tokens_of_line(&self.source, loc);
-        match (tokens.first(), tokens.last()) {
-            (Some(&(s, _)), Some(&(_, e))) => Span {
+        let line = line_from(self.text(loc.file), loc.line_start as usize);
+        let mut tokens = Tokens::new(line);
+        match (tokens.next(), tokens.last()) {
+            (Some((s, e)), last) => Span {
+                file: loc.file,
                 line: loc.line,
                 col: s as u32 + 1,
-                len: (e - s) as u32,
+                len: (last.map_or(e, |l| l.1) - s) as u32,
             },
-            _ => token_span(&self.source, loc, 0),
-        }
-    }
-}
-
-/// Byte ranges `(start, end)` of the tokens of a line, columns relative to the line start.
-pub(crate) fn tokens_of_line(source: &[u8], loc: Loc) -> Vec<(usize, usize)> {
-    let start = (loc.line_start as usize).min(source.len());
-    let rest = &source[start..];
-    let end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
-    let line = &rest[..end];
-    let mut tokens = Vec::new();
-    let mut i = 0;
-    while i < line.len() {
-        while i < line.len() && super::parser::is_space(line[i]) {
-            i += 1;
-        }
-        if i >= line.len() || line[i] == b'#' {
-            break;
-        }
-        let s = i;
-        while i < line.len() && !super::parser::is_space(line[i]) {
-            i += 1;
-        }
-        tokens.push((s, i));
-    }
-    tokens
-}
-
-fn token_span(source: &[u8], loc: Loc, index: usize) -> Span {
-    let tokens = tokens_of_line(source, loc);
-    match tokens.get(index) {
-        Some(&(s, e)) => Span {
-            line: loc.line,
-            col: s as u32 + 1,
-            len: (e - s) as u32,
-        },
-        None => {
-            let end = tokens.last().map_or(0, |&(_, e)| e);
-            Span {
-                line: loc.line,
-                col: end as u32 + 2,
-                len: 1,
-            }
+            (None, _) => self.token_span(loc, 0),
         }
     }
 }

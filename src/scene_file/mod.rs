@@ -4,10 +4,11 @@
 
 pub mod desc;
 pub mod diagnostics;
+pub mod lexer;
 mod numbers;
 pub mod parser;
 
-pub use desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc};
-pub use diagnostics::{Diagnostic, Diagnostics, Severity, Span};
+pub use desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
+pub use diagnostics::{Diagnostic, Diagnostics, FileId, Severity, Sources, Span};
 pub use numbers::{parse_f32, parse_int, NumError};
 pub use parser::parse;

@@ -4,8 +4,9 @@
 //! tab and carriage return (so CRLF files parse); a token starting with `#` begins a comment
 //! that runs to the end of the line.
 
-use super::desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc};
-use super::diagnostics::{Diagnostic, Diagnostics, Span};
+use super::desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
+use super::diagnostics::{Diagnostic, Diagnostics, FileId, Span};
+use super::lexer::{is_space, Tokens};
 use super::numbers::{parse_f32, parse_int, NumError};
 use crate::math::Vec3;
 use rayon::prelude::*;
@@ -75,11 +76,6 @@ fn lookup(word: &[u8]) -> Option<usize> {
 /// Errors beyond this many are counted but not kept.
 pub const MAX_ERRORS: usize = 50;
 
-#[inline]
-pub(crate) fn is_space(b: u8) -> bool {
-    matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c')
-}
-
 /// Parses a whole scene file. Parsing never stops at the first problem: each bad line is
 /// reported and skipped, and the rest of the file is still read.
 pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
@@ -90,8 +86,10 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             source.len()
         )));
         let desc = SceneDesc {
-            file_name: file_name.to_string(),
-            source,
+            files: vec![SourceFile {
+                name: file_name.to_string(),
+                text: source,
+            }],
             commands: Vec::new(),
         };
         return (desc, diags);
@@ -172,8 +170,10 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
     }
     (
         SceneDesc {
-            file_name: file_name.to_string(),
-            source,
+            files: vec![SourceFile {
+                name: file_name.to_string(),
+                text: source,
+            }],
             commands,
         },
         diags,
@@ -222,12 +222,13 @@ fn parse_range(
         let rest = &src[line_start..end];
         let len = memchr_newline(rest);
         let loc = Loc {
+            file: FileId::SCENE,
             line: line_no,
             line_start: line_start as u32,
         };
         let mut p = LineParser {
             line: &rest[..len],
-            pos: 0,
+            tokens: Tokens::new(&rest[..len]),
             loc,
             diags: &mut diags,
             failed: false,
@@ -264,7 +265,7 @@ fn memchr_newline(s: &[u8]) -> usize {
 
 struct LineParser<'a, 'd> {
     line: &'a [u8],
-    pos: usize,
+    tokens: Tokens<'a>,
     loc: Loc,
     diags: &'d mut Diagnostics,
     failed: bool,
@@ -276,26 +277,14 @@ struct LineParser<'a, 'd> {
 }
 
 impl<'a> LineParser<'a, '_> {
+    #[inline]
     fn next_token(&mut self) -> Option<(usize, usize)> {
-        let line = self.line;
-        let mut i = self.pos;
-        while i < line.len() && is_space(line[i]) {
-            i += 1;
-        }
-        if i >= line.len() || line[i] == b'#' {
-            self.pos = line.len();
-            return None;
-        }
-        let start = i;
-        while i < line.len() && !is_space(line[i]) {
-            i += 1;
-        }
-        self.pos = i;
-        Some((start, i))
+        self.tokens.next()
     }
 
     fn span(&self, (s, e): (usize, usize)) -> Span {
         Span {
+            file: self.loc.file,
             line: self.loc.line,
             col: s as u32 + 1,
             len: (e - s) as u32,
@@ -341,6 +330,7 @@ impl<'a> LineParser<'a, '_> {
                 let found = self.index;
                 let end = self.line.len() - trailing_space(self.line);
                 let span = Span {
+                    file: self.loc.file,
                     line: self.loc.line,
                     col: end as u32 + 1,
                     len: 1,
@@ -631,6 +621,7 @@ mod tests {
         assert_eq!(
             d.token_span(d.commands[1].loc, 4),
             Span {
+                file: FileId::SCENE,
                 line: 3,
                 col: 16,
                 len: 1
