@@ -3,12 +3,16 @@
 
 use crate::math::{Ray, Vec3};
 
+/// A pinhole camera: the eye and an orthonormal frame (`w` points backwards, away from the view).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// The eye.
     pub eye: Vec3,
     /// Right, up and backward: a right-handed orthonormal frame, looking down `-w`.
     pub u: Vec3,
+    /// Up, perpendicular to the view direction.
     pub v: Vec3,
+    /// Backwards: from the point looked at toward the eye.
     pub w: Vec3,
     /// tan(fovy / 2).
     pub tan_half_fovy: f32,
@@ -17,12 +21,16 @@ pub struct Camera {
 /// Why a camera cannot be built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CameraError {
+    /// The eye is the point looked at.
     EyeAtTarget,
+    /// Up is zero or parallel to the view direction.
     UpParallelToView,
+    /// The field of view is not strictly between 0 and 180 degrees.
     FieldOfView,
 }
 
 impl Camera {
+    /// The camera of `camera from at up fovy` (`fovy` in degrees); `up` is made perpendicular.
     pub fn look_at(
         eye: Vec3,
         target: Vec3,

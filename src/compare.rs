@@ -3,15 +3,19 @@
 
 use image::RgbImage;
 
+/// The per-pixel differences of two images of the same size, as a histogram.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Comparison {
+    /// Width of both images.
     pub width: u32,
+    /// Height of both images.
     pub height: u32,
     /// `histogram[d]`: how many pixels have a largest channel difference of exactly `d`.
     pub histogram: [u64; 256],
 }
 
 impl Comparison {
+    /// Pixels compared.
     pub fn pixels(&self) -> u64 {
         u64::from(self.width) * u64::from(self.height)
     }
@@ -26,6 +30,7 @@ impl Comparison {
         100.0 * self.count_over(level) as f64 / self.pixels().max(1) as f64
     }
 
+    /// The largest per-pixel difference, in levels.
     pub fn max_difference(&self) -> u8 {
         self.histogram.iter().rposition(|&c| c > 0).unwrap_or(0) as u8
     }

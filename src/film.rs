@@ -2,15 +2,19 @@
 
 use crate::math::Vec3;
 
+/// The image as it renders: one linear RGB colour a pixel, row by row from the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
+    /// Pixels across.
     pub width: u32,
+    /// Pixels down.
     pub height: u32,
     /// Row-major from the top-left corner.
     pub pixels: Vec<Vec3>,
 }
 
 impl Film {
+    /// A black film.
     pub fn new(width: u32, height: u32) -> Self {
         Film {
             width,
@@ -19,6 +23,7 @@ impl Film {
         }
     }
 
+    /// Pixel `(x, y)`, `(0, 0)` at the top left.
     pub fn get(&self, x: u32, y: u32) -> Vec3 {
         self.pixels[y as usize * self.width as usize + x as usize]
     }
@@ -50,6 +55,7 @@ pub fn quantize(c: f32) -> u8 {
     unsafe { (c * 255.0).to_int_unchecked::<u8>() }
 }
 
+/// A colour in 8-bit levels, as the course's reference renderer quantizes: clamped to [0, 1], scaled by 255 and truncated.
 #[inline]
 pub fn to_bytes(c: Vec3) -> [u8; 3] {
     [quantize(c.x), quantize(c.y), quantize(c.z)]

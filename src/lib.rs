@@ -11,6 +11,7 @@
 
 // `!(x > 0.0)` is how this code rejects NaN along with the out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+#![warn(missing_docs)]
 
 pub mod accel;
 pub mod build;

@@ -3,17 +3,23 @@
 
 use crate::math::Vec3;
 
+/// A light of the Whitted model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
+    /// A point light, dimmed by its attenuation.
     Point {
+        /// Where, in world space.
         position: Vec3,
+        /// Its colour.
         color: Vec3,
         /// Constant, linear and quadratic coefficients, as given by `attenuation`.
         attenuation: Vec3,
     },
+    /// A light from a direction, at infinity.
     Directional {
         /// Unit vector pointing towards the light.
         direction: Vec3,
+        /// Its colour.
         color: Vec3,
     },
 }
@@ -30,6 +36,7 @@ pub struct LightSample {
 }
 
 impl Light {
+    /// The light as seen from `p`: direction toward it, distance and incoming colour.
     #[inline]
     pub fn sample(&self, p: Vec3) -> LightSample {
         match *self {

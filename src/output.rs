@@ -11,32 +11,45 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// An image file format, chosen by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ImageFormat {
+    /// PNG (`.png`).
     Png,
+    /// Binary PPM, P6 (`.ppm`).
     Ppm,
+    /// Truevision TGA (`.tga`).
     Tga,
 }
 
+/// Why an image could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
+    /// The extension names no format Glint writes.
     #[error("cannot tell the image format of '{0}': use a .png, .ppm or .tga file name")]
     UnknownExtension(PathBuf),
+    /// Reading or writing the file failed.
     #[error("cannot write '{path}': {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The system's error.
         #[source]
         source: std::io::Error,
     },
+    /// Encoding the image failed.
     #[error("cannot encode '{path}': {source}")]
     Encode {
+        /// The file.
         path: PathBuf,
+        /// The encoder's error.
         #[source]
         source: image::ImageError,
     },
 }
 
 impl ImageFormat {
+    /// The format an output path's extension names.
     pub fn from_path(path: &Path) -> Result<Self, OutputError> {
         let ext = path
             .extension()

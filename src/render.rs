@@ -11,11 +11,15 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// Tiles are this many pixels square (bands of this many rows go to the threads).
 pub const TILE: u32 = 16;
 
+/// What to render and how.
 #[derive(Clone, Copy, Debug)]
 pub struct RenderOptions<'a> {
+    /// Pixels across.
     pub width: u32,
+    /// Pixels down.
     pub height: u32,
     /// Worker threads; 0 means the current rayon pool (by default one thread per core).
     pub threads: usize,
@@ -25,9 +29,12 @@ pub struct RenderOptions<'a> {
     pub cancel: Option<&'a AtomicBool>,
 }
 
+/// What a render gives back.
 #[derive(Clone, Debug)]
 pub struct RenderOutput {
+    /// The image.
     pub film: Film,
+    /// The rays traced, by kind.
     pub counters: RayCounters,
     /// True when the cancel flag stopped the render before every pixel was done.
     pub interrupted: bool,

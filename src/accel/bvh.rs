@@ -10,27 +10,33 @@ use std::mem::MaybeUninit;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(32))]
 pub struct Node {
+    /// Box minimum.
     pub min: [f32; 3],
     /// Inner node: index of the right child. Leaf: index of the first primitive.
     pub offset: u32,
+    /// Box maximum.
     pub max: [f32; 3],
     /// Number of primitives; 0 for an inner node.
     pub count: u32,
 }
 
 impl Node {
+    /// The node's box.
     pub fn aabb(&self) -> Aabb {
         Aabb::new(Vec3::from(self.min), Vec3::from(self.max))
     }
 
+    /// Whether it is a leaf (`count > 0`).
     #[inline]
     pub fn is_leaf(&self) -> bool {
         self.count > 0
     }
 }
 
+/// A binary BVH over primitive boxes.
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
+    /// The nodes, depth first; the root is node 0.
     pub nodes: Vec<Node>,
     /// `order[i]` is the index, among the boxes the BVH was built from, of the `i`-th primitive
     /// in leaf order.
@@ -40,10 +46,15 @@ pub struct Bvh {
 /// Figures `--stats` prints about a BVH.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BvhStats {
+    /// Nodes in all.
     pub nodes: usize,
+    /// Leaves.
     pub leaves: usize,
+    /// Levels below the root, the deepest leaf's.
     pub max_depth: usize,
+    /// Mean primitives a leaf.
     pub mean_leaf_size: f64,
+    /// Most primitives in a leaf.
     pub max_leaf_size: usize,
     /// The SAH cost of the tree relative to the root area, with the costs used to build it.
     pub sah_cost: f64,
@@ -83,10 +94,12 @@ pub struct LeafPolicy {
     /// Largest leaf the SAH may choose (a leaf can only be bigger when its primitives cannot be
     /// told apart).
     pub max: usize,
+    /// How many primitives the SAH counts as one (4: a leaf of up to four costs one test).
     pub width: usize,
 }
 
 impl LeafPolicy {
+    /// One primitive at a time, leaves of up to four.
     pub const SCALAR: LeafPolicy = LeafPolicy {
         max: MAX_LEAF,
         width: 1,
@@ -237,6 +250,7 @@ impl Bvh {
         }
     }
 
+    /// The box around every primitive.
     pub fn bounds(&self) -> Aabb {
         self.nodes.first().map_or(Aabb::EMPTY, Node::aabb)
     }
@@ -314,6 +328,7 @@ impl Bvh {
         Ok(())
     }
 
+    /// The tree's figures.
     pub fn stats(&self) -> BvhStats {
         let mut leaves = 0;
         let mut prims = 0;

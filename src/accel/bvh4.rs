@@ -10,6 +10,7 @@ use std::mem::MaybeUninit;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub struct Node4 {
+    /// Children's boxes: row `2k` the minima along axis `k`, row `2k + 1` the maxima, column `i` child `i`.
     pub bounds: [[f32; 4]; 6],
     /// Inner child: its node index. Leaf child: its first primitive.
     pub child: [u32; 4],
@@ -43,6 +44,7 @@ impl Node4 {
         self.count[slot] = count;
     }
 
+    /// The box of child `slot`.
     pub fn child_bounds(&self, slot: usize) -> Aabb {
         let b = &self.bounds;
         Aabb::new(
@@ -51,13 +53,16 @@ impl Node4 {
         )
     }
 
+    /// Whether child `slot` holds anything.
     pub fn is_used(&self, slot: usize) -> bool {
         self.child[slot] != EMPTY
     }
 }
 
+/// A 4-wide BVH: what the walks traverse.
 #[derive(Clone, Debug, Default)]
 pub struct Bvh4 {
+    /// The nodes; the root is node 0, children come after their parent.
     pub nodes: Vec<Node4>,
     bounds: Aabb,
 }
@@ -176,6 +181,7 @@ impl Bvh4 {
         deepest
     }
 
+    /// The box around everything in the tree.
     pub fn bounds(&self) -> Aabb {
         self.bounds
     }
@@ -430,6 +436,7 @@ impl Bvh4 {
         }
     }
 
+    /// The tree's figures.
     pub fn stats(&self) -> BvhStats {
         let root_area = f64::from(self.bounds.half_area()).max(f64::MIN_POSITIVE);
         let (mut leaves, mut prims, mut max_leaf, mut max_depth) = (0usize, 0usize, 0usize, 0usize);

@@ -13,7 +13,9 @@ pub use triangle4::{Ray4, Triangle4};
 
 use crate::math::{Aabb, Interval, Ray, Vec3};
 
+/// A shape the BVH code can bound (and a brute-force test can intersect).
 pub trait Surface: Copy + Send + Sync {
+    /// The shape's axis-aligned box.
     fn bounds(&self) -> Aabb;
 
     /// The ray parameter and surface coordinates `(t, u, v)` of the nearest hit inside `range`

@@ -5,6 +5,7 @@
 use crate::math::{Aabb, Interval, Mat3, Mat4, Ray, Vec3};
 use glam::{Affine3A, Vec3A};
 
+/// A sphere under a transform (so an ellipsoid in general), stored as the map from world space to its unit sphere.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
     /// World space to the unit sphere's space.
@@ -47,6 +48,7 @@ impl Sphere {
         })
     }
 
+    /// The box around the transformed sphere.
     pub fn bounds(&self) -> Aabb {
         self.bounds
     }

@@ -2,10 +2,14 @@
 
 use crate::math::{Aabb, Interval, Ray, Vec3};
 
+/// A triangle as a vertex and two edges (what Möller–Trumbore wants).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Triangle {
+    /// The first vertex.
     pub p0: Vec3,
+    /// Second vertex minus first.
     pub e1: Vec3,
+    /// Third vertex minus first.
     pub e2: Vec3,
 }
 
@@ -19,10 +23,12 @@ impl Triangle {
         }
     }
 
+    /// The three vertices.
     pub fn vertices(&self) -> [Vec3; 3] {
         [self.p0, self.p0 + self.e1, self.p0 + self.e2]
     }
 
+    /// The triangle's box.
     pub fn bounds(&self) -> Aabb {
         Aabb::from_points(&self.vertices())
     }

@@ -5,6 +5,7 @@
 use super::Triangle;
 use crate::math::{Ray, Vec3, Vec4};
 
+/// Four triangles side by side, component by component, for one 4-wide test (a "pack").
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
 pub struct Triangle4 {
@@ -38,6 +39,7 @@ pub struct Ray4 {
 }
 
 impl Ray4 {
+    /// The ray in the layout the 4-wide test reads.
     #[inline(always)]
     pub fn new(r: &Ray) -> Self {
         Ray4 {

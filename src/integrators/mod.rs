@@ -11,16 +11,21 @@ use crate::scene::{Hit, Scene};
 /// Counts of rays traced, by kind, for `--stats` and the summary line.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RayCounters {
+    /// Camera rays.
     pub camera: u64,
+    /// Shadow rays.
     pub shadow: u64,
+    /// Mirror rays.
     pub reflection: u64,
 }
 
 impl RayCounters {
+    /// All rays.
     pub fn total(&self) -> u64 {
         self.camera + self.shadow + self.reflection
     }
 
+    /// Adds another set of counts.
     pub fn add(&mut self, o: &RayCounters) {
         self.camera += o.camera;
         self.shadow += o.shadow;
@@ -28,6 +33,7 @@ impl RayCounters {
     }
 }
 
+/// What a camera ray is worth: the seam between the render loop and a shading model.
 pub trait Integrator: Sync {
     /// The colour seen along camera ray `ray` (unit direction), whose nearest hit in front of the
     /// camera is `hit` (the render loop finds camera hits four at a time).

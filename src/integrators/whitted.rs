@@ -19,6 +19,7 @@ use crate::materials::Material;
 use crate::math::{reflect, Interval, Ray, Vec3, RAY_EPSILON};
 use crate::scene::{Hit, Scene, SurfacePoint};
 
+/// The course's renderer: Blinn-Phong shading, hard shadows and recursive mirror reflection weighted by `specular`.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Whitted {
     /// Add mirror reflections in floating point rather than in 8-bit levels.

@@ -6,7 +6,9 @@ use super::Vec3;
 /// point gives that point's box.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// The minimum corner.
     pub min: Vec3,
+    /// The maximum corner.
     pub max: Vec3,
 }
 
@@ -17,21 +19,25 @@ impl Default for Aabb {
 }
 
 impl Aabb {
+    /// The empty box (`min > max`), which `union` and `grow` treat as nothing.
     pub const EMPTY: Aabb = Aabb {
         min: Vec3::splat(f32::INFINITY),
         max: Vec3::splat(f32::NEG_INFINITY),
     };
 
+    /// The box from `min` to `max`.
     #[inline]
     pub fn new(min: Vec3, max: Vec3) -> Self {
         Aabb { min, max }
     }
 
+    /// The smallest box holding `points`.
     #[inline]
     pub fn from_points(points: &[Vec3]) -> Self {
         points.iter().fold(Self::EMPTY, |b, &p| b.grow(p))
     }
 
+    /// The box grown to hold `p`.
     #[inline]
     pub fn grow(self, p: Vec3) -> Self {
         Aabb {
@@ -40,6 +46,7 @@ impl Aabb {
         }
     }
 
+    /// The smallest box holding both.
     #[inline]
     pub fn union(self, o: Aabb) -> Self {
         Aabb {
@@ -48,16 +55,19 @@ impl Aabb {
         }
     }
 
+    /// Whether the box holds nothing (`min > max` on some axis).
     #[inline]
     pub fn is_empty(&self) -> bool {
         self.min.x > self.max.x || self.min.y > self.max.y || self.min.z > self.max.z
     }
 
+    /// The centre.
     #[inline]
     pub fn center(&self) -> Vec3 {
         0.5 * (self.min + self.max)
     }
 
+    /// `max - min`.
     #[inline]
     pub fn extent(&self) -> Vec3 {
         self.max - self.min
@@ -73,6 +83,7 @@ impl Aabb {
         e.x * e.y + e.y * e.z + e.z * e.x
     }
 
+    /// Whether `o` lies inside (boundaries included).
     #[inline]
     pub fn contains_box(&self, o: &Aabb) -> bool {
         o.min.cmpge(self.min).all() && o.max.cmple(self.max).all()

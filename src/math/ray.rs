@@ -6,16 +6,20 @@ use super::Vec3;
 /// measured in units of `dir`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ray {
+    /// Where it starts.
     pub origin: Vec3,
+    /// Its direction (not necessarily unit).
     pub dir: Vec3,
 }
 
 impl Ray {
+    /// The ray from `origin` along `dir`.
     #[inline]
     pub fn new(origin: Vec3, dir: Vec3) -> Self {
         Ray { origin, dir }
     }
 
+    /// The point at parameter `t`.
     #[inline]
     pub fn at(&self, t: f32) -> Vec3 {
         self.origin + t * self.dir
@@ -25,11 +29,14 @@ impl Ray {
 /// The open range `(min, max)` of ray parameters a query accepts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interval {
+    /// The lower end (exclusive).
     pub min: f32,
+    /// The upper end (exclusive).
     pub max: f32,
 }
 
 impl Interval {
+    /// The interval `(min, max)`.
     #[inline]
     pub const fn new(min: f32, max: f32) -> Self {
         Interval { min, max }
@@ -38,6 +45,7 @@ impl Interval {
     /// Everything in front of the origin.
     pub const POSITIVE: Interval = Interval::new(0.0, f32::INFINITY);
 
+    /// Whether `min < t < max`.
     #[inline]
     pub fn contains(&self, t: f32) -> bool {
         t > self.min && t < self.max

@@ -6,7 +6,9 @@ use super::{Mat3, Mat4, Vec3};
 /// A transform and its inverse. Normals go through the inverse transpose of the linear part.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
+    /// Object space to world space.
     pub world_from_object: Mat4,
+    /// World space to object space.
     pub object_from_world: Mat4,
 }
 
@@ -17,6 +19,7 @@ impl Default for Transform {
 }
 
 impl Transform {
+    /// No change.
     pub const IDENTITY: Transform = Transform {
         world_from_object: Mat4::IDENTITY,
         object_from_world: Mat4::IDENTITY,
@@ -38,11 +41,13 @@ impl Transform {
         })
     }
 
+    /// A point from object space to world space.
     #[inline]
     pub fn point(&self, p: Vec3) -> Vec3 {
         self.world_from_object.transform_point3(p)
     }
 
+    /// A direction from object space to world space.
     #[inline]
     pub fn vector(&self, v: Vec3) -> Vec3 {
         self.world_from_object.transform_vector3(v)

@@ -19,18 +19,23 @@ use crate::math::{Aabb, Interval, Ray, Vec3};
 /// Per-primitive data needed only for shading.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PrimInfo {
+    /// Index into `Scene::materials`.
     pub material: u32,
     /// Index into `Scene::vertex_normals`, or `FLAT` for a face-normal primitive.
     pub normals: u32,
 }
 
 impl PrimInfo {
+    /// `normals` of a primitive shaded with its geometric normal.
     pub const FLAT: u32 = u32::MAX;
 }
 
+/// Which set a hit primitive is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
+    /// `Scene::triangles`.
     Triangle,
+    /// `Scene::spheres`.
     Sphere,
 }
 
@@ -38,28 +43,41 @@ pub enum Kind {
 /// primitive needs to rebuild its normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
+    /// The ray parameter of the hit.
     pub t: f32,
+    /// The set the primitive is in.
     pub kind: Kind,
     /// Index within the primitive's group.
     pub index: u32,
+    /// Barycentric coordinate of a triangle's second vertex (0 for spheres).
     pub u: f32,
+    /// Barycentric coordinate of a triangle's third vertex (0 for spheres).
     pub v: f32,
 }
 
+/// A render-ready scene: world-space shapes under their BVHs, shading data, lights, camera and
+/// the image settings.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// Image width in pixels (the scene's `size`).
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
     /// How many times a ray may be reflected: 0 means camera rays only. `maxdepth` counts the
     /// rays of a path with the camera ray, so this is one less: the course's reference images
     /// show 4 mirror bounces for the default `maxdepth 5`.
     pub max_bounces: u32,
+    /// The camera.
     pub camera: Camera,
+    /// Every triangle, under one BVH.
     pub triangles: Triangles,
+    /// Every sphere and ellipsoid, under one BVH.
     pub spheres: Spheres,
     /// World-space vertex normals of `trinormal` triangles.
     pub vertex_normals: Vec<[Vec3; 3]>,
+    /// The distinct materials, indexed by `PrimInfo::material`.
     pub materials: Vec<Material>,
+    /// The lights, in file order.
     pub lights: Vec<Light>,
     /// The scene's own `output` file name, if it gave one.
     pub output: Option<String>,
@@ -90,17 +108,21 @@ impl Hit {
 /// Everything the shading code needs about a hit.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfacePoint {
+    /// The hit point.
     pub p: Vec3,
     /// Unit shading normal, on the shape's outward side (not flipped towards the ray).
     pub n: Vec3,
+    /// Index into `Scene::materials`.
     pub material: u32,
 }
 
 impl Scene {
+    /// The box around every primitive.
     pub fn bounds(&self) -> Aabb {
         self.triangles.bounds().union(self.spheres.bounds())
     }
 
+    /// Triangles and spheres together.
     pub fn primitive_count(&self) -> usize {
         self.triangles.len() + self.spheres.len()
     }

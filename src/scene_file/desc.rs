@@ -6,63 +6,108 @@ use super::diagnostics::{FileId, Sources, Span};
 use super::lexer::{line_from, Tokens};
 use crate::math::Vec3;
 
-/// One command of the scene file, with its arguments already converted to numbers.
+/// One command of the scene file, with its arguments already converted to numbers. Each
+/// variant is the command of the same name; `docs/scene-format.md` gives their meaning.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CommandKind {
+    /// `size width height`: the image size in pixels.
     Size {
+        /// Pixels across.
         width: i64,
+        /// Pixels down.
         height: i64,
     },
+    /// `maxdepth n`: rays in a path, the camera ray included.
     MaxDepth(i64),
+    /// `output filename`.
     Output(String),
-    /// Boxed: the largest variant, and there is one a file, while there are millions of others.
+    /// `camera from at up fovy`. Boxed: the largest variant, and there is one a file, while
+    /// there are millions of others.
     Camera(Box<CameraDesc>),
+    /// `sphere x y z radius`, under the current transform.
     Sphere {
+        /// Centre, in object space.
         center: Vec3,
+        /// Radius, in object space.
         radius: f32,
     },
+    /// `maxverts n`: the declared size of the vertex pile.
     MaxVerts(i64),
+    /// `maxvertnorms n`: the declared size of the vertex-with-normal pile.
     MaxVertNorms(i64),
+    /// `vertex x y z`: a vertex for `tri`.
     Vertex(Vec3),
+    /// `vertexnormal x y z nx ny nz`: a vertex with a normal, for `trinormal`.
     VertexNormal {
+        /// Position, in object space.
         position: Vec3,
+        /// Normal, in object space (not necessarily unit).
         normal: Vec3,
     },
+    /// `tri a b c`: a flat triangle of three `vertex` entries (0-based).
     Tri([i64; 3]),
+    /// `trinormal a b c`: a smooth triangle of three `vertexnormal` entries (0-based).
     TriNormal([i64; 3]),
+    /// `translate x y z`: right-multiplies the current transform.
     Translate(Vec3),
+    /// `rotate x y z angle`: right-multiplies the current transform.
     Rotate {
+        /// The axis (not necessarily unit).
         axis: Vec3,
+        /// Counter-clockwise, in degrees.
         degrees: f32,
     },
+    /// `scale x y z`: right-multiplies the current transform.
     Scale(Vec3),
+    /// `pushTransform`: saves the current transform.
     PushTransform,
+    /// `popTransform`: restores the last saved transform.
     PopTransform,
+    /// `directional x y z r g b`: a light from direction `(x, y, z)` (toward the light).
     Directional {
+        /// Toward the light, under the current transform.
         direction: Vec3,
+        /// Its colour.
         color: Vec3,
     },
+    /// `point x y z r g b`: a point light.
     Point {
+        /// Where, under the current transform.
         position: Vec3,
+        /// Its colour.
         color: Vec3,
     },
+    /// `attenuation constant linear quadratic`, for the point lights that follow.
     Attenuation {
+        /// Constant term.
         constant: f32,
+        /// Term linear in the distance.
         linear: f32,
+        /// Term quadratic in the distance.
         quadratic: f32,
     },
+    /// `ambient r g b` (material state).
     Ambient(Vec3),
+    /// `diffuse r g b` (material state).
     Diffuse(Vec3),
+    /// `specular r g b` (material state; also weights mirror reflection).
     Specular(Vec3),
+    /// `shininess s` (material state).
     Shininess(f32),
+    /// `emission r g b` (material state).
     Emission(Vec3),
 }
 
+/// The arguments of `camera`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CameraDesc {
+    /// The eye.
     pub from: Vec3,
+    /// The point looked at.
     pub at: Vec3,
+    /// Up (need not be perpendicular to the view direction).
     pub up: Vec3,
+    /// Vertical field of view, in degrees.
     pub fovy: f32,
 }
 

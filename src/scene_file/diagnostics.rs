@@ -179,7 +179,9 @@ pub fn line_text(source: &[u8], line: u32) -> Option<&[u8]> {
 /// are only counted, in `hidden_errors`.
 #[derive(Clone, Debug, Default)]
 pub struct Diagnostics {
+    /// The diagnostics kept, in order.
     pub items: Vec<Diagnostic>,
+    /// Errors counted past the cap, not kept.
     pub hidden_errors: usize,
 }
 

@@ -2,9 +2,12 @@
 //! such as `+2`, `.5`, `-1e-3`. Floats take a fast exact path for the common short forms and fall
 //! back to the standard library's correctly rounded parser otherwise.
 
+/// Why a token is not an acceptable number.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NumError {
+    /// It is not a number at all.
     NotANumber,
+    /// It is not a whole number.
     NotAnInteger,
     /// `nan`, `inf` and the like.
     NonFinite,
