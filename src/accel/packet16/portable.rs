@@ -17,18 +17,19 @@ fn map2(a: [f32; 16], b: [f32; 16], f: impl Fn(f32, f32) -> f32) -> Portable {
     Portable(std::array::from_fn(|i| f(a[i], b[i])))
 }
 
+/// A lane mask: all ones (`-1`) in a lane that is set, zero elsewhere, as SIMD compares make
+/// them, so that the loops over masks vectorise.
+#[derive(Clone, Copy)]
+pub(super) struct Mask([i32; 16]);
+
 #[inline(always)]
-fn cmp(a: [f32; 16], b: [f32; 16], f: impl Fn(f32, f32) -> bool) -> u16 {
-    let mut m = 0u16;
-    for i in 0..16 {
-        m |= u16::from(f(a[i], b[i])) << i;
-    }
-    m
+fn cmp(a: [f32; 16], b: [f32; 16], f: impl Fn(f32, f32) -> bool) -> Mask {
+    Mask(std::array::from_fn(|i| -i32::from(f(a[i], b[i]))))
 }
 
 impl Lanes for Portable {
     type Cpu = Anywhere;
-    type M = u16;
+    type M = Mask;
     type I = [u32; 16];
     #[inline(always)]
     fn splat(_: Anywhere, x: f32) -> Self {
@@ -39,8 +40,8 @@ impl Lanes for Portable {
         Portable(*a)
     }
     #[inline(always)]
-    fn mask(_: Anywhere, bits: u16) -> u16 {
-        bits
+    fn mask(_: Anywhere, bits: u16) -> Mask {
+        Mask(std::array::from_fn(|i| -i32::from(bits >> i & 1 == 1)))
     }
     #[inline(always)]
     fn isplat(_: Anywhere, x: u32) -> [u32; 16] {
@@ -75,14 +76,9 @@ impl Lanes for Portable {
         Portable(self.0.map(|x| -x))
     }
     #[inline(always)]
-    fn next_up_where(self, m: u16) -> Self {
+    fn next_up_where(self, m: Mask) -> Self {
         Portable(std::array::from_fn(|i| {
-            let x = self.0[i];
-            if m >> i & 1 == 1 {
-                f32::from_bits(x.to_bits() + 1)
-            } else {
-                x
-            }
+            f32::from_bits(self.0[i].to_bits().wrapping_sub(m.0[i] as u32))
         }))
     }
     #[inline(always)]
@@ -94,53 +90,54 @@ impl Lanes for Portable {
         map2(self.0, o.0, |a, b| if a > b { a } else { b })
     }
     #[inline(always)]
-    fn le(self, o: Self) -> u16 {
+    fn le(self, o: Self) -> Mask {
         cmp(self.0, o.0, |a, b| a <= b)
     }
     #[inline(always)]
-    fn lt(self, o: Self) -> u16 {
+    fn lt(self, o: Self) -> Mask {
         cmp(self.0, o.0, |a, b| a < b)
     }
     #[inline(always)]
-    fn ge(self, o: Self) -> u16 {
+    fn ge(self, o: Self) -> Mask {
         cmp(self.0, o.0, |a, b| a >= b)
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> u16 {
+    fn gt(self, o: Self) -> Mask {
         cmp(self.0, o.0, |a, b| a > b)
     }
     #[inline(always)]
-    fn eq(self, o: Self) -> u16 {
+    fn eq(self, o: Self) -> Mask {
         cmp(self.0, o.0, |a, b| a == b)
     }
     #[inline(always)]
-    fn ne(self, o: Self) -> u16 {
+    fn ne(self, o: Self) -> Mask {
         cmp(self.0, o.0, |a, b| a != b)
     }
     #[inline(always)]
-    fn nlt(self, o: Self) -> u16 {
+    fn nlt(self, o: Self) -> Mask {
         cmp(self.0, o.0, |a, b| !(a < b))
     }
     #[inline(always)]
-    fn and(a: u16, b: u16) -> u16 {
-        a & b
+    fn and(a: Mask, b: Mask) -> Mask {
+        Mask(std::array::from_fn(|i| a.0[i] & b.0[i]))
     }
     #[inline(always)]
-    fn or(a: u16, b: u16) -> u16 {
-        a | b
+    fn or(a: Mask, b: Mask) -> Mask {
+        Mask(std::array::from_fn(|i| a.0[i] | b.0[i]))
     }
     #[inline(always)]
-    fn bits(m: u16) -> u16 {
-        m
+    fn bits(m: Mask) -> u16 {
+        let mut out = 0u16;
+        for i in 0..16 {
+            out |= ((m.0[i] as u32 >> 31) as u16) << i;
+        }
+        out
     }
     #[inline(always)]
-    fn select(m: u16, a: Self, b: Self) -> Self {
+    fn select(m: Mask, a: Self, b: Self) -> Self {
         Portable(std::array::from_fn(|i| {
-            if m >> i & 1 == 1 {
-                a.0[i]
-            } else {
-                b.0[i]
-            }
+            let k = m.0[i] as u32;
+            f32::from_bits((a.0[i].to_bits() & k) | (b.0[i].to_bits() & !k))
         }))
     }
     #[inline(always)]
@@ -148,16 +145,18 @@ impl Lanes for Portable {
         self.0[i]
     }
     #[inline(always)]
-    fn iselect(m: u16, a: [u32; 16], b: [u32; 16]) -> [u32; 16] {
-        std::array::from_fn(|i| if m >> i & 1 == 1 { a[i] } else { b[i] })
+    fn iselect(m: Mask, a: [u32; 16], b: [u32; 16]) -> [u32; 16] {
+        std::array::from_fn(|i| {
+            let k = m.0[i] as u32;
+            (a[i] & k) | (b[i] & !k)
+        })
     }
     #[inline(always)]
-    fn igt(m: u16, a: [u32; 16], b: [u32; 16]) -> u16 {
-        let mut out = 0u16;
-        for i in 0..16 {
-            out |= u16::from(a[i] > b[i]) << i;
-        }
-        m & out
+    fn igt(m: Mask, a: [u32; 16], b: [u32; 16]) -> Mask {
+        // Signed, as the AVX2 version: the lanes that matter hold indices below 2^31.
+        Mask(std::array::from_fn(|i| {
+            m.0[i] & -i32::from((a[i] as i32) > (b[i] as i32))
+        }))
     }
     #[inline(always)]
     fn istore(a: [u32; 16], out: &mut [u32; 16]) {
