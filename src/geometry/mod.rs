@@ -1,7 +1,8 @@
 //! Shapes: triangles and (transformed) spheres, one file each. The scene keeps each kind in its
 //! own group, with its own BVH, so that a leaf holds one kind of shape stored densely (36 bytes
 //! a triangle) and the inner loop never branches on the kind. `Surface` is the small interface
-//! such a group needs.
+//! such a group needs. The same tests, sixteen rays at a time, are in `accel/packet16/leaves.rs`:
+//! operation for operation the ones here, so that a packet's lane gets a single ray's answer.
 
 mod sphere;
 mod triangle;
