@@ -27,31 +27,45 @@ pub enum CameraError {
     UpParallelToView,
     /// The field of view is not strictly between 0 and 180 degrees.
     FieldOfView,
+    /// A coordinate is beyond `Camera::MAX_COORDINATE`.
+    TooFar,
 }
 
 impl Camera {
+    /// The largest coordinate of the eye and the target: beyond it, the distances a ray
+    /// travels lose every digit in single precision.
+    pub const MAX_COORDINATE: f32 = 1e18;
+
     /// The camera of `camera from at up fovy` (`fovy` in degrees); `up` is made perpendicular.
+    /// The frame is worked out in double precision, so that a far eye or a huge `up` is judged
+    /// by its direction alone.
     pub fn look_at(
         eye: Vec3,
         target: Vec3,
         up: Vec3,
         fovy_degrees: f32,
     ) -> Result<Self, CameraError> {
-        let back = eye - target;
-        if !(back.length_squared() > 0.0) {
+        if eye.abs().max_element() > Self::MAX_COORDINATE
+            || target.abs().max_element() > Self::MAX_COORDINATE
+        {
+            return Err(CameraError::TooFar);
+        }
+        let (e, t, up64) = (eye.as_dvec3(), target.as_dvec3(), up.as_dvec3());
+        let back = e - t;
+        if !(back.length_squared() > 0.0) || eye == target {
             return Err(CameraError::EyeAtTarget);
         }
-        let w = back.normalize();
-        let side = up.cross(w);
-        if !(side.length_squared() > 1e-12 * up.length_squared().max(f32::MIN_POSITIVE))
-            || !(up.length_squared() > 0.0)
-        {
+        let w64 = back.normalize();
+        let up_dir = up64.normalize_or_zero();
+        let side = up_dir.cross(w64);
+        if !(side.length_squared() > 1e-12) {
             return Err(CameraError::UpParallelToView);
         }
         if !(fovy_degrees > 0.0 && fovy_degrees < 180.0) {
             return Err(CameraError::FieldOfView);
         }
-        let u = side.normalize();
+        let w = w64.as_vec3();
+        let u = side.normalize().as_vec3();
         let v = w.cross(u);
         Ok(Camera {
             eye,

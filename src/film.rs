@@ -28,10 +28,31 @@ impl Film {
         self.pixels[y as usize * self.width as usize + x as usize]
     }
 
+    /// A black film, or `None` when the memory for it cannot be had (instead of aborting).
+    pub fn try_new(width: u32, height: u32) -> Option<Self> {
+        let n = width as usize * height as usize;
+        let mut pixels = Vec::new();
+        pixels.try_reserve_exact(n).ok()?;
+        pixels.resize(n, Vec3::ZERO);
+        Some(Film {
+            width,
+            height,
+            pixels,
+        })
+    }
+
     /// 8-bit RGB, row-major from the top-left.
     pub fn to_rgb8(&self) -> Vec<u8> {
+        self.try_to_rgb8()
+            .expect("memory for the 8-bit copy of the image")
+    }
+
+    /// `to_rgb8`, or `None` when the memory for it cannot be had.
+    pub fn try_to_rgb8(&self) -> Option<Vec<u8>> {
         use rayon::prelude::*;
-        let mut out = vec![0u8; self.pixels.len() * 3];
+        let mut out = Vec::new();
+        out.try_reserve_exact(self.pixels.len() * 3).ok()?;
+        out.resize(self.pixels.len() * 3, 0u8);
         out.par_chunks_mut(3 * 4096)
             .zip(self.pixels.par_chunks(4096))
             .for_each(|(o, px)| {
@@ -39,7 +60,7 @@ impl Film {
                     o.copy_from_slice(&to_bytes(*p));
                 }
             });
-        out
+        Some(out)
     }
 }
 

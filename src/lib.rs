@@ -29,6 +29,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod scene_file;
+pub mod system;
 
 pub use build::BuildOptions;
 pub use scene::Scene;
@@ -38,15 +39,76 @@ use scene_file::{Diagnostic, Diagnostics, Sources};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-/// Reads a scene file. Directories, missing files and unreadable files are errors that name it.
+/// The largest scene file Glint reads (2 GiB: about 50 million triangles).
+pub const MAX_SCENE_BYTES: u64 = 2 << 30;
+/// The longest line a scene file may have (1 MiB; real lines are shorter than a hundred bytes).
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// Reads a scene file. Directories, missing and unreadable files are errors that name it; so is
+/// anything that cannot be a scene file, found as early as it shows: a file over
+/// `MAX_SCENE_BYTES`, a line over `MAX_LINE_BYTES`, a NUL byte (binary data). A stream that
+/// never ends (`/dev/zero`, `/dev/urandom`) is therefore refused after at most a megabyte or
+/// two, never read whole.
 pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let name = path.display();
     if path.is_dir() {
-        return Err(format!(
-            "'{}' is a directory, not a scene file",
-            path.display()
-        ));
+        return Err(format!("'{name}' is a directory, not a scene file"));
     }
-    std::fs::read(path).map_err(|e| format!("cannot read '{}': {e}", path.display()))
+    let mut file = std::fs::File::open(path).map_err(|e| format!("cannot read '{name}': {e}"))?;
+    let too_big = || {
+        format!(
+            "'{name}' is larger than {} GiB, the most a scene file may be",
+            MAX_SCENE_BYTES >> 30
+        )
+    };
+    let mut data = Vec::new();
+    if let Ok(m) = file.metadata() {
+        if m.is_file() {
+            if m.len() > MAX_SCENE_BYTES {
+                return Err(too_big());
+            }
+            data.try_reserve_exact(m.len() as usize)
+                .map_err(|_| format!("not enough memory to read '{name}' ({} bytes)", m.len()))?;
+        }
+    }
+    let mut chunk = vec![0u8; 1 << 20];
+    let (mut line, mut line_len) = (1u64, 0usize);
+    loop {
+        let n = match file.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(format!("cannot read '{name}': {e}")),
+        };
+        let part = &chunk[..n];
+        if let Some(at) = part.iter().position(|&b| b == 0) {
+            return Err(format!(
+                "'{name}' holds a NUL byte (at byte {}): it is binary data, not a scene file",
+                data.len() + at
+            ));
+        }
+        for piece in part.split_inclusive(|&b| b == b'\n') {
+            line_len += piece.len();
+            if line_len > MAX_LINE_BYTES {
+                return Err(format!(
+                    "line {line} of '{name}' is longer than {} MiB, the most a line may be: is it a scene file?",
+                    MAX_LINE_BYTES >> 20
+                ));
+            }
+            if piece.ends_with(b"\n") {
+                line += 1;
+                line_len = 0;
+            }
+        }
+        if (data.len() + n) as u64 > MAX_SCENE_BYTES {
+            return Err(too_big());
+        }
+        data.try_reserve(n)
+            .map_err(|_| format!("not enough memory to read '{name}'"))?;
+        data.extend_from_slice(part);
+    }
+    Ok(data)
 }
 
 /// What [`load`] gives back.
@@ -77,13 +139,22 @@ pub fn load(
 ) -> Loaded {
     let t0 = Instant::now();
     let (desc, mut diags) = scene_file::parse(file_name, source);
+    if options.strict {
+        diags.make_strict();
+    }
     let parse_time = t0.elapsed();
     let t0 = Instant::now();
     let options = BuildOptions {
         incomplete: diags.has_errors(),
         ..options
     };
-    let (interpreted, more) = build::interpret(&desc, options);
+    let (mut interpreted, mut more) = build::interpret(&desc, options);
+    if options.strict {
+        more.make_strict();
+        if more.has_errors() {
+            interpreted = None;
+        }
+    }
     diags.extend(more);
     report(&diags, &desc.sources());
     drop(desc);
@@ -126,6 +197,7 @@ pub fn render_str(text: &str) -> Result<film::Film, String> {
         threads: 0,
         progress: false,
         cancel: None,
+        report: None,
     };
     let out = render::render(&scene, &integrators::Whitted::default(), &opts)
         .map_err(|e| Diagnostic::file_error(e.to_string()).message)?;
@@ -157,6 +229,7 @@ pub fn exercise(data: &[u8]) -> bool {
         threads: 1,
         progress: false,
         cancel: None,
+        report: None,
     };
     let mut first: Option<Vec<math::Vec3>> = None;
     for kernel in accel::packet16::Kernel::available() {

@@ -1,15 +1,21 @@
-//! Writing images. The format follows the file extension (`.png`, `.ppm` as binary P6, `.tga`),
-//! checked before rendering starts. Files are written to a temporary name in the target
-//! directory and renamed into place, so a failed write never leaves a truncated image.
+//! Writing images. The format follows the file extension (`.png`, `.ppm` as binary P6, `.tga`,
+//! `.bmp`, `.jpg`), and every limit of the format is checked before rendering starts. Files
+//! are written to a short temporary name in the target directory and renamed into place, so a
+//! failed or killed write never leaves a truncated image: an existing image is only ever
+//! replaced by a complete one, keeps its permissions, and a symbolic link is followed (the file
+//! it points to is replaced, the link stays). Temporary files that a killed process left
+//! behind are removed by the next write into the same directory.
 
 use crate::film::Film;
+use image::codecs::bmp::BmpEncoder;
+use image::codecs::jpeg::JpegEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
-use image::codecs::tga::TgaEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// An image file format, chosen by extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,16 +24,43 @@ pub enum ImageFormat {
     Png,
     /// Binary PPM, P6 (`.ppm`).
     Ppm,
-    /// Truevision TGA (`.tga`).
+    /// Truevision TGA (`.tga`), run-length encoded within scan lines.
     Tga,
+    /// Windows bitmap (`.bmp`), 24 bits a pixel.
+    Bmp,
+    /// JPEG (`.jpg`, `.jpeg`), quality 95.
+    Jpeg,
+}
+
+/// The extensions Glint writes, for messages.
+pub const EXTENSIONS: &str = ".png, .ppm, .tga, .bmp or .jpg";
+
+/// What is wrong with an output file name's extension.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ExtensionError {
+    /// The name has no extension.
+    Missing,
+    /// The extension names no format Glint writes.
+    Unknown(String),
 }
 
 /// Why an image could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// The extension names no format Glint writes.
-    #[error("cannot tell the image format of '{0}': use a .png, .ppm or .tga file name")]
+    #[error("cannot tell the image format of '{0}': use a {EXTENSIONS} file name")]
     UnknownExtension(PathBuf),
+    /// The image is larger than the format can hold.
+    #[error("cannot write '{path}': {reason}")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Which limit.
+        reason: String,
+    },
+    /// The output would replace the scene file it was rendered from.
+    #[error("'{0}' is the scene file itself; writing the image there would destroy it")]
+    IsInput(PathBuf),
     /// Reading or writing the file failed.
     #[error("cannot write '{path}': {source}")]
     Io {
@@ -49,44 +82,192 @@ pub enum OutputError {
 }
 
 impl ImageFormat {
+    /// The format a file name's extension names (in any case).
+    pub fn from_extension(path: &Path) -> Result<Self, ExtensionError> {
+        let Some(ext) = path.extension() else {
+            return Err(ExtensionError::Missing);
+        };
+        let ext = ext.to_string_lossy().to_ascii_lowercase();
+        match ext.as_str() {
+            "png" => Ok(ImageFormat::Png),
+            "ppm" => Ok(ImageFormat::Ppm),
+            "tga" => Ok(ImageFormat::Tga),
+            "bmp" => Ok(ImageFormat::Bmp),
+            "jpg" | "jpeg" => Ok(ImageFormat::Jpeg),
+            _ => Err(ExtensionError::Unknown(ext)),
+        }
+    }
+
     /// The format an output path's extension names.
     pub fn from_path(path: &Path) -> Result<Self, OutputError> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("png") => Ok(ImageFormat::Png),
-            Some("ppm") => Ok(ImageFormat::Ppm),
-            Some("tga") => Ok(ImageFormat::Tga),
-            _ => Err(OutputError::UnknownExtension(path.to_path_buf())),
+        Self::from_extension(path).map_err(|_| OutputError::UnknownExtension(path.to_path_buf()))
+    }
+
+    /// The largest width and height the format holds.
+    pub fn max_dimension(self) -> u32 {
+        match self {
+            // The PNG specification limits both to 2^31 - 1.
+            ImageFormat::Png => i32::MAX as u32,
+            ImageFormat::Ppm => u32::MAX,
+            // Sixteen-bit fields in TGA's header and in JPEG's frame header.
+            ImageFormat::Tga | ImageFormat::Jpeg => u16::MAX as u32,
+            // Signed 32-bit fields, and a row of 3 bytes a pixel must fit them too.
+            ImageFormat::Bmp => (i32::MAX / 4) as u32,
+        }
+    }
+
+    /// Whether a `width` x `height` image fits the format; the reason when not.
+    pub fn check_size(self, width: u32, height: u32) -> Result<(), String> {
+        let max = self.max_dimension();
+        if width > max || height > max {
+            return Err(format!(
+                "{width}x{height} is too large for {}, which holds at most {max} pixels a side",
+                self.name()
+            ));
+        }
+        Ok(())
+    }
+
+    /// The format's name for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "PNG",
+            ImageFormat::Ppm => "PPM",
+            ImageFormat::Tga => "TGA",
+            ImageFormat::Bmp => "BMP",
+            ImageFormat::Jpeg => "JPEG",
         }
     }
 }
 
-/// Checks, before any rendering, that `path` has a known extension and that its directory
-/// accepts a new file (by creating and removing the temporary file the write will use).
-pub fn check_writable(path: &Path) -> Result<ImageFormat, OutputError> {
+/// Whether `a` and `b` name the same existing file (the same inode, whatever the path).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (fs::metadata(a), fs::metadata(b)) {
+            (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        match (fs::canonicalize(a), fs::canonicalize(b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
+    }
+}
+
+/// The file a write to `path` replaces: `path` itself, or where its chain of symbolic links
+/// ends (which need not exist yet).
+pub fn write_target(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => match fs::read_link(&p) {
+                Ok(next) => {
+                    p = match p.parent() {
+                        Some(dir) if next.is_relative() => dir.join(next),
+                        _ => next,
+                    }
+                }
+                Err(_) => break,
+            },
+            _ => break,
+        }
+    }
+    p
+}
+
+/// Where an interrupted render of `path` is written instead, so that an existing image is
+/// never replaced by an unfinished one: `NAME.partial.EXT` beside it.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    match path.extension() {
+        Some(ext) => path.with_file_name(format!("{stem}.partial.{}", ext.to_string_lossy())),
+        None => path.with_file_name(format!("{stem}.partial")),
+    }
+}
+
+/// Checks, before any rendering, that `path` has a known extension, that a `width` x `height`
+/// image fits its format, that it is not the scene file `input`, and that its directory
+/// accepts a new file (by creating and removing a temporary file there).
+pub fn check_writable(
+    path: &Path,
+    width: u32,
+    height: u32,
+    input: Option<&Path>,
+) -> Result<ImageFormat, OutputError> {
     let format = ImageFormat::from_path(path)?;
-    let tmp = temp_path(path);
+    format
+        .check_size(width, height)
+        .map_err(|reason| OutputError::TooLarge {
+            path: path.to_path_buf(),
+            reason,
+        })?;
+    if input.is_some_and(|i| same_file(i, path)) {
+        return Err(OutputError::IsInput(path.to_path_buf()));
+    }
+    let target = write_target(path);
     let io = |source| OutputError::Io {
         path: path.to_path_buf(),
         source,
     };
-    if path.is_dir() {
+    if target.is_dir() {
         return Err(io(std::io::Error::other("it is a directory")));
     }
+    let tmp = temp_path(&target);
     fs::File::create(&tmp).map_err(io)?;
     let _ = fs::remove_file(&tmp);
     Ok(format)
 }
 
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
+/// Temporary files are `.glint-PID-N.tmp`: short whatever the output's name, and naming the
+/// process that made them, so that a later run can tell a dead one's leftovers.
+const TEMP_PREFIX: &str = ".glint-";
+const TEMP_SUFFIX: &str = ".tmp";
+
+fn temp_path(target: &Path) -> PathBuf {
+    static COUNT: AtomicU32 = AtomicU32::new(0);
+    let n = COUNT.fetch_add(1, Ordering::Relaxed);
+    target.with_file_name(format!(
+        "{TEMP_PREFIX}{}-{n}{TEMP_SUFFIX}",
+        std::process::id()
+    ))
+}
+
+/// Removes the temporary files in `dir` of processes that no longer run (where the system
+/// says which do: Linux's /proc).
+fn remove_stale_temps(dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let Some(rest) = name
+            .strip_prefix(TEMP_PREFIX)
+            .and_then(|r| r.strip_suffix(TEMP_SUFFIX))
+        else {
+            continue;
+        };
+        let Some((pid, n)) = rest.split_once('-') else {
+            continue;
+        };
+        if pid.parse::<u32>().is_err() || n.parse::<u32>().is_err() {
+            continue;
+        }
+        if !Path::new("/proc").join(pid).exists() {
+            let _ = fs::remove_file(e.path());
+        }
+    }
 }
 
 /// Encodes the film in `format` into any writer.
@@ -114,23 +295,109 @@ pub fn encode_rgb8(
         ImageFormat::Ppm => PnmEncoder::new(out)
             .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
             .write_image(rgb, w, h, ExtendedColorType::Rgb8),
-        ImageFormat::Tga => TgaEncoder::new(out).write_image(rgb, w, h, ExtendedColorType::Rgb8),
+        ImageFormat::Tga => write_tga(rgb, w, h, out).map_err(image::ImageError::IoError),
+        ImageFormat::Bmp => BmpEncoder::new(&mut BufWriter::new(out)).write_image(
+            rgb,
+            w,
+            h,
+            ExtendedColorType::Rgb8,
+        ),
+        ImageFormat::Jpeg => {
+            JpegEncoder::new_with_quality(out, 95).write_image(rgb, w, h, ExtendedColorType::Rgb8)
+        }
     }
+}
+
+/// A run-length encoded true-colour TGA (type 10), top-left origin. Packets never cross a scan
+/// line, as TGA 2.0 asks of writers (readers such as Pillow refuse packets that do).
+fn write_tga(rgb: &[u8], w: u32, h: u32, out: &mut dyn Write) -> std::io::Result<()> {
+    let (w16, h16) = match (u16::try_from(w), u16::try_from(h)) {
+        (Ok(a), Ok(b)) => (a, b),
+        _ => {
+            return Err(std::io::Error::other(
+                "TGA holds at most 65535 pixels a side",
+            ))
+        }
+    };
+    let mut header = [0u8; 18];
+    header[2] = 10;
+    header[12..14].copy_from_slice(&w16.to_le_bytes());
+    header[14..16].copy_from_slice(&h16.to_le_bytes());
+    header[16] = 24;
+    header[17] = 0x20; // top-left origin
+    out.write_all(&header)?;
+    let mut packet = Vec::with_capacity(w as usize * 3 + w as usize / 128 + 1);
+    for row in rgb.chunks_exact(w as usize * 3) {
+        packet.clear();
+        let px: Vec<[u8; 3]> = row.chunks_exact(3).map(|c| [c[2], c[1], c[0]]).collect();
+        let mut i = 0;
+        while i < px.len() {
+            let mut run = 1;
+            while i + run < px.len() && run < 128 && px[i + run] == px[i] {
+                run += 1;
+            }
+            if run >= 2 {
+                packet.push(0x80 | (run - 1) as u8);
+                packet.extend_from_slice(&px[i]);
+                i += run;
+                continue;
+            }
+            // A raw packet: up to 128 pixels, until two equal neighbours start a run.
+            let start = i;
+            while i < px.len() && i - start < 128 && !(i + 1 < px.len() && px[i + 1] == px[i]) {
+                i += 1;
+            }
+            if i == start {
+                i += 1;
+            }
+            packet.push((i - start - 1) as u8);
+            for p in &px[start..i] {
+                packet.extend_from_slice(p);
+            }
+        }
+        out.write_all(&packet)?;
+    }
+    // The TGA 2.0 footer: no extension or developer area.
+    out.write_all(&[0u8; 8])?;
+    out.write_all(b"TRUEVISION-XFILE.\0")
 }
 
 /// Writes the film to `path` atomically: a complete image replaces the old file or nothing does.
 pub fn write_image(film: &Film, path: &Path) -> Result<(), OutputError> {
-    write_rgb8(&film.to_rgb8(), film.width, film.height, path)
+    let rgb = film.try_to_rgb8().ok_or_else(|| OutputError::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::new(
+            std::io::ErrorKind::OutOfMemory,
+            "not enough memory for the 8-bit copy of the image",
+        ),
+    })?;
+    write_rgb8(&rgb, film.width, film.height, path)
 }
 
-/// Writes 8-bit RGB pixels to `path` atomically, in the format its extension names.
+/// Writes 8-bit RGB pixels to `path` atomically, in the format its extension names. A
+/// symbolic link is followed; an existing file keeps its permissions.
 pub fn write_rgb8(rgb: &[u8], w: u32, h: u32, path: &Path) -> Result<(), OutputError> {
     let format = ImageFormat::from_path(path)?;
-    let tmp = temp_path(path);
+    format
+        .check_size(w, h)
+        .map_err(|reason| OutputError::TooLarge {
+            path: path.to_path_buf(),
+            reason,
+        })?;
+    let target = write_target(path);
+    if let Some(dir) = target.parent() {
+        remove_stale_temps(if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        });
+    }
+    let tmp = temp_path(&target);
     let io = |source| OutputError::Io {
         path: path.to_path_buf(),
         source,
     };
+    let previous = fs::metadata(&target).ok().map(|m| m.permissions());
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(io)?;
         let mut writer = BufWriter::new(file);
@@ -140,7 +407,10 @@ pub fn write_rgb8(rgb: &[u8], w: u32, h: u32, path: &Path) -> Result<(), OutputE
         })?;
         let file = writer.into_inner().map_err(|e| io(e.into_error()))?;
         file.sync_all().map_err(io)?;
-        fs::rename(&tmp, path).map_err(io)
+        if let Some(p) = previous {
+            fs::set_permissions(&tmp, p).map_err(io)?;
+        }
+        fs::rename(&tmp, &target).map_err(io)
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
@@ -155,20 +425,14 @@ mod tests {
 
     #[test]
     fn format_follows_extension() {
-        assert_eq!(
-            ImageFormat::from_path(Path::new("a.PNG")).unwrap(),
-            ImageFormat::Png
-        );
-        assert_eq!(
-            ImageFormat::from_path(Path::new("a.ppm")).unwrap(),
-            ImageFormat::Ppm
-        );
-        assert_eq!(
-            ImageFormat::from_path(Path::new("dir/a.tga")).unwrap(),
-            ImageFormat::Tga
-        );
-        assert!(ImageFormat::from_path(Path::new("a.jpg")).is_err());
-        assert!(ImageFormat::from_path(Path::new("a")).is_err());
+        let f = |p: &str| ImageFormat::from_extension(Path::new(p));
+        assert_eq!(f("a.PNG"), Ok(ImageFormat::Png));
+        assert_eq!(f("a.ppm"), Ok(ImageFormat::Ppm));
+        assert_eq!(f("dir/a.tga"), Ok(ImageFormat::Tga));
+        assert_eq!(f("a.bmp"), Ok(ImageFormat::Bmp));
+        assert_eq!(f("a.JPEG"), Ok(ImageFormat::Jpeg));
+        assert_eq!(f("a.gif"), Err(ExtensionError::Unknown("gif".into())));
+        assert_eq!(f("a"), Err(ExtensionError::Missing));
     }
 
     #[test]
@@ -179,5 +443,75 @@ mod tests {
         encode(&film, ImageFormat::Ppm, &mut bytes).unwrap();
         assert!(bytes.starts_with(b"P6"));
         assert_eq!(&bytes[bytes.len() - 6..], &[255, 0, 127, 0, 0, 0]);
+    }
+
+    /// Decodes our TGA by the specification: RLE packets, top-left origin, BGR.
+    fn decode_tga(b: &[u8]) -> (u32, u32, Vec<u8>) {
+        assert_eq!(b[2], 10);
+        let w = u16::from_le_bytes([b[12], b[13]]) as usize;
+        let h = u16::from_le_bytes([b[14], b[15]]) as usize;
+        let mut out = Vec::new();
+        let mut i = 18;
+        for _ in 0..h {
+            let mut row = 0;
+            while row < w {
+                let head = b[i];
+                i += 1;
+                let n = usize::from(head & 0x7f) + 1;
+                assert!(row + n <= w, "a packet crosses the scan line");
+                if head & 0x80 != 0 {
+                    for _ in 0..n {
+                        out.extend_from_slice(&[b[i + 2], b[i + 1], b[i]]);
+                    }
+                    i += 3;
+                } else {
+                    for k in 0..n {
+                        let p = i + 3 * k;
+                        out.extend_from_slice(&[b[p + 2], b[p + 1], b[p]]);
+                    }
+                    i += 3 * n;
+                }
+                row += n;
+            }
+        }
+        (w as u32, h as u32, out)
+    }
+
+    #[test]
+    fn tga_packets_stay_within_scan_lines() {
+        // Runs that would cross rows, long runs, and alternating pixels.
+        let (w, h) = (300u32, 3u32);
+        let mut rgb = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let v = if y == 1 {
+                    (x % 2) as u8 * 200
+                } else {
+                    (x / 150) as u8 * 90
+                };
+                rgb.extend_from_slice(&[v, 7, 255 - v]);
+            }
+        }
+        let mut bytes = Vec::new();
+        encode_rgb8(&rgb, w, h, ImageFormat::Tga, &mut bytes).unwrap();
+        assert_eq!(decode_tga(&bytes), (w, h, rgb));
+        assert!(bytes.ends_with(b"TRUEVISION-XFILE.\0"));
+    }
+
+    #[test]
+    fn partial_names_sit_beside_the_output() {
+        assert_eq!(
+            partial_path(Path::new("out/good.png")),
+            Path::new("out/good.partial.png")
+        );
+        assert_eq!(partial_path(Path::new("x")), Path::new("x.partial"));
+    }
+
+    #[test]
+    fn format_limits() {
+        assert!(ImageFormat::Tga.check_size(65535, 10).is_ok());
+        assert!(ImageFormat::Tga.check_size(65536, 10).is_err());
+        assert!(ImageFormat::Jpeg.check_size(10, 70000).is_err());
+        assert!(ImageFormat::Png.check_size(70000, 70000).is_ok());
     }
 }

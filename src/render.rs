@@ -14,8 +14,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Tiles are this many pixels square (bands of this many rows go to the threads).
 pub const TILE: u32 = 16;
 
+/// Called as bands of rows finish, with how many are done and how many there are (from any
+/// worker thread, in any order).
+pub type ProgressFn<'a> = &'a (dyn Fn(u64, u64) + Sync);
+
 /// What to render and how.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct RenderOptions<'a> {
     /// Pixels across.
     pub width: u32,
@@ -27,6 +31,8 @@ pub struct RenderOptions<'a> {
     pub progress: bool,
     /// When set by another thread (a signal handler), workers stop and the rest stays black.
     pub cancel: Option<&'a AtomicBool>,
+    /// Told of progress as bands finish (the command line's `--verbose` prints it).
+    pub report: Option<ProgressFn<'a>>,
 }
 
 /// What a render gives back.
@@ -40,25 +46,39 @@ pub struct RenderOutput {
     pub interrupted: bool,
 }
 
+/// Why a render could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// The worker threads could not be started.
+    #[error("cannot start worker threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    /// The image does not fit in memory.
+    #[error("not enough memory for a {0}x{1} image")]
+    Memory(u32, u32),
+}
+
 /// Renders the whole image.
 pub fn render(
     scene: &Scene,
     integrator: &dyn Integrator,
     opts: &RenderOptions,
-) -> Result<RenderOutput, rayon::ThreadPoolBuildError> {
+) -> Result<RenderOutput, RenderError> {
+    let film = Film::try_new(opts.width, opts.height)
+        .ok_or(RenderError::Memory(opts.width, opts.height))?;
     if opts.threads == 0 {
-        return Ok(render_in_pool(scene, integrator, opts));
+        return Ok(render_in_pool(scene, integrator, opts, film));
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
         .build()?;
-    Ok(pool.install(|| render_in_pool(scene, integrator, opts)))
+    Ok(pool.install(|| render_in_pool(scene, integrator, opts, film)))
 }
 
 fn render_in_pool(
     scene: &Scene,
     integrator: &dyn Integrator,
     opts: &RenderOptions,
+    mut film: Film,
 ) -> RenderOutput {
     let (width, height) = (opts.width, opts.height);
     let count = u64::from(height.div_ceil(TILE));
@@ -74,7 +94,7 @@ fn render_in_pool(
         ProgressBar::hidden()
     };
     let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    let mut film = Film::new(width, height);
+    let finished = std::sync::atomic::AtomicU64::new(0);
     // Bands of TILE rows, written in place; inside a band, TILE x TILE tiles left to right, so
     // neighbouring rays (which touch the same BVH nodes) run together.
     let results: Vec<(RayCounters, bool)> = film
@@ -130,6 +150,10 @@ fn render_in_pool(
                 }
             }
             bar.inc(1);
+            if let Some(report) = opts.report {
+                let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                report(done, count);
+            }
             (counters, true)
         })
         .collect();

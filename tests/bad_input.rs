@@ -22,7 +22,7 @@ fn check(text: &[u8], expected: &str) {
 fn argcount() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0\nsphere 0 0 0 1 2\n",
-        "bad.test:3:13: error: 'sphere' expects 4 arguments (x y z radius), found 3: missing 'radius'\n 3 | sphere 0 0 0\n   |             ^\nbad.test:4:16: error: 'sphere' expects 4 arguments (x y z radius), found 5\n 4 | sphere 0 0 0 1 2\n   |                ^\n=> refused\n",
+        "bad.test:3:13: error: 'sphere' expects 4 arguments (x y z radius), found 3: missing 'radius'\n 3 | sphere 0 0 0\n   |             ^\nbad.test:4:16: warning: 'sphere' expects 4 arguments (x y z radius), found 5; the extra value is ignored\n 4 | sphere 0 0 0 1 2\n   |                ^\n=> refused\n",
     );
 }
 
@@ -84,9 +84,15 @@ fn hugedepth() {
 
 #[test]
 fn hugesize() {
-    check(
-        b"size 100000 100000\ncamera 0 0 4 0 0 0 0 1 0 45\n",
-        "bad.test:1:1: error: image size 100000x100000 is too large: rendering it would need 149.0 GiB of memory, and the limit is 16.0 GiB\n 1 | size 100000 100000\n   | ^^^^^^^^^^^^^^^^^^\n=> refused\n",
+    // The memory available differs between machines, so only the message's fixed parts.
+    let got = diagnostics(b"size 100000 100000\ncamera 0 0 4 0 0 0 0 1 0 45\n");
+    assert!(
+        got.starts_with("bad.test:1:1: error: image size 100000x100000 is too large: rendering it needs 149.0 GiB of memory, and only "),
+        "{got}"
+    );
+    assert!(
+        got.ends_with(" | size 100000 100000\n   | ^^^^^^^^^^^^^^^^^^\n=> refused\n"),
+        "{got}"
     );
 }
 
@@ -158,7 +164,7 @@ fn pile() {
 fn pop() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npopTransform\n",
-        "bad.test:3:1: error: 'popTransform' without a matching 'pushTransform'\n 3 | popTransform\n   | ^^^^^^^^^^^^\n=> refused\n",
+        "bad.test:3:1: warning: 'popTransform' without a matching 'pushTransform'; ignored (the current transform stays as it is)\n 3 | popTransform\n   | ^^^^^^^^^^^^\nbad.test: warning: the scene holds no geometry: the image will be black\n=> builds\n",
     );
 }
 
@@ -174,7 +180,7 @@ fn radius() {
 fn singular() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nscale 0 1 1\nrotate 0 0 0 45\n",
-        "bad.test:3:1: error: this scale makes the current transform singular (it flattens space, so nothing under it can be drawn)\n 3 | scale 0 1 1\n   | ^^^^^^^^^^^\nbad.test:4:1: error: cannot rotate about a zero axis\n 4 | rotate 0 0 0 45\n   | ^^^^^^^^^^^^^^^\n=> refused\n",
+        "bad.test:3:1: error: this scale makes the current transform singular: it flattens space too much to be undone in single precision, so nothing under it could be drawn\n 3 | scale 0 1 1\n   | ^^^^^^^^^^^\nbad.test:4:1: error: cannot rotate about a zero axis\n 4 | rotate 0 0 0 45\n   | ^^^^^^^^^^^^^^^\n=> refused\n",
     );
 }
 
@@ -182,7 +188,7 @@ fn singular() {
 fn unknown() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nspher 0 0 0 1\nSphere 0 0 0 1\nlookat 1 2 3\n",
-        "bad.test:3:1: error: unknown command 'spher'; did you mean 'sphere'?\n 3 | spher 0 0 0 1\n   | ^^^^^\nbad.test:4:1: error: unknown command 'Sphere'; did you mean 'sphere'?\n 4 | Sphere 0 0 0 1\n   | ^^^^^^\nbad.test:5:1: error: unknown command 'lookat'\n 5 | lookat 1 2 3\n   | ^^^^^^\n=> refused\n",
+        "bad.test:3:1: warning: unknown command 'spher'; did you mean 'sphere'? (line skipped)\n 3 | spher 0 0 0 1\n   | ^^^^^\nbad.test:4:1: warning: unknown command 'Sphere'; did you mean 'sphere'? (line skipped)\n 4 | Sphere 0 0 0 1\n   | ^^^^^^\nbad.test:5:1: warning: unknown command 'lookat'; line skipped\n 5 | lookat 1 2 3\n   | ^^^^^^\nbad.test: warning: the scene holds no geometry: the image will be black\n=> builds\n",
     );
 }
 
@@ -207,7 +213,7 @@ fn parse_and_build_errors_in_one_run() {
     // The line that failed to parse is not there for the build, which still checks the rest.
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nvertex 0 0 0\nvertex 1 x 0\nspher 0 0 0 1\ntri 0 1 2\nscale 0 1 1\n",
-        "bad.test:4:10: error: expected a number for 'y' of 'vertex', found 'x'\n 4 | vertex 1 x 0\n   |          ^\nbad.test:5:1: error: unknown command 'spher'; did you mean 'sphere'?\n 5 | spher 0 0 0 1\n   | ^^^^^\nbad.test:6:7: error: vertex index 1 is out of range for 'tri': only 1 'vertex' entry so far (0 to 0)\n 6 | tri 0 1 2\n   |       ^\nbad.test:6:9: error: vertex index 2 is out of range for 'tri': only 1 'vertex' entry so far (0 to 0)\n 6 | tri 0 1 2\n   |         ^\nbad.test:7:1: error: this scale makes the current transform singular (it flattens space, so nothing under it can be drawn)\n 7 | scale 0 1 1\n   | ^^^^^^^^^^^\n=> refused\n",
+        "bad.test:4:10: error: expected a number for 'y' of 'vertex', found 'x'\n 4 | vertex 1 x 0\n   |          ^\nbad.test:5:1: warning: unknown command 'spher'; did you mean 'sphere'? (line skipped)\n 5 | spher 0 0 0 1\n   | ^^^^^\nbad.test:6:7: error: vertex index 1 is out of range for 'tri': only 1 'vertex' entry so far (0 to 0)\n 6 | tri 0 1 2\n   |       ^\nbad.test:6:9: error: vertex index 2 is out of range for 'tri': only 1 'vertex' entry so far (0 to 0)\n 6 | tri 0 1 2\n   |         ^\nbad.test:7:1: error: this scale makes the current transform singular: it flattens space too much to be undone in single precision, so nothing under it could be drawn\n 7 | scale 0 1 1\n   | ^^^^^^^^^^^\n=> refused\n",
     );
 }
 
@@ -223,4 +229,152 @@ fn errors_past_the_cap_are_counted() {
         out.ends_with("bad.test: ... and 130 more errors not shown\n=> refused\n"),
         "{out}"
     );
+}
+
+/// `diagnostics` with `--strict`.
+fn strict_diagnostics(text: &[u8]) -> String {
+    let options = glint::BuildOptions {
+        strict: true,
+        ..common::validating()
+    };
+    let (scene, mut out) = glint::load_text("bad.test", text, options);
+    out.push_str(if scene.is_some() {
+        "=> builds\n"
+    } else {
+        "=> refused\n"
+    });
+    out
+}
+
+const LENIENT: &[u8] = b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nsphere 0 0 0 1 1\nbindTexture 3\npopTransform\n";
+
+#[test]
+fn lenient_lines_render_with_warnings() {
+    check(
+        LENIENT,
+        "bad.test:4:16: warning: 'sphere' expects 4 arguments (x y z radius), found 5; the extra value is ignored\n 4 | sphere 0 0 0 1 1\n   |                ^\nbad.test:5:1: warning: 'bindTexture' is a command of students' texture extensions, which Glint does not read; line skipped\n 5 | bindTexture 3\n   | ^^^^^^^^^^^\nbad.test:6:1: warning: 'popTransform' without a matching 'pushTransform'; ignored (the current transform stays as it is)\n 6 | popTransform\n   | ^^^^^^^^^^^^\n=> builds\n",
+    );
+}
+
+#[test]
+fn strict_makes_them_errors() {
+    let got = strict_diagnostics(LENIENT);
+    assert_eq!(got.matches(": error: ").count(), 3, "{got}");
+    assert!(!got.contains("warning"), "{got}");
+    assert!(got.ends_with("=> refused\n"), "{got}");
+}
+
+#[test]
+fn every_error_in_one_run_whichever_phase() {
+    // An output format Glint cannot write, an unmatched pop and no camera: all three at once,
+    // each located where it can be.
+    check(
+        b"size 10 10\noutput x.gif\npopTransform\nsphere 0 0 0 1\n",
+        "bad.test:2:8: error: Glint cannot write '.gif' images: use a .png, .ppm, .tga, .bmp or .jpg file name\n 2 | output x.gif\n   |        ^^^^^\nbad.test:3:1: warning: 'popTransform' without a matching 'pushTransform'; ignored (the current transform stays as it is)\n 3 | popTransform\n   | ^^^^^^^^^^^^\nbad.test: error: no 'camera' command: add 'camera fromx fromy fromz atx aty atz upx upy upz fovy'\n=> refused\n",
+    );
+    // A missing size is found even when other lines fail.
+    let got = diagnostics(b"camera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0 x\n");
+    assert!(got.contains("error: no 'size' command"), "{got}");
+    assert!(
+        got.contains("error: expected a number for 'radius'"),
+        "{got}"
+    );
+}
+
+#[test]
+fn output_names() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nsphere 0 0 0 1\noutput a.png\noutput b\n",
+        "bad.test:6:1: warning: a second 'output'; this one replaces the earlier one\n 6 | output b\n   | ^^^^^^\nbad.test:6:8: warning: 'b' has no extension; writing a PNG image to 'b.png'\n 6 | output b\n   |        ^\n=> builds\n",
+    );
+    check(
+        b"size 70000 10\noutput wide.tga\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nsphere 0 0 0 1\n",
+        "bad.test:2:8: error: 70000x10 is too large for TGA, which holds at most 65535 pixels a side\n 2 | output wide.tga\n   |        ^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn settled_surprises_warn() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth 0\npoint 0 0 4 -1 1 1\nsphere 0 0 0 1\n",
+        "bad.test:3:10: warning: maxdepth 0 renders as maxdepth 1: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)\n 3 | maxdepth 0\n   |          ^\nbad.test:4:13: warning: a negative light colour: this light takes light away from what it reaches\n 4 | point 0 0 4 -1 1 1\n   |             ^^\n=> builds\n",
+    );
+}
+
+#[test]
+fn small_uniform_scales_and_large_spheres_are_fine() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\npushTransform\nscale 0.0001 0.0001 0.0001\nsphere 0 0 0 5000\npopTransform\nscale 0.01 0.01 0.01\nscale 0.01 0.01 0.01\nsphere 0 0 0 1e13\n",
+        "=> builds\n",
+    );
+}
+
+#[test]
+fn extremes_say_what_is_wrong() {
+    check(
+        b"size 10 10\ncamera 1e20 0 0 0 0 0 0 1 0 45\nsphere 0 0 0 1e30\nscale 1e-7 1 1\n",
+        "bad.test:2:1: error: the camera lies too far from the origin for single-precision arithmetic: coordinates must be within ±1e18\n 2 | camera 1e20 0 0 0 0 0 0 1 0 45\n   | ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\nbad.test:3:1: error: this sphere cannot be rendered: its size in the world (1e30 to 1e30) is outside what single precision can trace (1e-18 to 1e18)\n 3 | sphere 0 0 0 1e30\n   | ^^^^^^^^^^^^^^^^^\nbad.test:4:1: error: this scale makes the current transform singular: it flattens space too much to be undone in single precision, so nothing under it could be drawn\n 4 | scale 1e-7 1 1\n   | ^^^^^^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn byte_order_mark_is_accepted() {
+    check(
+        b"\xEF\xBB\xBFsize 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nsphere 0 0 0 1\n",
+        "=> builds\n",
+    );
+    // Columns on the first line count from after the mark.
+    let got = diagnostics(b"\xEF\xBB\xBFsize 10 x\n");
+    assert!(got.starts_with("bad.test:1:9: error: expected a whole number for 'height' of 'size', found 'x'\n 1 | size 10 x\n   |         ^\n"), "{got}");
+}
+
+#[test]
+fn columns_and_carets_count_characters() {
+    // 'ü' is two bytes: the extra value after it is at character 14, byte 15.
+    let got = diagnostics("size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nsphere 0 0 0 1\noutput ü.png 7\n".as_bytes());
+    assert!(
+        got.contains("bad.test:5:14: warning: 'output' expects 1 argument (filename), found 2; the extra value is ignored\n 5 | output ü.png 7\n   |              ^\n"),
+        "{got}"
+    );
+    let got = diagnostics(
+        "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nsphere 0 0 0 1 ünï\n"
+            .as_bytes(),
+    );
+    assert!(
+        got.contains("   |                ^^^\n"),
+        "three characters, three carets: {got}"
+    );
+}
+
+#[test]
+fn echoed_source_is_safe_to_print() {
+    let got = diagnostics(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\n\x1b]0;owned\x07\x1b[2Jspher 0 0 0 1\n",
+    );
+    assert!(!got.contains('\x1b') && !got.contains('\x07'), "{got:?}");
+    assert!(
+        got.contains("\\u{1b}"),
+        "the message names the escape: {got}"
+    );
+    assert!(
+        got.contains(" 3 | \u{FFFD}]0;owned\u{FFFD}\u{FFFD}[2Jspher 0 0 0 1\n"),
+        "{got}"
+    );
+}
+
+#[test]
+fn long_lines_are_shortened_around_the_caret() {
+    let mut text = b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0 1".to_vec();
+    for _ in 0..1_000_000 {
+        text.extend_from_slice(b" 9");
+    }
+    text.extend_from_slice(b" x\nsize 10 y\n");
+    let got = diagnostics(&text);
+    assert!(got.len() < 2_000, "{} bytes of messages", got.len());
+    assert!(
+        got.contains("found 1000005; the extra values are ignored"),
+        "{got}"
+    );
+    assert!(got.contains(" 3 | sphere 0 0 0 1 9 9"), "{got}");
+    assert!(got.contains('…'), "{got}");
 }

@@ -86,10 +86,12 @@ fn size_and_quick_flags() {
 fn unknown_extension_fails_before_rendering() {
     let dir = scratch("bad-extension");
     write_scene(&dir, "s.test", SMALL);
-    let o = run_in(&dir, &["s.test", "-o", "out.jpg"]);
+    let o = run_in(&dir, &["s.test", "-o", "out.gif"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains(".png, .ppm or .tga"), "{}", stderr(&o));
-    assert!(!dir.join("out.jpg").exists());
+    let err = stderr(&o);
+    assert!(err.contains(".png, .ppm, .tga, .bmp or .jpg"), "{err}");
+    assert!(!err.contains("rays"), "nothing was rendered: {err}");
+    assert!(!dir.join("out.gif").exists());
 }
 
 #[test]
@@ -98,13 +100,13 @@ fn scene_errors_exit_1_and_write_nothing() {
     write_scene(
         &dir,
         "bad.test",
-        "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nspher 0 0 0 1\n",
+        "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0 -1\n",
     );
     let o = run_in(&dir, &["bad.test"]);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
     assert!(
-        err.contains("bad.test:3:1: error: unknown command 'spher'; did you mean 'sphere'?"),
+        err.contains("bad.test:3:14: error: sphere radius must be positive, found -1"),
         "{err}"
     );
     assert!(!dir.join("bad.png").exists());
@@ -152,7 +154,7 @@ fn same_bytes_whatever_the_thread_count() {
 fn check_flag_renders_nothing() {
     let dir = scratch("check");
     write_scene(&dir, "s.test", SMALL);
-    let o = run_in(&dir, &["s.test", "--check"]);
+    let o = run_in(&dir, &["check", "s.test"]);
     assert!(o.status.success());
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -191,7 +193,12 @@ fn compare_subcommand_reports_grader_figures() {
     a.save(dir.join("a.png")).unwrap();
     b.save(dir.join("b.png")).unwrap();
     let o = run_in(&dir, &["compare", "a.png", "b.png", "--diff", "d.png"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "the bar is not met: {}",
+        stderr(&o)
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
         out.contains("2 pixels; share differing by more than 0 / 1 / 2 / 8 levels: 100.000% / 100.000% / 100.000% / 50.000%; largest difference 9"),
@@ -201,6 +208,8 @@ fn compare_subcommand_reports_grader_figures() {
     let d = image::open(dir.join("d.png")).unwrap().to_rgb8();
     assert_eq!(d.get_pixel(0, 0).0, [60, 60, 60], "within 8 levels: grey");
     assert_eq!(d.get_pixel(1, 0)[0], 132, "beyond 8 levels: red");
+    let o = run_in(&dir, &["compare", "a.png", "a.png"]);
+    assert_eq!(o.status.code(), Some(0), "identical images meet the bar");
     let o = run_in(&dir, &["compare", "a.png", "missing.png"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2), "trouble is 2");
 }

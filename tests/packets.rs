@@ -499,6 +499,7 @@ fn every_kernel_renders_the_same_image() {
         threads: 2,
         progress: false,
         cancel: None,
+        report: None,
     };
     let kernels = kernels();
     let images: Vec<Vec<u32>> = kernels

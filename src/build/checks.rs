@@ -1,5 +1,5 @@
 //! The checks on the scene as a whole, once every command has been replayed: a missing `size`
-//! or `camera`, an image that must come out black.
+//! or `camera`, an image size the machine cannot hold, an image that must come out black.
 
 use super::{BuildOptions, Builder, Interpreted, MAX_ERRORS};
 use crate::scene_file::Diagnostic;
@@ -15,16 +15,43 @@ impl Builder<'_> {
             )));
         }
         self.diags.hidden_errors += self.errors.saturating_sub(MAX_ERRORS);
-        if options.incomplete {
-            return (None, self.diags);
-        }
-        if self.size.is_none() && !self.diags.has_errors() {
+        // A missing `size` or `camera` is reported whatever else is wrong, unless a line of
+        // that command failed to parse (then the message would be about that line).
+        let given = |name: &str| {
+            self.desc.failed.contains(&name)
+                || self.desc.commands.iter().any(|c| c.kind.name() == name)
+        };
+        let blank = self.desc.is_blank();
+        if self.size.is_none() && !given("size") && !blank {
             self.diags.push(Diagnostic::file_error("no 'size' command: the image size is unknown (add e.g. 'size 640 480' as the first line)"));
         }
-        if self.camera.is_none() && !self.diags.has_errors() {
+        if self.camera.is_none() && !given("camera") && !blank {
             self.diags.push(Diagnostic::file_error(
                 "no 'camera' command: add 'camera fromx fromy fromz atx aty atz upx upy upz fovy'",
             ));
+        }
+        // The size rendered is the command line's, when it gives one.
+        let size = match (options.size, self.size) {
+            (Some((w, h)), _) => Some((w, h)),
+            (None, Some((w, h, loc))) => {
+                if let Err(msg) = super::check_image_size(w, h) {
+                    self.error_line(loc, msg);
+                }
+                Some((w, h))
+            }
+            (None, None) => None,
+        };
+        // The limits of the scene's output format, for the size rendered.
+        if let (Some((w, h)), Some((name, loc))) = (size, &self.output) {
+            let format = crate::output::ImageFormat::from_extension(std::path::Path::new(name));
+            if let Err(msg) = format.map(|f| f.check_size(w, h)).unwrap_or(Ok(())) {
+                let loc = *loc;
+                self.error_at(loc, 1, msg);
+            }
+        }
+        if options.incomplete {
+            // The whole-scene warnings below may be about the lines that failed.
+            return (None, self.diags);
         }
         let lit = !self.geo.lights.is_empty()
             || self
@@ -46,7 +73,7 @@ impl Builder<'_> {
         if self.diags.has_errors() {
             return (None, self.diags);
         }
-        let (Some((width, height)), Some(camera)) = (self.size, self.camera) else {
+        let (Some((width, height)), Some(camera)) = (size, self.camera) else {
             return (None, self.diags);
         };
         let interpreted = Interpreted {
@@ -54,7 +81,7 @@ impl Builder<'_> {
             height,
             camera,
             max_depth: self.max_depth,
-            output: self.output,
+            output: self.output.map(|(name, _)| name),
             geo: self.geo,
         };
         (Some(interpreted), self.diags)

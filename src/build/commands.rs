@@ -1,14 +1,13 @@
 //! Replaying one command: the transform stack, material state, vertex piles, lights and the
 //! image settings, each checked where it is given.
 
-use super::checks::human_bytes;
-use super::{Builder, BYTES_PER_PIXEL, MAX_DEPTH_CAP, MAX_IMAGE_BYTES};
+use super::{Builder, MAX_DEPTH_CAP};
 use crate::camera::{Camera, CameraError};
 use crate::geometry::Sphere;
 use crate::lights::Light;
 use crate::math::{transform::rotation, Mat4, Transform, Vec3};
 use crate::scene::PrimInfo;
-use crate::scene_file::{CommandKind, Loc};
+use crate::scene_file::{CommandKind, Diagnostic, Lenient, Loc};
 
 impl Builder<'_> {
     pub(super) fn command(&mut self, kind: &CommandKind, loc: Loc) {
@@ -19,22 +18,16 @@ impl Builder<'_> {
                     self.error_line(loc, format!("image size must be positive, found {width}x{height}"));
                     return;
                 }
-                let bytes = (width as u128) * (height as u128) * u128::from(BYTES_PER_PIXEL);
-                if width > u32::MAX as i64 || height > u32::MAX as i64 || bytes > u128::from(MAX_IMAGE_BYTES) {
-                    self.error_line(
-                        loc,
-                        format!(
-                            "image size {width}x{height} is too large: rendering it would need {} of memory, and the limit is {}",
-                            human_bytes(bytes),
-                            human_bytes(u128::from(MAX_IMAGE_BYTES))
-                        ),
-                    );
+                let (Ok(w), Ok(h)) = (u32::try_from(width), u32::try_from(height)) else {
+                    self.error_line(loc, format!("image size {width}x{height} is too large: at most {} pixels a side", u32::MAX));
                     return;
-                }
+                };
                 if self.size.is_some() {
                     self.warn_at(loc, 0, "'size' given again; this one replaces the earlier one");
                 }
-                self.size = Some((width as u32, height as u32));
+                // Whether the machine can hold it is checked at the end, for the size that is
+                // rendered (a `--size` given on the command line replaces this one).
+                self.size = Some((w, h, loc));
             }
             K::MaxDepth(d) => {
                 if d < 0 {
@@ -43,10 +36,13 @@ impl Builder<'_> {
                     self.warn_at(loc, 1, format!("maxdepth {d} is surely a typo; using {MAX_DEPTH_CAP}"));
                     self.max_depth = MAX_DEPTH_CAP;
                 } else {
+                    if d == 0 {
+                        self.warn_at(loc, 1, "maxdepth 0 renders as maxdepth 1: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)");
+                    }
                     self.max_depth = d as u32;
                 }
             }
-            K::Output(ref name) => self.output = Some(name.clone()),
+            K::Output(ref name) => self.output(loc, name),
             K::Camera(ref c) => match Camera::look_at(c.from, c.at, c.up, c.fovy) {
                 Ok(c) => {
                     if self.camera.is_some() {
@@ -58,6 +54,9 @@ impl Builder<'_> {
                 Err(CameraError::UpParallelToView) => {
                     self.error_at(loc, 7, "the camera's up vector is zero or parallel to the view direction, so the image has no 'up'")
                 }
+                Err(CameraError::TooFar) => {
+                    self.error_line(loc, format!("the camera lies too far from the origin for single-precision arithmetic: coordinates must be within ±{:e}", Camera::MAX_COORDINATE))
+                }
                 Err(CameraError::FieldOfView) => {
                     self.error_at(loc, 10, format!("the field of view must be between 0 and 180 degrees (exclusive), found {}", c.fovy))
                 }
@@ -68,12 +67,12 @@ impl Builder<'_> {
                     return;
                 }
                 match Sphere::new(self.current, center, radius) {
-                    Some(s) => {
+                    Ok(s) => {
                         let info = self.info(PrimInfo::FLAT);
                         self.geo.spheres.push(s);
                         self.geo.sphere_infos.push(info);
                     }
-                    None => self.error_line(loc, "this sphere's transform cannot be inverted"),
+                    Err(e) => self.error_line(loc, format!("this sphere cannot be rendered: {e}")),
                 }
             }
             K::MaxVerts(n) | K::MaxVertNorms(n) => {
@@ -115,7 +114,15 @@ impl Builder<'_> {
                     self.current = m;
                     self.transform_id = None;
                 }
-                None => self.error_at(loc, 0, "'popTransform' without a matching 'pushTransform'"),
+                // The course's reader only warns, and scenes in the wild rely on it.
+                None => {
+                    let span = self.desc.token_span(loc, 0);
+                    self.diags.push(Diagnostic::lenient(
+                        span,
+                        Lenient::UnmatchedPop,
+                        "'popTransform' without a matching 'pushTransform'; ignored (the current transform stays as it is)",
+                    ));
+                }
             },
             K::Directional { direction, color } => {
                 let d = self.current.transform_vector3(direction);
@@ -123,10 +130,12 @@ impl Builder<'_> {
                     self.error_line(loc, "a directional light needs a non-zero direction");
                     return;
                 }
+                self.check_light_color(loc, color);
                 self.geo.lights.push(Light::Directional { direction: d.normalize(), color });
             }
             K::Point { position, color } => {
                 let position = self.current.transform_point3(position);
+                self.check_light_color(loc, color);
                 self.geo.lights.push(Light::Point { position, color, attenuation: self.attenuation });
             }
             K::Attenuation { constant, linear, quadratic } => {
@@ -152,6 +161,48 @@ impl Builder<'_> {
         }
     }
 
+    /// `output`: a second one replaces the first (with a warning); a name without an extension
+    /// gets `.png`; an extension Glint does not write is an error here, where it can be shown.
+    fn output(&mut self, loc: Loc, name: &str) {
+        use crate::output::{ExtensionError, ImageFormat, EXTENSIONS};
+        if self.output.is_some() {
+            self.warn_at(
+                loc,
+                0,
+                "a second 'output'; this one replaces the earlier one",
+            );
+        }
+        match ImageFormat::from_extension(std::path::Path::new(name)) {
+            Ok(_) => self.output = Some((name.to_string(), loc)),
+            Err(ExtensionError::Missing) => {
+                self.warn_at(
+                    loc,
+                    1,
+                    format!("'{name}' has no extension; writing a PNG image to '{name}.png'"),
+                );
+                self.output = Some((format!("{name}.png"), loc));
+            }
+            Err(ExtensionError::Unknown(ext)) => {
+                self.error_at(
+                    loc,
+                    1,
+                    format!("Glint cannot write '.{ext}' images: use a {EXTENSIONS} file name"),
+                );
+            }
+        }
+    }
+
+    /// Negative light is legal arithmetic but surely not meant: it is used, with a warning.
+    fn check_light_color(&mut self, loc: Loc, color: Vec3) {
+        if color.min_element() < 0.0 {
+            self.warn_at(
+                loc,
+                4,
+                "a negative light colour: this light takes light away from what it reaches",
+            );
+        }
+    }
+
     /// Right-multiplies the current transform, refusing results that cannot be inverted.
     fn transform(&mut self, loc: Loc, m: Mat4, what: &str) {
         let next = self.current * m;
@@ -165,7 +216,7 @@ impl Builder<'_> {
         if Transform::from_matrix(next).is_none() {
             self.error_line(
                 loc,
-                format!("this {what} makes the current transform singular (it flattens space, so nothing under it can be drawn)"),
+                format!("this {what} makes the current transform singular: it flattens space too much to be undone in single precision, so nothing under it could be drawn"),
             );
             return;
         }

@@ -29,10 +29,34 @@ use triangles::PendingTri;
 pub const DEFAULT_MAX_DEPTH: u32 = 5;
 /// A larger `maxdepth` is taken for a typo: it is capped here, with a warning.
 pub const MAX_DEPTH_CAP: u32 = 64;
-/// The largest image `size` accepts, in bytes of render memory (16 bytes a pixel).
-pub const MAX_IMAGE_BYTES: u64 = 16 << 30;
-/// Bytes of memory a pixel needs while rendering and writing.
+/// Where the machine's free memory cannot be read, images are limited to this many bytes of
+/// render memory.
+pub const FALLBACK_IMAGE_BYTES: u64 = 16 << 30;
+/// Bytes of memory a pixel needs while rendering and writing (the film's floats, the 8-bit
+/// copy, the encoder's rows).
 pub const BYTES_PER_PIXEL: u64 = 16;
+
+/// Whether a `width` x `height` image can be rendered with the memory this process can still
+/// take (the tightest of physical memory, the address-space limit and the cgroup limit); what
+/// is wrong when not.
+pub fn check_image_size(width: u32, height: u32) -> Result<(), String> {
+    let need = u128::from(width) * u128::from(height) * u128::from(BYTES_PER_PIXEL);
+    let (have, what) = match crate::system::available_memory() {
+        Some(m) => (m.bytes, m.what),
+        None => (
+            FALLBACK_IMAGE_BYTES,
+            "Glint's limit where free memory cannot be read",
+        ),
+    };
+    if need > u128::from(have) {
+        return Err(format!(
+            "image size {width}x{height} is too large: rendering it needs {} of memory, and only {} is available ({what})",
+            checks::human_bytes(need),
+            checks::human_bytes(u128::from(have))
+        ));
+    }
+    Ok(())
+}
 
 /// How to build: checks to run and choices that do not change the image.
 #[derive(Clone, Copy, Debug, Default)]
@@ -46,6 +70,12 @@ pub struct BuildOptions {
     /// The packet kernel the scene's sixteen-ray queries use (default: the fastest this CPU
     /// runs; every kernel gives the same answers).
     pub kernel: Kernel,
+    /// Refuse what the course's own reader lets pass (unknown commands, extra values, an
+    /// unmatched `popTransform`): those warnings become errors.
+    pub strict: bool,
+    /// Render at this size instead of the scene's (`--size`); the scene's own `size` is then
+    /// not checked against the machine's memory.
+    pub size: Option<(u32, u32)>,
 }
 
 /// What the commands create, in world space and file order.
@@ -74,10 +104,12 @@ struct Builder<'a> {
     max_verts: Option<(usize, bool)>,
     max_vert_norms: Option<(usize, bool)>,
     geo: Geometry,
-    size: Option<(u32, u32)>,
+    /// The scene's `size`, and where it was given.
+    size: Option<(u32, u32, Loc)>,
     camera: Option<Camera>,
     max_depth: u32,
-    output: Option<String>,
+    /// The scene's `output`, and where it was given.
+    output: Option<(String, Loc)>,
     degenerate: usize,
     /// Triangles checked but not yet built (see `resolve_triangles`).
     pending: Vec<PendingTri>,

@@ -14,23 +14,46 @@ pub struct Sphere {
 }
 
 impl Sphere {
-    /// The sphere of `center` and `radius` (in object space) under `world_from_object`.
-    /// `None` if the transform cannot be inverted or the radius is not positive.
-    pub fn new(world_from_object: Mat4, center: Vec3, radius: f32) -> Option<Self> {
+    /// World-space extents a sphere may have: beyond them, the unit-sphere quadratic's
+    /// coefficients (which scale with the inverse square of the size) leave single precision.
+    pub const SIZE_RANGE: (f32, f32) = (1e-18, 1e18);
+
+    /// The sphere of `center` and `radius` (in object space) under `world_from_object`, or
+    /// what prevents it: a radius that is not positive, a transform that cannot be inverted
+    /// accurately, or a world-space size single precision cannot trace.
+    pub fn new(world_from_object: Mat4, center: Vec3, radius: f32) -> Result<Self, String> {
         if radius.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-            return None;
+            return Err(format!("its radius must be positive, found {radius}"));
         }
         let world_from_unit = world_from_object
             * Mat4::from_translation(center)
             * Mat4::from_scale(Vec3::splat(radius));
+        if !world_from_unit.is_finite() {
+            return Err("its transform overflows single precision".into());
+        }
         let m = Affine3A::from_mat4(world_from_unit);
-        let det = m.matrix3.determinant();
-        if !det.is_finite() || det.abs() < 1e-30 {
-            return None;
+        if !crate::math::transform::well_conditioned(Mat3::from(m.matrix3)) {
+            return Err(
+                "its transform flattens it too much to be undone in single precision".into(),
+            );
+        }
+        // In double precision: squaring a huge radius overflows f32.
+        let size = Mat3::from(m.matrix3).as_dmat3().transpose();
+        let extent = [size.x_axis, size.y_axis, size.z_axis].map(|r| r.length() as f32);
+        let (lo, hi) = Self::SIZE_RANGE;
+        let (small, big) = (
+            extent.iter().copied().fold(f32::INFINITY, f32::min),
+            extent.iter().copied().fold(0.0, f32::max),
+        );
+        if !(small >= lo && big <= hi) {
+            return Err(format!(
+                "its size in the world ({:e} to {:e}) is outside what single precision can trace ({lo:e} to {hi:e})",
+                small, big
+            ));
         }
         let inv = m.inverse();
         if !inv.is_finite() {
-            return None;
+            return Err("its transform cannot be inverted".into());
         }
         // Exact bounds of an ellipsoid: along world axis i the half extent is the length of row
         // i of the linear part.
@@ -42,7 +65,7 @@ impl Sphere {
             rows.z_axis.length(),
         );
         let c = Vec3::from(m.translation);
-        Some(Sphere {
+        Ok(Sphere {
             unit_from_world: inv,
             bounds: Aabb::new(c - half, c + half),
         })
@@ -182,10 +205,15 @@ mod tests {
 
     #[test]
     fn invalid_spheres_are_refused() {
-        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, 0.0).is_none());
-        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, -1.0).is_none());
-        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, f32::NAN).is_none());
+        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, 0.0).is_err());
+        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, -1.0).is_err());
+        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, f32::NAN).is_err());
         let flat = Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0));
-        assert!(Sphere::new(flat, Vec3::ZERO, 1.0).is_none());
+        assert!(Sphere::new(flat, Vec3::ZERO, 1.0).is_err());
+        // Large and small uniform sizes are fine; beyond single precision's reach they are not.
+        assert!(Sphere::new(Mat4::IDENTITY, Vec3::ZERO, 1e13).is_ok());
+        assert!(Sphere::new(Mat4::from_scale(Vec3::splat(1e-4)), Vec3::ZERO, 1.0).is_ok());
+        let e = Sphere::new(Mat4::IDENTITY, Vec3::ZERO, 1e30).unwrap_err();
+        assert!(e.contains("size in the world"), "{e}");
     }
 }

@@ -25,13 +25,14 @@ impl Transform {
         object_from_world: Mat4::IDENTITY,
     };
 
-    /// Builds a transform from a matrix; `None` if it cannot be inverted.
+    /// Builds a transform from a matrix; `None` if it cannot be inverted accurately (see
+    /// `well_conditioned`).
     pub fn from_matrix(m: Mat4) -> Option<Self> {
-        let det = m.determinant();
-        if !det.is_finite() || det.abs() < 1e-12 {
+        if !m.is_finite() || !well_conditioned(Mat3::from_mat4(m)) {
             return None;
         }
-        let inv = m.inverse();
+        // In double precision: a 4x4 determinant of a large uniform scale overflows f32.
+        let inv = m.as_dmat4().inverse().as_mat4();
         if !inv.is_finite() {
             return None;
         }
@@ -66,6 +67,33 @@ impl Transform {
     }
 }
 
+/// How much a linear map may stretch one direction more than another and still count as
+/// invertible: single precision has 24 bits, and a condition number of 2^20 leaves four of them
+/// for what the inverse gives back.
+pub const MAX_CONDITION: f64 = (1u64 << 20) as f64;
+
+/// Whether a linear map can be inverted accurately in single precision: its condition number
+/// `‖A‖ ‖A⁻¹‖` (infinity norm, worked out in double precision) is at most `MAX_CONDITION`.
+/// Size alone does not matter: a uniform scale by 10⁻⁴ inverts exactly, while a scale by 10⁻⁷
+/// along one axis only flattens space beyond repair.
+pub fn well_conditioned(m: Mat3) -> bool {
+    let a = m.as_dmat3();
+    let det = a.determinant();
+    if !det.is_finite() || det == 0.0 {
+        return false;
+    }
+    let inv = a.inverse();
+    let norm = |m: glam::DMat3| {
+        let t = m.transpose();
+        [t.x_axis, t.y_axis, t.z_axis]
+            .iter()
+            .map(|r| r.abs().element_sum())
+            .fold(0.0f64, f64::max)
+    };
+    let cond = norm(a) * norm(inv);
+    cond.is_finite() && cond <= MAX_CONDITION
+}
+
 /// The matrix of an OpenGL-style rotation by `degrees` about `axis` (which must be non-zero).
 pub fn rotation(axis: Vec3, degrees: f32) -> Mat4 {
     Mat4::from_axis_angle(axis.normalize(), degrees.to_radians())
@@ -74,6 +102,24 @@ pub fn rotation(axis: Vec3, degrees: f32) -> Mat4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn singular_means_badly_conditioned_not_small() {
+        let scale = |x: f32, y: f32, z: f32| Mat4::from_scale(Vec3::new(x, y, z));
+        assert!(Transform::from_matrix(scale(1e-4, 1e-4, 1e-4)).is_some());
+        assert!(
+            Transform::from_matrix(scale(1e-2, 1e-2, 1e-2) * scale(1e-2, 1e-2, 1e-2)).is_some()
+        );
+        assert!(Transform::from_matrix(scale(1e13, 1e13, 1e13)).is_some());
+        assert!(Transform::from_matrix(scale(1e-7, 1.0, 1.0)).is_none());
+        assert!(Transform::from_matrix(scale(0.0, 1.0, 1.0)).is_none());
+        assert!(Transform::from_matrix(scale(1e-3, 1.0, 1.0)).is_some());
+        // A shear that nearly folds space: columns almost parallel.
+        let fold = Mat4::from_cols_array(&[
+            1.0, 0.0, 0.0, 0.0, 1.0, 1e-7, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ]);
+        assert!(Transform::from_matrix(fold).is_none());
+    }
 
     fn close(a: Vec3, b: Vec3) -> bool {
         (a - b).abs().max_element() < 1e-5

@@ -148,9 +148,56 @@ pub struct SceneDesc {
     pub files: Vec<SourceFile>,
     /// Every command that parsed, in order.
     pub commands: Vec<Command>,
+    /// The names of the commands some of whose lines failed to parse (so that the build does
+    /// not also call them missing).
+    pub failed: Vec<&'static str>,
+}
+
+impl CommandKind {
+    /// The command's name in the file.
+    pub fn name(&self) -> &'static str {
+        use CommandKind as K;
+        match self {
+            K::Size { .. } => "size",
+            K::MaxDepth(_) => "maxdepth",
+            K::Output(_) => "output",
+            K::Camera(_) => "camera",
+            K::Sphere { .. } => "sphere",
+            K::MaxVerts(_) => "maxverts",
+            K::MaxVertNorms(_) => "maxvertnorms",
+            K::Vertex(_) => "vertex",
+            K::VertexNormal { .. } => "vertexnormal",
+            K::Tri(_) => "tri",
+            K::TriNormal(_) => "trinormal",
+            K::Translate(_) => "translate",
+            K::Rotate { .. } => "rotate",
+            K::Scale(_) => "scale",
+            K::PushTransform => "pushTransform",
+            K::PopTransform => "popTransform",
+            K::Directional { .. } => "directional",
+            K::Point { .. } => "point",
+            K::Attenuation { .. } => "attenuation",
+            K::Ambient(_) => "ambient",
+            K::Diffuse(_) => "diffuse",
+            K::Specular(_) => "specular",
+            K::Shininess(_) => "shininess",
+            K::Emission(_) => "emission",
+        }
+    }
 }
 
 impl SceneDesc {
+    /// Whether the scene file holds nothing but whitespace (the parser says so already).
+    pub fn is_blank(&self) -> bool {
+        self.files.first().is_none_or(|f| {
+            f.text
+                .strip_prefix(b"\xEF\xBB\xBF")
+                .unwrap_or(&f.text)
+                .iter()
+                .all(|&b| super::lexer::is_space(b) || b == b'\n')
+        })
+    }
+
     /// The files' names and texts, for rendering diagnostics.
     pub fn sources(&self) -> Sources<'_> {
         let mut s = Sources::default();

@@ -66,11 +66,25 @@ pub enum Severity {
     Error,
 }
 
+/// What a warning is about when it is a warning only because the course's own scene reader
+/// lets it pass (and scenes in the wild rely on that); `--strict` makes each an error.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lenient {
+    /// An unknown command: the line is skipped.
+    SkippedLine,
+    /// Values after a command's last argument: they are ignored.
+    ExtraArguments,
+    /// A `popTransform` with nothing to pop: it is ignored.
+    UnmatchedPop,
+}
+
 /// One problem found in a source file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostic {
     /// Error or warning.
     pub severity: Severity,
+    /// Set when the course's reader would let this pass (see `Lenient`).
+    pub lenient: Option<Lenient>,
     /// The file it is about (the span's file when there is a span).
     pub file: FileId,
     /// Where; `None` for problems with the file as a whole (empty, unreadable).
@@ -84,6 +98,7 @@ impl Diagnostic {
     pub fn error(span: Span, message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Error,
+            lenient: None,
             file: span.file,
             span: Some(span),
             message: message.into(),
@@ -94,9 +109,18 @@ impl Diagnostic {
     pub fn warning(span: Span, message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Warning,
+            lenient: None,
             file: span.file,
             span: Some(span),
             message: message.into(),
+        }
+    }
+
+    /// A warning at `span` that `--strict` makes an error.
+    pub fn lenient(span: Span, kind: Lenient, message: impl Into<String>) -> Self {
+        Diagnostic {
+            lenient: Some(kind),
+            ..Diagnostic::warning(span, message)
         }
     }
 
@@ -104,6 +128,7 @@ impl Diagnostic {
     pub fn file_error(message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Error,
+            lenient: None,
             file: FileId::SCENE,
             span: None,
             message: message.into(),
@@ -114,6 +139,7 @@ impl Diagnostic {
     pub fn file_warning(message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Warning,
+            lenient: None,
             file: FileId::SCENE,
             span: None,
             message: message.into(),
@@ -139,32 +165,168 @@ impl Diagnostic {
             ("", "", "")
         };
         let mut out = String::new();
+        let message = safe_text(&self.message);
         match self.span {
             None => {
                 let _ = writeln!(
                     out,
-                    "{bold}{file_name}:{reset} {paint}{label}:{reset} {bold}{}{reset}",
-                    self.message
+                    "{bold}{file_name}:{reset} {paint}{label}:{reset} {bold}{message}{reset}"
                 );
             }
             Some(span) => {
+                let Some(text) = line_text(source, span.line) else {
+                    let _ = writeln!(
+                        out,
+                        "{bold}{file_name}:{}:{}:{reset} {paint}{label}:{reset} {bold}{message}{reset}",
+                        span.line, span.col
+                    );
+                    return out;
+                };
+                let shown = Excerpt::new(text, span);
                 let _ = writeln!(
                     out,
-                    "{bold}{file_name}:{}:{}:{reset} {paint}{label}:{reset} {bold}{}{reset}",
-                    span.line, span.col, self.message
+                    "{bold}{file_name}:{}:{}:{reset} {paint}{label}:{reset} {bold}{message}{reset}",
+                    span.line, shown.column
                 );
-                if let Some(text) = line_text(source, span.line) {
-                    let gutter = span.line.to_string();
-                    let pad = " ".repeat(gutter.len());
-                    let shown = String::from_utf8_lossy(text).replace('\t', " ");
-                    let _ = writeln!(out, " {gutter} | {}", shown.trim_end());
-                    let indent = " ".repeat(span.col.saturating_sub(1) as usize);
-                    let carets = "^".repeat(span.len.max(1) as usize);
-                    let _ = writeln!(out, " {pad} | {indent}{paint}{carets}{reset}");
-                }
+                let gutter = span.line.to_string();
+                let pad = " ".repeat(gutter.len());
+                let _ = writeln!(out, " {gutter} | {}", shown.text.trim_end());
+                let indent = " ".repeat(shown.caret_at);
+                let carets = "^".repeat(shown.carets);
+                let _ = writeln!(out, " {pad} | {indent}{paint}{carets}{reset}");
             }
         }
         out
+    }
+}
+
+/// Characters that must not reach a terminal from a scene file: control characters (escape
+/// sequences could clear the screen or retitle the window) and the invisible ones that reorder
+/// or hide text.
+fn unsafe_char(c: char) -> bool {
+    c.is_control()
+        || matches!(c, '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{FEFF}')
+}
+
+/// A message made safe to print: unsafe characters written as escapes.
+fn safe_text(s: &str) -> String {
+    if !s.chars().any(unsafe_char) {
+        return s.to_string();
+    }
+    s.chars()
+        .map(|c| {
+            if unsafe_char(c) {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// A source line as a diagnostic shows it: decoded as UTF-8, tabs as spaces and other unsafe
+/// characters as `�` (one column each, so the caret stays aligned), and a long line cut to a
+/// window around the span. Columns count characters.
+struct Excerpt {
+    /// What to print after the gutter.
+    text: String,
+    /// The span's 1-based character column in the whole line.
+    column: usize,
+    /// Characters of `text` before the first caret.
+    caret_at: usize,
+    /// How many carets (at least one).
+    carets: usize,
+}
+
+impl Excerpt {
+    /// Lines longer than this many characters are shown cut around the span.
+    const WIDTH: usize = 120;
+    /// Characters kept before the span in a cut line, and the most carets drawn.
+    const CONTEXT: usize = 40;
+
+    fn new(line: &[u8], span: Span) -> Excerpt {
+        // A byte-order mark is not part of the first line (the parser skips it too).
+        let line = match span.line {
+            1 => line.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(line),
+            _ => line,
+        };
+        let decoded = String::from_utf8_lossy(line);
+        // Character index of each byte offset (the decoded text's characters replace bad
+        // bytes one for one or a run for one; either way each byte maps to the character it
+        // is part of).
+        let start_byte = (span.col as usize).saturating_sub(1);
+        let end_byte = start_byte + span.len as usize;
+        let (mut start, mut end, mut bytes) = (None, None, 0usize);
+        let chars: Vec<char> = decoded
+            .chars()
+            .map(|c| {
+                if c == '\t' {
+                    ' '
+                } else if unsafe_char(c) {
+                    '\u{FFFD}'
+                } else {
+                    c
+                }
+            })
+            .collect();
+        let mut raw = 0usize;
+        for (i, c) in decoded.chars().enumerate() {
+            if start.is_none() && raw >= start_byte {
+                start = Some(i);
+            }
+            if end.is_none() && raw >= end_byte {
+                end = Some(i);
+            }
+            raw += if c == '\u{FFFD}' {
+                // A replacement may stand for 1 to 3 bad bytes; take at least one.
+                utf8_run(&line[raw.min(line.len())..]).max(1)
+            } else {
+                c.len_utf8()
+            };
+            bytes = raw;
+        }
+        let n = chars.len();
+        let start = start.unwrap_or(n + (start_byte.saturating_sub(bytes)));
+        let end = end
+            .unwrap_or(n + (end_byte.saturating_sub(bytes)))
+            .max(start + 1);
+        let carets = (end - start).clamp(1, Self::CONTEXT);
+        if n <= Self::WIDTH {
+            let text: String = chars.iter().collect();
+            return Excerpt {
+                text,
+                column: start + 1,
+                caret_at: start,
+                carets,
+            };
+        }
+        let from = start.saturating_sub(Self::CONTEXT);
+        let to = (start + carets + Self::CONTEXT).min(n);
+        let mut text = String::new();
+        let mut caret_at = start - from;
+        if from > 0 {
+            text.push('…');
+            caret_at += 1;
+        }
+        text.extend(&chars[from..to.max(from)]);
+        if to < n {
+            text.push('…');
+        }
+        Excerpt {
+            text,
+            column: start + 1,
+            caret_at,
+            carets,
+        }
+    }
+}
+
+/// How many bytes at the start of `s` are not valid UTF-8 and decode to one replacement.
+fn utf8_run(s: &[u8]) -> usize {
+    match std::str::from_utf8(s) {
+        Ok(_) => 0,
+        Err(e) if e.valid_up_to() == 0 => e.error_len().unwrap_or(s.len()),
+        Err(_) => 0,
     }
 }
 
@@ -183,6 +345,10 @@ pub struct Diagnostics {
     pub items: Vec<Diagnostic>,
     /// Errors counted past the cap, not kept.
     pub hidden_errors: usize,
+    /// Lenient warnings counted past the cap, not kept.
+    pub hidden_warnings: usize,
+    /// Lines skipped as unknown commands, shown or not.
+    pub skipped_lines: usize,
 }
 
 impl Diagnostics {
@@ -201,10 +367,23 @@ impl Diagnostics {
         self.hidden_errors > 0 || self.items.iter().any(Diagnostic::is_error)
     }
 
+    /// Turns every lenient warning into an error (`--strict`); the hidden ones, which are all
+    /// lenient, are counted as hidden errors.
+    pub fn make_strict(&mut self) {
+        for d in &mut self.items {
+            if d.lenient.is_some() {
+                d.severity = Severity::Error;
+            }
+        }
+        self.hidden_errors += std::mem::take(&mut self.hidden_warnings);
+    }
+
     /// Adds all of `other`.
     pub fn extend(&mut self, other: Diagnostics) {
         self.items.extend(other.items);
         self.hidden_errors += other.hidden_errors;
+        self.hidden_warnings += other.hidden_warnings;
+        self.skipped_lines += other.skipped_lines;
     }
 
     /// Every diagnostic rendered against its file, then a line for the errors not shown.
@@ -214,8 +393,15 @@ impl Diagnostics {
             .iter()
             .map(|d| d.render(sources, color))
             .collect();
+        let (file_name, _) = sources.get(FileId::SCENE);
+        if self.hidden_warnings > 0 {
+            let _ = writeln!(
+                out,
+                "{file_name}: ... and {} more warnings like these not shown",
+                self.hidden_warnings
+            );
+        }
         if self.hidden_errors > 0 {
-            let (file_name, _) = sources.get(FileId::SCENE);
             let _ = writeln!(
                 out,
                 "{file_name}: ... and {} more errors not shown",

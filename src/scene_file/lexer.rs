@@ -60,6 +60,19 @@ pub fn line_from(source: &[u8], start: usize) -> &[u8] {
     &rest[..end]
 }
 
+/// A token as a message quotes it: decoded as UTF-8 (bad bytes replaced), and cut to its first
+/// 40 characters with `…` when longer, so that a runaway token cannot flood the terminal.
+pub fn quoted(token: &[u8]) -> String {
+    const MAX: usize = 40;
+    let text = String::from_utf8_lossy(token);
+    if text.chars().count() <= MAX {
+        return text.into_owned();
+    }
+    let mut s: String = text.chars().take(MAX).collect();
+    s.push('…');
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

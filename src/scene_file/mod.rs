@@ -9,6 +9,6 @@ mod numbers;
 pub mod parser;
 
 pub use desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
-pub use diagnostics::{Diagnostic, Diagnostics, FileId, Severity, Sources, Span};
+pub use diagnostics::{Diagnostic, Diagnostics, FileId, Lenient, Severity, Sources, Span};
 pub use numbers::{parse_f32, parse_int, NumError};
 pub use parser::parse;

@@ -5,8 +5,8 @@
 //! that runs to the end of the line.
 
 use super::desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
-use super::diagnostics::{Diagnostic, Diagnostics, FileId, Span};
-use super::lexer::{is_space, Tokens};
+use super::diagnostics::{Diagnostic, Diagnostics, FileId, Lenient, Span};
+use super::lexer::{is_space, quoted, Tokens};
 use super::numbers::{parse_f32, parse_int, NumError};
 use crate::math::Vec3;
 use rayon::prelude::*;
@@ -73,8 +73,55 @@ fn lookup(word: &[u8]) -> Option<usize> {
     })
 }
 
+/// Commands of other dialects of this format that Glint does not read (yet), with the dialect:
+/// a line with one is skipped with a warning that says so, never with a misleading suggestion.
+pub const FOREIGN: &[(&str, &str)] = &[
+    ("integrator", "UCSD CSE 168's Monte Carlo extensions"),
+    ("quadLight", "UCSD CSE 168's Monte Carlo extensions"),
+    ("lightsamples", "UCSD CSE 168's Monte Carlo extensions"),
+    ("lightstratify", "UCSD CSE 168's Monte Carlo extensions"),
+    ("spp", "UCSD CSE 168's Monte Carlo extensions"),
+    (
+        "nexteventestimation",
+        "UCSD CSE 168's Monte Carlo extensions",
+    ),
+    ("russianroulette", "UCSD CSE 168's Monte Carlo extensions"),
+    (
+        "importancesampling",
+        "UCSD CSE 168's Monte Carlo extensions",
+    ),
+    ("brdf", "UCSD CSE 168's Monte Carlo extensions"),
+    ("roughness", "UCSD CSE 168's Monte Carlo extensions"),
+    ("gamma", "UCSD CSE 168's Monte Carlo extensions"),
+    ("refraction", "students' refraction extensions"),
+    ("refractionIndex", "students' refraction extensions"),
+    ("ior", "students' refraction extensions"),
+    ("transparency", "students' refraction extensions"),
+    ("reflection", "students' reflection extensions"),
+    ("mirror", "students' reflection extensions"),
+    ("obj", "students' mesh-loading extensions"),
+    ("model", "students' mesh-loading extensions"),
+    ("area", "students' area-light extensions"),
+    ("plane", "students' primitive extensions"),
+    ("cylinder", "students' primitive extensions"),
+    ("cone", "students' primitive extensions"),
+    ("box", "students' primitive extensions"),
+    ("torus", "students' primitive extensions"),
+    ("lens", "students' depth-of-field extensions"),
+    ("aa", "students' antialiasing extensions"),
+    ("aadepth", "students' antialiasing extensions"),
+    ("antialias", "students' antialiasing extensions"),
+    ("bindTexture", "students' texture extensions"),
+    ("texture", "students' texture extensions"),
+    ("texCoord", "students' texture extensions"),
+    ("vertextex", "students' texture extensions"),
+    ("tritex", "students' texture extensions"),
+];
+
 /// Errors beyond this many are counted but not kept.
 pub const MAX_ERRORS: usize = 50;
+/// Lenient warnings (skipped lines, extra values) beyond this many are counted but not kept.
+pub const MAX_WARNINGS: usize = 50;
 
 /// Parses a whole scene file. Parsing never stops at the first problem: each bad line is
 /// reported and skipped, and the rest of the file is still read.
@@ -91,6 +138,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
                 text: source,
             }],
             commands: Vec::new(),
+            failed: Vec::new(),
         };
         return (desc, diags);
     }
@@ -129,16 +177,25 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
         slots.push(head);
         spare = rest;
     }
-    let parsed: Vec<(usize, Diagnostics, usize)> = chunks
+    // A UTF-8 byte-order mark is not part of the first line.
+    let bom = if source.starts_with(b"\xEF\xBB\xBF") {
+        3
+    } else {
+        0
+    };
+    let parsed: Vec<(usize, Diagnostics, usize, Vec<&'static str>)> = chunks
         .par_iter()
         .zip(starts.par_iter())
         .zip(slots.into_par_iter())
-        .map(|((&(a, b), &first_line), out)| parse_range(&source, a, b, first_line, out))
+        .map(|((&(a, b), &first_line), out)| {
+            let a = if a == 0 { bom.min(b) } else { a };
+            parse_range(&source, a, b, first_line, out)
+        })
         .collect();
     // Close the gaps the chunks left (their blank and comment lines), in order.
     let base = commands.as_mut_ptr();
     let (mut len, mut at) = (0usize, 0usize);
-    for (k, (written, _, _)) in parsed.iter().enumerate() {
+    for (k, (written, ..)) in parsed.iter().enumerate() {
         if at != len {
             // SAFETY: chunk k wrote its first `written` slots, which start at `at`; moving them
             // down to `len < at` (a possibly overlapping copy) keeps every command exactly once.
@@ -149,21 +206,35 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
     }
     // SAFETY: the first `len` slots now hold the commands, each initialised once.
     unsafe { commands.set_len(len) };
-    let (mut errors, mut kept) = (0usize, 0usize);
-    for (_, d, e) in parsed {
+    let (mut errors, mut kept, mut lenient) = (0usize, 0usize, 0usize);
+    let mut failed: Vec<&'static str> = Vec::new();
+    for (_, d, e, f) in parsed {
+        for name in f {
+            if !failed.contains(&name) {
+                failed.push(name);
+            }
+        }
         for item in d.items {
             if item.is_error() {
                 if kept == MAX_ERRORS {
                     continue;
                 }
                 kept += 1;
+            } else if item.lenient.is_some() {
+                if lenient == MAX_WARNINGS {
+                    diags.hidden_warnings += 1;
+                    continue;
+                }
+                lenient += 1;
             }
             diags.push(item);
         }
+        diags.hidden_warnings += d.hidden_warnings;
+        diags.skipped_lines += d.skipped_lines;
         errors += e;
     }
     diags.hidden_errors += errors - kept;
-    if source.iter().all(|b| is_space(*b) || *b == b'\n') {
+    if source[bom..].iter().all(|b| is_space(*b) || *b == b'\n') {
         diags.push(Diagnostic::file_error(
             "the file is empty: a scene needs at least 'size' and 'camera'",
         ));
@@ -175,6 +246,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
                 text: source,
             }],
             commands,
+            failed,
         },
         diags,
     )
@@ -204,15 +276,17 @@ fn split_lines(src: &[u8], parts: usize) -> Vec<(usize, usize)> {
 
 /// Parses the lines in `src[start..end]`, the first of which is line `lines_before + 1`,
 /// writing the commands to the start of `out` (room for one a line). Returns how many it wrote,
-/// the diagnostics (at most `MAX_ERRORS` errors kept) and the error count.
+/// the diagnostics (at most `MAX_ERRORS` errors kept), the error count, and the names of the
+/// commands whose lines failed.
 fn parse_range(
     src: &[u8],
     start: usize,
     end: usize,
     lines_before: u32,
     out: &mut [MaybeUninit<Command>],
-) -> (usize, Diagnostics, usize) {
+) -> (usize, Diagnostics, usize, Vec<&'static str>) {
     let mut diags = Diagnostics::default();
+    let mut failed = Vec::new();
     let mut written = 0usize;
     let mut errors = 0usize;
     let mut line_start = start;
@@ -240,10 +314,12 @@ fn parse_range(
         if let Some(kind) = p.command() {
             out[written].write(Command { kind, loc });
             written += 1;
+        } else if p.failed && !p.name.is_empty() && !failed.contains(&p.name) {
+            failed.push(p.name);
         }
         line_start += len + 1;
     }
-    (written, diags, errors)
+    (written, diags, errors, failed)
 }
 
 /// Counts the newlines: 64 bytes at a time into a byte-sized sum, which vectorises (a plain
@@ -288,6 +364,19 @@ impl<'a> LineParser<'a, '_> {
             line: self.loc.line,
             col: s as u32 + 1,
             len: (e - s) as u32,
+        }
+    }
+
+    /// A warning the course's reader would give (see `Lenient`); kept up to `MAX_WARNINGS`.
+    fn lenient(&mut self, span: Span, kind: Lenient, message: String) {
+        if kind == Lenient::SkippedLine {
+            self.diags.skipped_lines += 1;
+        }
+        let shown = self.diags.items.iter().filter(|d| d.lenient.is_some());
+        if shown.count() < MAX_WARNINGS {
+            self.diags.push(Diagnostic::lenient(span, kind, message));
+        } else {
+            self.diags.hidden_warnings += 1;
         }
     }
 
@@ -366,7 +455,7 @@ impl<'a> LineParser<'a, '_> {
                     .split_whitespace()
                     .nth(self.index - 1)
                     .unwrap_or("?");
-                let shown = String::from_utf8_lossy(tok);
+                let shown = quoted(tok);
                 let msg = match e {
                     NumError::NotANumber => {
                         format!(
@@ -408,7 +497,7 @@ impl<'a> LineParser<'a, '_> {
                     .split_whitespace()
                     .nth(self.index - 1)
                     .unwrap_or("?");
-                let shown = String::from_utf8_lossy(tok);
+                let shown = quoted(tok);
                 let msg = match e {
                     NumError::NotAnInteger => format!(
                         "expected a whole number for '{name}' of '{}', found '{shown}'",
@@ -442,9 +531,16 @@ impl<'a> LineParser<'a, '_> {
                 last = t;
             }
             if !self.failed {
+                // The course's reader ignores values after the last argument, and scenes in
+                // the wild rely on it.
                 let span = self.span((first_extra.0, last.1));
-                let msg = format!("{}, found {count}", self.usage());
-                self.error(span, msg);
+                let extra = count - self.arity();
+                let msg = format!(
+                    "{}, found {count}; the extra value{} ignored",
+                    self.usage(),
+                    if extra == 1 { " is" } else { "s are" }
+                );
+                self.lenient(span, Lenient::ExtraArguments, msg);
             }
         }
         (!self.failed).then_some(kind)
@@ -454,21 +550,31 @@ impl<'a> LineParser<'a, '_> {
         let tok = self.next_token()?;
         let word = &self.line[tok.0..tok.1];
         let Some(&(name, args)) = lookup(word).map(|i| &COMMANDS[i]) else {
-            let Ok(shown) = std::str::from_utf8(word) else {
+            let Ok(full) = std::str::from_utf8(word) else {
                 let span = self.span(tok);
                 let msg = format!(
                     "unknown command '{}': it holds bytes that are not UTF-8 text (is this a scene file?)",
-                    word.escape_ascii()
+                    escaped(word)
                 );
                 self.error(span, msg);
                 return None;
             };
-            let msg = match suggest(shown) {
-                Some(s) => format!("unknown command '{shown}'; did you mean '{s}'?"),
-                None => format!("unknown command '{shown}'"),
+            let shown = quoted(full.as_bytes());
+            // The course's reader skips unknown commands, and scenes in the wild rely on it.
+            let msg = if let Some((_, dialect)) = FOREIGN.iter().find(|(n, _)| *n == full) {
+                format!(
+                    "'{shown}' is a command of {dialect}, which Glint does not read; line skipped"
+                )
+            } else {
+                match suggest(full) {
+                    Some(s) => {
+                        format!("unknown command '{shown}'; did you mean '{s}'? (line skipped)")
+                    }
+                    None => format!("unknown command '{shown}'; line skipped"),
+                }
             };
             let span = self.span(tok);
-            self.error(span, msg);
+            self.lenient(span, Lenient::SkippedLine, msg);
             return None;
         };
         self.name = name;
@@ -543,20 +649,32 @@ impl<'a> LineParser<'a, '_> {
     }
 }
 
+/// Bytes that are not text, as escapes (`\xff`), cut like `quoted`.
+fn escaped(word: &[u8]) -> String {
+    let mut s = word[..word.len().min(40)].escape_ascii().to_string();
+    if word.len() > 40 {
+        s.push('…');
+    }
+    s
+}
+
 fn trailing_space(line: &[u8]) -> usize {
     line.iter().rev().take_while(|b| is_space(**b)).count()
 }
 
-/// The known command closest to `word`: same letters in another case, or within two edits.
+/// The known command `word` is most likely a misspelling of: the same letters in another case,
+/// or one at most two edits away where that is small for the word (an edit for every three
+/// letters), so that short words get no far-fetched guesses (`kr` is not `tri`).
 pub fn suggest(word: &str) -> Option<&'static str> {
     if let Some(&(n, _)) = COMMANDS.iter().find(|(n, _)| n.eq_ignore_ascii_case(word)) {
         return Some(n);
     }
     let lower = word.to_ascii_lowercase();
+    let letters = lower.chars().count();
     COMMANDS
         .iter()
         .map(|&(n, _)| (edit_distance(&lower, &n.to_ascii_lowercase()), n))
-        .filter(|&(d, n)| d <= 2 && d < n.len())
+        .filter(|&(d, _)| d <= 2 && 3 * d <= letters)
         .min_by_key(|&(d, _)| d)
         .map(|(_, n)| n)
 }
@@ -644,17 +762,50 @@ mod tests {
         assert_eq!(
             msgs,
             vec![
-                "unknown command 'spher'; did you mean 'sphere'?",
-                "unknown command 'pushtransform'; did you mean 'pushTransform'?",
-                "unknown command 'frobnicate'",
+                "unknown command 'spher'; did you mean 'sphere'? (line skipped)",
+                "unknown command 'pushtransform'; did you mean 'pushTransform'? (line skipped)",
+                "unknown command 'frobnicate'; line skipped",
             ]
         );
+        assert!(
+            !diags.has_errors(),
+            "unknown commands are skipped with a warning"
+        );
+        assert_eq!(diags.skipped_lines, 3);
+    }
+
+    #[test]
+    fn suggestions_are_for_near_misses_only() {
+        assert_eq!(suggest("spher"), Some("sphere"));
+        assert_eq!(suggest("Sphere"), Some("sphere"));
+        assert_eq!(suggest("maxDepth"), Some("maxdepth"));
+        assert_eq!(suggest("diffuze"), Some("diffuse"));
+        assert_eq!(
+            suggest("kr"),
+            None,
+            "two edits in a two-letter word is no near miss"
+        );
+        assert_eq!(suggest("verts"), None);
+        // A known command of another dialect is named as such, not "corrected".
+        let (_, diags) = parse_str(
+            "aadepth 4
+cylinder 0 0 0 1 2
+",
+        );
+        assert!(diags.items[0]
+            .message
+            .starts_with("'aadepth' is a command of students' antialiasing extensions"));
+        assert!(diags.items[1].message.contains("primitive extensions"));
     }
 
     #[test]
     fn arity_errors_point_at_the_problem() {
         let (d, diags) = parse_str("sphere 0 0 0\nsphere 0 0 0 1 2\n");
-        assert!(d.commands.is_empty());
+        assert_eq!(
+            d.commands.len(),
+            1,
+            "extra values are ignored, the command kept"
+        );
         assert_eq!(diags.items.len(), 2);
         assert_eq!(
             diags.items[0].message,
@@ -663,9 +814,11 @@ mod tests {
         assert_eq!(diags.items[0].span.unwrap().col, 13);
         assert_eq!(
             diags.items[1].message,
-            "'sphere' expects 4 arguments (x y z radius), found 5"
+            "'sphere' expects 4 arguments (x y z radius), found 5; the extra value is ignored"
         );
         assert_eq!(diags.items[1].span.unwrap().col, 16);
+        assert!(!diags.items[1].is_error());
+        assert_eq!(diags.error_count(), 1);
     }
 
     #[test]
@@ -691,10 +844,12 @@ mod tests {
 
     #[test]
     fn errors_are_capped() {
-        let text = "bogus\n".repeat(MAX_ERRORS + 10);
+        let text = "sphere 1\nbogus\n".repeat(MAX_ERRORS + 10);
         let (_, diags) = parse_str(&text);
-        assert_eq!(diags.items.len(), MAX_ERRORS);
+        assert_eq!(diags.items.len(), MAX_ERRORS + MAX_WARNINGS);
         assert_eq!(diags.hidden_errors, 10);
+        assert_eq!(diags.hidden_warnings, 10);
+        assert_eq!(diags.skipped_lines, MAX_ERRORS + 10);
         assert_eq!(diags.error_count(), MAX_ERRORS + 10);
     }
 
@@ -718,7 +873,7 @@ mod tests {
         let lines = text.lines().count();
         let mut out: Vec<MaybeUninit<Command>> =
             (0..lines).map(|_| MaybeUninit::uninit()).collect();
-        let (written, sd, errors) = parse_range(text.as_bytes(), 0, text.len(), 0, &mut out);
+        let (written, sd, errors, _) = parse_range(text.as_bytes(), 0, text.len(), 0, &mut out);
         // SAFETY: `parse_range` initialised the first `written` slots; each is read once.
         let seq_cmds: Vec<Command> = out[..written]
             .iter()
@@ -726,11 +881,13 @@ mod tests {
             .collect();
         assert_eq!(par.commands.len(), 120_000 - 3 * 120 + 1);
         assert_eq!(par.commands, seq_cmds);
-        assert_eq!(errors, 240);
+        assert_eq!(errors, 120);
         let kept: Vec<_> = pd.items.iter().take(MAX_ERRORS).collect();
         let seq: Vec<_> = sd.items.iter().take(MAX_ERRORS).collect();
         assert_eq!(kept, seq);
-        assert_eq!(pd.hidden_errors, 190);
+        assert_eq!(pd.hidden_errors, 70);
+        assert_eq!(pd.hidden_warnings, 70);
+        assert_eq!(pd.skipped_lines, 120);
     }
 
     #[test]

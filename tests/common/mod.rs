@@ -69,6 +69,7 @@ pub fn render_file(path: &Path, threads: usize) -> Film {
         threads,
         progress: false,
         cancel: None,
+        report: None,
     };
     render(&scene, &Whitted::default(), &opts)
         .expect("thread pool")

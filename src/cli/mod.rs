@@ -1,0 +1,128 @@
+//! The command line's grammar: `glint render` (the default: `glint SCENE` renders), `glint
+//! check` and `glint compare`, each with its own help.
+
+pub mod compare;
+pub mod console;
+pub mod render;
+
+use clap::{Args, Parser, Subcommand};
+use glint::accel::packet16::Kernel;
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+/// Render scene files of the classic ray-tracer course format.
+#[derive(Parser, Debug)]
+#[command(
+    name = "glint",
+    version,
+    about = "Render scene files of the classic ray-tracer course format",
+    after_help = "`glint SCENE [OPTIONS]` is short for `glint render SCENE [OPTIONS]`.\n\
+                  Exit status: 0 success, 1 an error in the scene or a file, 2 a usage error, 130 interrupted."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// What to do.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a scene to an image (the default).
+    Render(RenderArgs),
+    /// Parse and build a scene, print every problem and a summary; render nothing.
+    Check(SceneArgs),
+    /// Compare two images as the course grader does. Exit status: 0 within the grader's bar,
+    /// 1 not, 2 trouble (unreadable image, different sizes).
+    Compare(compare::CompareArgs),
+}
+
+/// What `render` and `check` share: the scene and how to read it.
+#[derive(Args, Debug)]
+pub struct SceneArgs {
+    /// The scene file.
+    pub scene: PathBuf,
+    /// Render at this size instead of the scene's, e.g. 320x240.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
+    /// Refuse what the course's own reader lets pass (unknown commands, extra values, an
+    /// unmatched popTransform): those warnings become errors.
+    #[arg(long)]
+    pub strict: bool,
+    /// Print nothing but errors and warnings.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `render`'s flags.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Write the image here (overrides the scene's `output`); the extension picks the format:
+    /// .png, .ppm, .tga, .bmp or .jpg.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(short, long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Render a quarter of the width and height, for a fast look.
+    #[arg(long)]
+    pub quick: bool,
+    /// Print per-phase times, BVH figures and ray counts.
+    #[arg(long)]
+    pub stats: bool,
+    /// Say what is being done as each phase starts (reading, parsing, building, rendering,
+    /// writing).
+    #[arg(short, long)]
+    pub verbose: bool,
+    /// Add mirror reflections in floating point, rather than in 8-bit levels as the course's
+    /// reference renderer does (smoother, but further from the reference images).
+    #[arg(long)]
+    pub float_reflections: bool,
+    /// The packet kernel: avx512, avx2 or portable (default: the fastest this CPU runs). Every
+    /// kernel gives the same image; this is for comparing their speed.
+    #[arg(long, value_name = "NAME", value_parser = parse_kernel)]
+    pub kernel: Option<Kernel>,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or("expected WIDTHxHEIGHT, e.g. 640x480")?;
+    let w: u32 = w.trim().parse().map_err(|_| format!("bad width '{w}'"))?;
+    let h: u32 = h.trim().parse().map_err(|_| format!("bad height '{h}'"))?;
+    if w == 0 || h == 0 {
+        return Err("width and height must be positive".into());
+    }
+    glint::build::check_image_size(w, h)?;
+    Ok((w, h))
+}
+
+fn parse_kernel(s: &str) -> Result<Kernel, String> {
+    let k = Kernel::from_name(s).ok_or("expected avx512, avx2 or portable")?;
+    if !k.runs_here() {
+        return Err(format!("this CPU cannot run the {} kernel", k.name()));
+    }
+    Ok(k)
+}
+
+/// The arguments with `render` put in when no subcommand is named, so that `glint SCENE`
+/// keeps working (a scene file called `check` is `glint render check`).
+pub fn with_default_command(mut args: Vec<OsString>) -> Vec<OsString> {
+    const WORDS: &[&str] = &[
+        "render",
+        "check",
+        "compare",
+        "help",
+        "-h",
+        "--help",
+        "-V",
+        "--version",
+    ];
+    match args.get(1) {
+        None => {}
+        Some(first) if WORDS.iter().any(|w| first == *w) => {}
+        Some(_) => args.insert(1, "render".into()),
+    }
+    args
+}

@@ -1,0 +1,306 @@
+//! `glint render` and `glint check`: the scene loaded through the library's pipeline with every
+//! diagnostic printed as soon as it is known, then (for `render`) rendered and written.
+//!
+//! Interrupts: a first Ctrl-C (or SIGTERM) while rendering stops the workers after the rows in
+//! flight and writes what is done to `NAME.partial.EXT` beside the output, leaving an existing
+//! image untouched; one while loading stops at once. A second one stops at once, whatever is
+//! under way. Each says what it did; the exit status is 130.
+
+use super::console::{self, errln, outln};
+use super::{RenderArgs, SceneArgs};
+use glint::integrators::Whitted;
+use glint::output::{check_writable, partial_path, write_image};
+use glint::render::{render, RenderOptions, RenderOutput};
+use glint::{BuildOptions, Scene};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::time::{Duration, Instant};
+
+/// Set by the first interrupt while rendering; the render loop polls it.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// What is under way, for the interrupt handler: `LOADING`, `RENDERING` or `WRITING`.
+static STAGE: AtomicU8 = AtomicU8::new(LOADING);
+const LOADING: u8 = 0;
+const RENDERING: u8 = 1;
+const WRITING: u8 = 2;
+
+fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| {
+        let again = INTERRUPTED.swap(true, Ordering::SeqCst);
+        match STAGE.load(Ordering::SeqCst) {
+            _ if again => {
+                console::err("\nglint: interrupted again: stopping at once; no image written (an existing one is untouched)\n");
+                std::process::exit(130);
+            }
+            LOADING => {
+                console::err("\nglint: interrupted while loading the scene; nothing rendered\n");
+                std::process::exit(130);
+            }
+            // Rendering stops after the rows in flight; a write finishes (it is atomic).
+            _ => {}
+        }
+    });
+}
+
+fn secs(d: Duration) -> f64 {
+    d.as_secs_f64()
+}
+
+/// A loaded scene with what the summary and `--stats` want to know.
+struct Loaded {
+    scene: Scene,
+    file_name: String,
+    bytes: usize,
+    skipped: usize,
+    times: [Duration; 3],
+}
+
+/// Reads, parses and builds, printing every diagnostic; `Err` with the exit status when the
+/// scene cannot be rendered.
+fn load(
+    args: &SceneArgs,
+    kernel: Option<glint::accel::packet16::Kernel>,
+    verbose: bool,
+) -> Result<Loaded, ExitCode> {
+    let t_start = Instant::now();
+    let file_name = args.scene.display().to_string();
+    if verbose {
+        errln!("glint: reading {file_name}");
+    }
+    let source = glint::read_scene_file(&args.scene).map_err(|msg| {
+        errln!("glint: error: {msg}");
+        ExitCode::from(1)
+    })?;
+    let t_read = t_start.elapsed();
+    let bytes = source.len();
+    let options = BuildOptions {
+        kernel: kernel.unwrap_or_default(),
+        strict: args.strict,
+        size: args.size,
+        ..BuildOptions::default()
+    };
+    if verbose {
+        errln!("glint: parsing and building");
+    }
+    let color = console::color();
+    let loaded = glint::load(&file_name, source, options, |d, src| {
+        console::err(&d.render(src, color))
+    });
+    let diags = loaded.diagnostics;
+    let Some(scene) = loaded.scene else {
+        let n = diags.error_count();
+        errln!(
+            "glint: {n} error{} in {file_name}; nothing rendered",
+            if n == 1 { "" } else { "s" }
+        );
+        return Err(ExitCode::from(1));
+    };
+    Ok(Loaded {
+        scene,
+        file_name,
+        bytes,
+        skipped: diags.skipped_lines,
+        times: [t_read, loaded.parse_time, loaded.build_time],
+    })
+}
+
+fn skipped_note(n: usize) -> String {
+    match n {
+        0 => String::new(),
+        1 => "; 1 line skipped (see the warning)".into(),
+        n => format!("; {n} lines skipped (see the warnings)"),
+    }
+}
+
+/// `glint check`.
+pub fn check(args: &SceneArgs) -> ExitCode {
+    install_interrupt_handler();
+    let l = match load(args, None, false) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    if !args.quiet {
+        let s = &l.scene;
+        outln!(
+            "{}: ok: {}x{}, {} primitives, {} lights, {} materials, up to {} mirror bounces{}",
+            l.file_name,
+            s.width,
+            s.height,
+            s.primitive_count(),
+            s.lights.len(),
+            s.materials.len(),
+            s.max_bounces,
+            skipped_note(l.skipped)
+        );
+    }
+    ExitCode::SUCCESS
+}
+
+/// `glint render`.
+pub fn render_command(args: &RenderArgs) -> ExitCode {
+    // One pool for everything (parsing, building, rendering), so `--threads` bounds it all.
+    let threads = args.threads.map_or(0, usize::from);
+    if let Err(e) = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global()
+    {
+        errln!("glint: error: cannot start worker threads: {e}");
+        return ExitCode::from(1);
+    }
+    install_interrupt_handler();
+    let t_start = Instant::now();
+    let mut l = match load(&args.scene, args.kernel, args.verbose) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    if args.quick {
+        l.scene.width = (l.scene.width / 4).max(1);
+        l.scene.height = (l.scene.height / 4).max(1);
+    }
+    let (width, height) = (l.scene.width, l.scene.height);
+    let out_path = match (&args.output, &l.scene.output) {
+        (Some(p), _) => p.clone(),
+        (None, Some(name)) => PathBuf::from(name),
+        (None, None) => {
+            let stem = args
+                .scene
+                .scene
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "glint".into());
+            PathBuf::from(format!("{stem}.png"))
+        }
+    };
+    if let Err(e) = check_writable(&out_path, width, height, Some(&args.scene.scene)) {
+        errln!("glint: error: {e}");
+        return ExitCode::from(1);
+    }
+    // `--verbose` says how far the render is at every tenth (for logs, where no bar is drawn).
+    let tenths = std::sync::atomic::AtomicU64::new(0);
+    let tell = |done: u64, total: u64| {
+        let t = done * 10 / total.max(1);
+        if tenths.fetch_max(t, Ordering::Relaxed) < t {
+            errln!("glint: {}% rendered", t * 10);
+        }
+    };
+    let opts = RenderOptions {
+        width,
+        height,
+        threads: 0,
+        progress: !args.scene.quiet && console::progress_bar(),
+        cancel: Some(&INTERRUPTED),
+        report: args.verbose.then_some(&tell as _),
+    };
+    if args.verbose {
+        errln!(
+            "glint: rendering {width}x{height} on {} threads",
+            rayon::current_num_threads()
+        );
+    }
+    STAGE.store(RENDERING, Ordering::SeqCst);
+    let t0 = Instant::now();
+    let whitted = Whitted {
+        float_reflections: args.float_reflections,
+    };
+    let out = match render(&l.scene, &whitted, &opts) {
+        Ok(out) => out,
+        Err(e) => {
+            errln!("glint: error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let t_render = t0.elapsed();
+    STAGE.store(WRITING, Ordering::SeqCst);
+    let target = if out.interrupted {
+        partial_path(&out_path)
+    } else {
+        out_path.clone()
+    };
+    if args.verbose {
+        errln!("glint: writing {}", target.display());
+    }
+    let t0 = Instant::now();
+    if let Err(e) = write_image(&out.film, &target) {
+        errln!("glint: error: {e}");
+        return ExitCode::from(1);
+    }
+    let t_write = t0.elapsed();
+    if out.interrupted {
+        errln!(
+            "glint: interrupted: wrote the part rendered so far to {} (unrendered tiles are black); {} is untouched",
+            target.display(),
+            out_path.display()
+        );
+        return ExitCode::from(130);
+    }
+    let total = t_start.elapsed();
+    if !args.scene.quiet {
+        errln!(
+            "{}: {width}x{height} in {:.3} s, {} rays ({:.1} Mrays/s) -> {}{}",
+            l.file_name,
+            secs(total),
+            out.counters.total(),
+            out.counters.total() as f64 / secs(t_render).max(1e-9) / 1e6,
+            out_path.display(),
+            skipped_note(l.skipped)
+        );
+    }
+    if args.stats {
+        let [read, parse, build] = l.times;
+        print_stats(
+            &l.scene,
+            &out,
+            l.bytes,
+            [read, parse, build, t_render, t_write],
+        );
+    }
+    ExitCode::SUCCESS
+}
+
+fn print_stats(scene: &Scene, out: &RenderOutput, bytes: usize, t: [Duration; 5]) {
+    let [read, parse, build, render, write] = t;
+    let ms = |d: Duration| secs(d) * 1e3;
+    let c = out.counters;
+    errln!(
+        "phases:      read {:.1} ms, parse {:.1} ms ({:.0} MB/s), build {:.1} ms, render {:.1} ms, write {:.1} ms",
+        ms(read),
+        ms(parse),
+        bytes as f64 / secs(parse).max(1e-9) / 1e6,
+        ms(build),
+        ms(render),
+        ms(write)
+    );
+    errln!(
+        "primitives:  {} ({} triangles, {} spheres), {} lights, {} materials",
+        scene.primitive_count(),
+        scene.triangles.len(),
+        scene.spheres.len(),
+        scene.lights.len(),
+        scene.materials.len()
+    );
+    let bytes_scene = scene.memory_bytes();
+    errln!(
+        "memory:      {:.1} MB of geometry and BVH ({:.0} bytes a primitive)",
+        bytes_scene as f64 / 1e6,
+        bytes_scene as f64 / scene.primitive_count().max(1) as f64
+    );
+    for (name, s) in scene.bvh_stats() {
+        errln!(
+            "bvh ({name}): {} nodes, {} leaves, mean leaf size {:.2}, max leaf {}, depth {}, SAH cost {:.2}",
+            s.nodes, s.leaves, s.mean_leaf_size, s.max_leaf_size, s.max_depth, s.sah_cost
+        );
+    }
+    errln!(
+        "rays:        {} camera, {} shadow, {} reflection; {:.2} Mrays/s",
+        c.camera,
+        c.shadow,
+        c.reflection,
+        c.total() as f64 / secs(render).max(1e-9) / 1e6
+    );
+    errln!("threads:     {}", rayon::current_num_threads());
+    errln!(
+        "packets:     4x4 pixel blocks as 16-ray packets, {} kernel",
+        scene.kernel.name()
+    );
+}
