@@ -28,6 +28,7 @@ fn main() -> ExitCode {
         }
     };
     match &cli.command {
+        Command::Render(args) if args.check => cli::render::check(&args.scene),
         Command::Render(args) => cli::render::render_command(args),
         Command::Check(args) => cli::render::check(args),
         Command::Compare(args) => cli::compare::run(args),

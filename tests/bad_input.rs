@@ -378,3 +378,24 @@ fn long_lines_are_shortened_around_the_caret() {
     assert!(got.contains(" 3 | sphere 0 0 0 1 9 9"), "{got}");
     assert!(got.contains('…'), "{got}");
 }
+
+#[test]
+fn fifty_errors_of_each_phase_are_shown_and_the_rest_counted() {
+    let text = format!(
+        "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\n{}{}",
+        "sphere 1\n".repeat(60),
+        "tri 0 1 2\n".repeat(60)
+    );
+    let out = diagnostics(text.as_bytes());
+    assert_eq!(
+        out.matches(": error: 'sphere' expects").count(),
+        50,
+        "{out}"
+    );
+    assert_eq!(out.matches(": error: vertex index").count(), 50, "{out}");
+    // 10 parse errors and 130 index errors (three a line) not shown.
+    assert!(
+        out.ends_with("bad.test: ... and 140 more errors not shown\n=> refused\n"),
+        "{out}"
+    );
+}

@@ -213,3 +213,403 @@ fn compare_subcommand_reports_grader_figures() {
     let o = run_in(&dir, &["compare", "a.png", "missing.png"]);
     assert_eq!(o.status.code(), Some(2), "trouble is 2");
 }
+
+#[test]
+fn help_names_every_subcommand_and_usage_errors_are_usage_errors() {
+    let o = glint().arg("--help").output().unwrap();
+    assert!(o.status.success());
+    let help = String::from_utf8_lossy(&o.stdout);
+    for word in ["render", "check", "compare", "glint SCENE"] {
+        assert!(
+            help.contains(word),
+            "--help does not mention {word}: {help}"
+        );
+    }
+    let o = glint().arg("help").output().unwrap();
+    assert!(
+        o.status.success(),
+        "glint help is help, not a scene called 'help'"
+    );
+    let o = glint().args(["help", "compare"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&o.stdout).contains("--diff"));
+    let o = glint().arg("check").output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "check without a file is a usage error"
+    );
+    assert!(stderr(&o).contains("<SCENE>"), "{}", stderr(&o));
+    // Absurd thread counts are refused at once, before any thread is started.
+    let o = glint().args(["a.test", "-t", "65535"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("1..=1024"), "{}", stderr(&o));
+}
+
+#[test]
+fn check_honours_size_and_the_old_flag_still_works() {
+    let dir = scratch("check-size");
+    write_scene(
+        &dir,
+        "huge.test",
+        &SMALL.replace("size 32 24", "size 100000 100000"),
+    );
+    let o = run_in(&dir, &["check", "huge.test"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("huge.test:1:1: error: image size 100000x100000 is too large"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run_in(&dir, &["check", "huge.test", "--size", "64x48"]);
+    assert!(
+        o.status.success(),
+        "--size replaces the scene's size: {}",
+        stderr(&o)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("ok: 64x48"));
+    let o = run_in(&dir, &["huge.test", "--check", "--size", "64x48"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn the_image_size_check_knows_the_address_space_limit() {
+    let dir = scratch("ulimit");
+    write_scene(
+        &dir,
+        "big.test",
+        &SMALL.replace("size 32 24", "size 20000 20000"),
+    );
+    let exe = env!("CARGO_BIN_EXE_glint");
+    let o = Command::new("sh")
+        .current_dir(&dir)
+        .args(["-c", &format!("ulimit -v 2000000 && exec '{exe}' big.test")])
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("address-space limit"), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("memory allocation"),
+        "{err}"
+    );
+}
+
+#[test]
+fn endless_input_is_refused_early() {
+    for (dev, what) in [("/dev/zero", "NUL byte"), ("/dev/urandom", "NUL byte")] {
+        if !Path::new(dev).exists() {
+            continue;
+        }
+        let t = std::time::Instant::now();
+        let o = glint().args(["check", dev]).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{dev}");
+        assert!(stderr(&o).contains(what), "{dev}: {}", stderr(&o));
+        assert!(t.elapsed().as_secs() < 20, "{dev} took {:?}", t.elapsed());
+    }
+    // A text line that never ends.
+    let dir = scratch("long-line");
+    std::fs::write(dir.join("l.test"), "#".repeat(3 << 20)).unwrap();
+    let o = run_in(&dir, &["check", "l.test"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("line 1 of 'l.test' is longer than 1 MiB"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn the_output_never_replaces_the_scene_itself() {
+    let dir = scratch("self-overwrite");
+    write_scene(&dir, "s.png", SMALL);
+    let o = run_in(&dir, &["s.png", "-o", "s.png"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("is the scene file itself"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(dir.join("s.png")).unwrap(), SMALL);
+    // Through another name for the same file too.
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(dir.join("s.png"), dir.join("alias.png")).unwrap();
+        let o = run_in(&dir, &["s.png", "-o", "alias.png"]);
+        assert_eq!(o.status.code(), Some(1));
+        assert_eq!(std::fs::read_to_string(dir.join("s.png")).unwrap(), SMALL);
+    }
+}
+
+#[test]
+fn long_output_names_work() {
+    let dir = scratch("long-name");
+    write_scene(&dir, "s.test", SMALL);
+    let name = format!("{}.png", "n".repeat(250));
+    let o = run_in(&dir, &["s.test", "-o", &name]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join(&name).is_file());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_replaced_image_keeps_its_mode_and_symlinks_are_followed() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("mode-symlink");
+    write_scene(&dir, "s.test", SMALL);
+    std::fs::write(dir.join("out.png"), b"old").unwrap();
+    std::fs::set_permissions(dir.join("out.png"), std::fs::Permissions::from_mode(0o640)).unwrap();
+    assert!(run_in(&dir, &["s.test", "-o", "out.png"]).status.success());
+    let mode = std::fs::metadata(dir.join("out.png"))
+        .unwrap()
+        .permissions()
+        .mode()
+        & 0o777;
+    assert_eq!(mode, 0o640);
+    std::fs::create_dir(dir.join("real")).unwrap();
+    std::os::unix::fs::symlink("real/target.png", dir.join("link.png")).unwrap();
+    assert!(run_in(&dir, &["s.test", "-o", "link.png"]).status.success());
+    assert!(std::fs::symlink_metadata(dir.join("link.png"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(
+        image::open(dir.join("real/target.png")).unwrap().width(),
+        32
+    );
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn stale_temporary_files_of_dead_processes_are_removed() {
+    let dir = scratch("stale");
+    write_scene(&dir, "s.test", SMALL);
+    // A process that has certainly ended, and this one, which runs.
+    let mut dead = Command::new("true").spawn().unwrap();
+    let dead_pid = dead.id();
+    dead.wait().unwrap();
+    let stale = dir.join(format!(".glint-{dead_pid}-0.tmp"));
+    let live = dir.join(format!(".glint-{}-0.tmp", std::process::id()));
+    std::fs::write(&stale, b"").unwrap();
+    std::fs::write(&live, b"").unwrap();
+    assert!(run_in(&dir, &["s.test", "-o", "out.png"]).status.success());
+    assert!(!stale.exists(), "the dead process's file is removed");
+    assert!(live.exists(), "a running process's file is left alone");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_or_a_full_disk_never_panics() {
+    use std::process::Stdio;
+    let dir = scratch("pipes");
+    // Many warnings, so that the first write to the closed pipe fails.
+    let text = format!("{SMALL}{}", "bogus 1\n".repeat(200));
+    write_scene(&dir, "w.test", &text);
+    let mut child = glint()
+        .current_dir(&dir)
+        .args(["check", "w.test"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take());
+    drop(child.stdout.take());
+    let status = child.wait().unwrap();
+    assert_ne!(status.code(), Some(101), "a panic");
+    assert_eq!(status.code(), Some(141), "a closed pipe ends glint quietly");
+    if Path::new("/dev/full").exists() {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let o = glint()
+            .current_dir(&dir)
+            .args(["check", "w.test"])
+            .stderr(full)
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "a failed write is an error, not a panic"
+        );
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let a = dir.join("a.png");
+        image::RgbImage::new(2, 2).save(&a).unwrap();
+        let o = glint()
+            .args(["compare"])
+            .arg(&a)
+            .arg(&a)
+            .stdout(full)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("cannot write to standard output"),
+            "{}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn quiet_still_prints_warnings_and_errors() {
+    let dir = scratch("quiet");
+    write_scene(&dir, "w.test", &format!("{SMALL}bogus 1\n"));
+    let o = run_in(&dir, &["w.test", "-q"]);
+    assert!(o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("warning: unknown command 'bogus'"), "{err}");
+    assert!(!err.contains("rays"), "no summary under -q: {err}");
+    let o = run_in(&dir, &["w.test"]);
+    assert!(stderr(&o).contains("1 line skipped"), "{}", stderr(&o));
+}
+
+#[test]
+fn relative_output_is_resolved_from_the_current_directory() {
+    let dir = scratch("relative");
+    std::fs::create_dir_all(dir.join("scenes")).unwrap();
+    write_scene(
+        &dir.join("scenes"),
+        "s.test",
+        &format!("output rel.png\n{SMALL}"),
+    );
+    assert!(run_in(&dir, &["scenes/s.test"]).status.success());
+    assert!(dir.join("rel.png").is_file());
+    assert!(!dir.join("scenes/rel.png").exists());
+}
+
+#[test]
+fn stats_name_the_phases_threads_and_kernel() {
+    let dir = scratch("stats");
+    write_scene(&dir, "s.test", SMALL);
+    let o = run_in(&dir, &["s.test", "--stats"]);
+    assert!(o.status.success());
+    let err = stderr(&o);
+    for what in [
+        "phases:",
+        "primitives:",
+        "memory:",
+        "bvh (spheres):",
+        "rays:",
+        "packets:",
+    ] {
+        assert!(err.contains(what), "--stats lacks {what}: {err}");
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert!(
+        err.contains(&format!("threads:     {cores}\n")),
+        "all cores by default: {err}"
+    );
+    let o = run_in(&dir, &["s.test", "--stats", "-t", "3"]);
+    assert!(stderr(&o).contains("threads:     3\n"), "{}", stderr(&o));
+}
+
+#[test]
+fn float_reflections_change_only_mirrored_pixels() {
+    let dir = scratch("float-reflections");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.test");
+    let demo = demo.to_str().unwrap();
+    assert!(run_in(&dir, &[demo, "--quick", "-o", "a.png"])
+        .status
+        .success());
+    assert!(run_in(
+        &dir,
+        &[demo, "--quick", "-o", "b.png", "--float-reflections"]
+    )
+    .status
+    .success());
+    let (a, b) = (
+        image::open(dir.join("a.png")).unwrap().to_rgb8(),
+        image::open(dir.join("b.png")).unwrap().to_rgb8(),
+    );
+    let differ = a.pixels().zip(b.pixels()).filter(|(x, y)| x != y).count();
+    assert!(differ > 0, "--float-reflections changes reflected pixels");
+    // Only by the truncation of the mirror term: a level or two.
+    let most = a
+        .pixels()
+        .zip(b.pixels())
+        .map(|(x, y)| (0..3).map(|c| x[c].abs_diff(y[c])).max().unwrap())
+        .max()
+        .unwrap();
+    assert!(most <= 3, "{most}");
+}
+
+#[test]
+fn colour_only_on_a_terminal_that_wants_it() {
+    let dir = scratch("colour");
+    write_scene(&dir, "w.test", &format!("{SMALL}bogus 1\n"));
+    // Not a terminal: no escapes.
+    let o = run_in(&dir, &["check", "w.test"]);
+    assert!(!stderr(&o).contains('\x1b'));
+    // A terminal, through script(1), which gives the program a pseudo-terminal.
+    if Command::new("script").arg("--version").output().is_err() {
+        common::skipped("script(1) is not installed; the terminal cases are not checked");
+        return;
+    }
+    let exe = env!("CARGO_BIN_EXE_glint");
+    let on_tty = |env: &[(&str, &str)]| {
+        let mut c = Command::new("script");
+        c.current_dir(&dir)
+            .args(["-qec", &format!("'{exe}' check w.test"), "/dev/null"])
+            .env_remove("NO_COLOR")
+            .env("TERM", "xterm");
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        String::from_utf8_lossy(&c.output().unwrap().stdout).into_owned()
+    };
+    assert!(on_tty(&[]).contains("\x1b[1;33m"), "colour on a terminal");
+    assert!(!on_tty(&[("NO_COLOR", "1")]).contains('\x1b'), "NO_COLOR");
+    assert!(!on_tty(&[("TERM", "dumb")]).contains('\x1b'), "TERM=dumb");
+}
+
+#[test]
+fn compare_reads_jpeg_and_never_overwrites_an_input() {
+    let Some(dir) = common::testscenes() else {
+        return;
+    };
+    let jpg = dir.join("reference/scene1-camera4.jpg");
+    let png = dir.join("reference/png-from-jpg/scene1-camera4.png");
+    let o = glint().arg("compare").arg(&jpg).arg(&png).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = scratch("compare-inputs");
+    let a = out.join("a.png");
+    image::RgbImage::new(4, 4).save(&a).unwrap();
+    let before = std::fs::read(&a).unwrap();
+    let o = glint()
+        .arg("compare")
+        .arg(&a)
+        .arg(&a)
+        .arg("--diff")
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("would overwrite the input"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read(&a).unwrap(), before);
+}
+
+#[test]
+fn every_output_format_is_written() {
+    let dir = scratch("formats");
+    write_scene(&dir, "s.test", SMALL);
+    for ext in ["png", "ppm", "tga", "bmp", "jpg", "jpeg"] {
+        let name = format!("out.{ext}");
+        let o = run_in(&dir, &["s.test", "-o", &name]);
+        assert!(o.status.success(), "{ext}: {}", stderr(&o));
+        let img = image::open(dir.join(&name)).unwrap_or_else(|e| panic!("{ext}: {e}"));
+        assert_eq!((img.width(), img.height()), (32, 24), "{ext}");
+    }
+    // Format limits before rendering: a TGA wider than 65535.
+    let o = run_in(&dir, &["s.test", "-o", "wide.tga", "--size", "70000x2"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("too large for TGA"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("rays"));
+}

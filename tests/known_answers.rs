@@ -1,12 +1,19 @@
 //! Known-answer tests: small scenes whose pixels follow exactly from the shading equation, so the
 //! expected values are computed here by hand, not taken from a render.
 
-use glint::film::quantize;
 use glint::render_str;
 
-/// The 8-bit value of a shading result, as the film stores it.
+/// The 8-bit value of a shading result as the course's references store it: clamped to [0, 1],
+/// times 255, truncated. Written out here rather than taken from the library, so that a change
+/// to the library's quantization (rounding, say) cannot move both sides of a test together.
 fn q(v: f32) -> u8 {
-    quantize(v)
+    (v.clamp(0.0, 1.0) * 255.0).floor() as u8
+}
+
+#[test]
+fn quantization_truncates() {
+    // 0.5 * 255 = 127.5: truncation gives 127 where rounding would give 128.
+    assert_eq!(pixel(&scene("ambient 0.5 0.5 0.5"), 4, 4), [127; 3]);
 }
 
 fn pixel(text: &str, x: u32, y: u32) -> [u8; 3] {
@@ -85,8 +92,10 @@ fn shadow_leaves_only_ambient() {
         "camera 0 -1.2 1 0 0 0 0 1 0 30",
     );
     assert_eq!(pixel(&s, 4, 4), [q(0.1); 3]);
+    // Without the sphere: ambient plus the full diffuse term (the light is straight above the
+    // quad's centre, so n·l = 1, and attenuation is the default 1 0 0).
     let lit = s.replace("sphere 0 0 3 0.2", "");
-    assert!(pixel(&lit, 4, 4)[0] > q(0.5));
+    assert_eq!(pixel(&lit, 4, 4), [q(0.1 + 0.5); 3]);
 }
 
 #[test]

@@ -83,6 +83,9 @@ pub struct RenderArgs {
     /// kernel gives the same image; this is for comparing their speed.
     #[arg(long, value_name = "NAME", value_parser = parse_kernel)]
     pub kernel: Option<Kernel>,
+    /// The old spelling of `glint check SCENE`.
+    #[arg(long, hide = true)]
+    pub check: bool,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {

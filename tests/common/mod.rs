@@ -46,17 +46,34 @@ pub fn testscenes() -> Option<PathBuf> {
     if dir.join("scene7.test").is_file() {
         return Some(dir);
     }
-    let require = std::env::var("GLINT_REQUIRE_TESTSCENES").is_ok_and(|v| v == "1");
     assert!(
-        !require,
-        "GLINT_REQUIRE_TESTSCENES=1 but the course test scenes are not at {}",
+        !required("GLINT_REQUIRE_TESTSCENES"),
+        "GLINT_REQUIRE_TESTSCENES is set but the course test scenes are not at {}",
         dir.display()
     );
-    eprintln!(
-        "\n*** SKIPPED: the course test scenes are not at {} (set GLINT_TESTSCENES) ***\n",
+    skipped(&format!(
+        "the course test scenes are not at {} (set GLINT_TESTSCENES)",
         dir.display()
-    );
+    ));
     None
+}
+
+/// Whether an environment variable asks for something to be required: `1`, `true`, `yes` or
+/// `on`, in any case.
+pub fn required(var: &str) -> bool {
+    std::env::var(var).is_ok_and(|v| {
+        matches!(
+            v.trim().to_ascii_lowercase().as_str(),
+            "1" | "true" | "yes" | "on"
+        )
+    })
+}
+
+/// Says loudly that a test skipped: straight to the process's stderr, past libtest's capture
+/// (which swallows `eprintln!` of a passing test), so that the run shows it.
+pub fn skipped(why: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "\n*** SKIPPED: {why} ***\n");
 }
 
 /// Parses, builds (validating the BVH) and renders a scene file at its own size.
