@@ -155,8 +155,12 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
             _ => {}
         }
     }
-    b.vertices.reserve(verts);
-    b.pending.reserve(tris);
+    if b.vertices.try_reserve_exact(verts).is_err() || b.pending.try_reserve_exact(tris).is_err() {
+        b.diags.push(Diagnostic::file_error(format!(
+            "not enough memory for the scene's {verts} vertices and {tris} triangles"
+        )));
+        return (None, b.diags);
+    }
     for cmd in &desc.commands {
         b.command(&cmd.kind, cmd.loc);
     }

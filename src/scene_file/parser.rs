@@ -169,7 +169,21 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
         capacity.push(n + 1);
     }
     let total: usize = capacity.iter().sum();
-    let mut commands: Vec<Command> = Vec::with_capacity(total);
+    let mut commands: Vec<Command> = Vec::new();
+    if commands.try_reserve_exact(total).is_err() {
+        diags.push(Diagnostic::file_error(format!(
+            "not enough memory to parse the file's {total} lines"
+        )));
+        let desc = SceneDesc {
+            files: vec![SourceFile {
+                name: file_name.to_string(),
+                text: source,
+            }],
+            commands,
+            failed: Vec::new(),
+        };
+        return (desc, diags);
+    }
     let mut slots: Vec<&mut [MaybeUninit<Command>]> = Vec::with_capacity(chunks.len());
     let mut spare = &mut commands.spare_capacity_mut()[..total];
     for &c in &capacity {
