@@ -9,8 +9,10 @@ pub struct Film {
     pub width: u32,
     /// Pixels down.
     pub height: u32,
-    /// Row-major from the top-left corner.
+    /// Row-major from the top-left corner, linear.
     pub pixels: Vec<Vec3>,
+    /// The 8-bit image takes each channel to the power 1/gamma before clamping (1: as is).
+    pub gamma: f32,
 }
 
 impl Film {
@@ -20,6 +22,7 @@ impl Film {
             width,
             height,
             pixels: vec![Vec3::ZERO; width as usize * height as usize],
+            gamma: 1.0,
         }
     }
 
@@ -38,6 +41,7 @@ impl Film {
             width,
             height,
             pixels,
+            gamma: 1.0,
         })
     }
 
@@ -57,7 +61,12 @@ impl Film {
             .zip(self.pixels.par_chunks(4096))
             .for_each(|(o, px)| {
                 for (o, p) in o.chunks_exact_mut(3).zip(px) {
-                    o.copy_from_slice(&to_bytes(*p));
+                    let p = if self.gamma == 1.0 {
+                        *p
+                    } else {
+                        p.max(Vec3::ZERO).powf(1.0 / self.gamma)
+                    };
+                    o.copy_from_slice(&to_bytes(p));
                 }
             });
         Some(out)

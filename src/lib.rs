@@ -29,6 +29,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod scene_file;
+pub mod settings;
 pub mod system;
 
 pub use build::BuildOptions;
@@ -199,7 +200,7 @@ pub fn render_str(text: &str) -> Result<film::Film, String> {
         cancel: None,
         report: None,
     };
-    let out = render::render(&scene, &integrators::Whitted::default(), &opts)
+    let out = render::render_scene(&scene, integrators::Whitted::default(), &opts)
         .map_err(|e| Diagnostic::file_error(e.to_string()).message)?;
     Ok(out.film)
 }

@@ -30,10 +30,16 @@ pub enum ImageFormat {
     Bmp,
     /// JPEG (`.jpg`, `.jpeg`), quality 95.
     Jpeg,
+    /// OpenEXR (`.exr`), 32-bit float RGB: the film's linear values, without gamma or clamping.
+    Exr,
+    /// Radiance RGBE (`.hdr`): linear, without gamma or clamping.
+    Hdr,
+    /// Portable float map (`.pfm`): linear 32-bit floats, without gamma or clamping.
+    Pfm,
 }
 
 /// The extensions Glint writes, for messages.
-pub const EXTENSIONS: &str = ".png, .ppm, .tga, .bmp or .jpg";
+pub const EXTENSIONS: &str = ".png, .ppm, .tga, .bmp, .jpg, .exr, .hdr or .pfm";
 
 /// What is wrong with an output file name's extension.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -94,6 +100,9 @@ impl ImageFormat {
             "tga" => Ok(ImageFormat::Tga),
             "bmp" => Ok(ImageFormat::Bmp),
             "jpg" | "jpeg" => Ok(ImageFormat::Jpeg),
+            "exr" => Ok(ImageFormat::Exr),
+            "hdr" => Ok(ImageFormat::Hdr),
+            "pfm" => Ok(ImageFormat::Pfm),
             _ => Err(ExtensionError::Unknown(ext)),
         }
     }
@@ -108,7 +117,8 @@ impl ImageFormat {
         match self {
             // The PNG specification limits both to 2^31 - 1.
             ImageFormat::Png => i32::MAX as u32,
-            ImageFormat::Ppm => u32::MAX,
+            ImageFormat::Ppm | ImageFormat::Pfm => u32::MAX,
+            ImageFormat::Exr | ImageFormat::Hdr => i32::MAX as u32,
             // Sixteen-bit fields in TGA's header and in JPEG's frame header.
             ImageFormat::Tga | ImageFormat::Jpeg => u16::MAX as u32,
             // Signed 32-bit fields, and a row of 3 bytes a pixel must fit them too.
@@ -136,7 +146,15 @@ impl ImageFormat {
             ImageFormat::Tga => "TGA",
             ImageFormat::Bmp => "BMP",
             ImageFormat::Jpeg => "JPEG",
+            ImageFormat::Exr => "OpenEXR",
+            ImageFormat::Hdr => "Radiance HDR",
+            ImageFormat::Pfm => "PFM",
         }
+    }
+
+    /// Whether the format holds the film's linear floating-point values (no gamma, no clamp).
+    pub fn is_linear(self) -> bool {
+        matches!(self, ImageFormat::Exr | ImageFormat::Hdr | ImageFormat::Pfm)
     }
 }
 
@@ -305,7 +323,62 @@ pub fn encode_rgb8(
         ImageFormat::Jpeg => {
             JpegEncoder::new_with_quality(out, 95).write_image(rgb, w, h, ExtendedColorType::Rgb8)
         }
+        ImageFormat::Exr | ImageFormat::Hdr | ImageFormat::Pfm => {
+            let f: Vec<f32> = rgb.iter().map(|&b| f32::from(b) / 255.0).collect();
+            encode_linear(&f, w, h, format, out)
+        }
     }
+}
+
+/// Encodes linear RGB floats (row-major from the top-left) in a linear format.
+pub fn encode_linear(
+    rgb: &[f32],
+    w: u32,
+    h: u32,
+    format: ImageFormat,
+    out: &mut dyn Write,
+) -> Result<(), image::ImageError> {
+    match format {
+        ImageFormat::Exr => {
+            // The encoder needs to seek: encode in memory, then copy.
+            let mut buf = std::io::Cursor::new(Vec::new());
+            image::codecs::openexr::OpenExrEncoder::new(&mut buf).write_image(
+                bytemuck_f32(rgb),
+                w,
+                h,
+                ExtendedColorType::Rgb32F,
+            )?;
+            out.write_all(buf.get_ref())
+                .map_err(image::ImageError::IoError)
+        }
+        ImageFormat::Hdr => {
+            let px: Vec<image::Rgb<f32>> = rgb
+                .chunks_exact(3)
+                .map(|c| image::Rgb([c[0].max(0.0), c[1].max(0.0), c[2].max(0.0)]))
+                .collect();
+            image::codecs::hdr::HdrEncoder::new(out).encode(&px, w as usize, h as usize)
+        }
+        ImageFormat::Pfm => {
+            // Header, then rows bottom to top, little-endian (a negative scale says so).
+            let mut b = format!("PF\n{w} {h}\n-1.0\n").into_bytes();
+            for row in rgb.chunks_exact(w as usize * 3).rev() {
+                for v in row {
+                    b.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            out.write_all(&b).map_err(image::ImageError::IoError)
+        }
+        other => {
+            let bytes: Vec<u8> = rgb.iter().map(|&v| crate::film::quantize(v)).collect();
+            encode_rgb8(&bytes, w, h, other, out)
+        }
+    }
+}
+
+/// Floats as the bytes the encoders take (native order, as `image` expects for `Rgb32F`).
+fn bytemuck_f32(v: &[f32]) -> &[u8] {
+    // SAFETY: any f32 is four initialised bytes; u8 has no alignment requirement.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), std::mem::size_of_val(v)) }
 }
 
 /// A run-length encoded true-colour TGA (type 10), top-left origin. Packets never cross a scan
@@ -363,7 +436,14 @@ fn write_tga(rgb: &[u8], w: u32, h: u32, out: &mut dyn Write) -> std::io::Result
 }
 
 /// Writes the film to `path` atomically: a complete image replaces the old file or nothing does.
+/// Linear formats get the film's floating-point values; the others its 8-bit image.
 pub fn write_image(film: &Film, path: &Path) -> Result<(), OutputError> {
+    if ImageFormat::from_path(path)?.is_linear() {
+        let f: Vec<f32> = film.pixels.iter().flat_map(|p| p.to_array()).collect();
+        return write_with(path, film.width, film.height, |format, out| {
+            encode_linear(&f, film.width, film.height, format, out)
+        });
+    }
     let rgb = film.try_to_rgb8().ok_or_else(|| OutputError::Io {
         path: path.to_path_buf(),
         source: std::io::Error::new(
@@ -377,6 +457,18 @@ pub fn write_image(film: &Film, path: &Path) -> Result<(), OutputError> {
 /// Writes 8-bit RGB pixels to `path` atomically, in the format its extension names. A
 /// symbolic link is followed; an existing file keeps its permissions.
 pub fn write_rgb8(rgb: &[u8], w: u32, h: u32, path: &Path) -> Result<(), OutputError> {
+    write_with(path, w, h, |format, out| {
+        encode_rgb8(rgb, w, h, format, out)
+    })
+}
+
+/// The atomic write of a `w` x `h` image that `encode` produces.
+fn write_with(
+    path: &Path,
+    w: u32,
+    h: u32,
+    encode: impl Fn(ImageFormat, &mut dyn Write) -> Result<(), image::ImageError>,
+) -> Result<(), OutputError> {
     let format = ImageFormat::from_path(path)?;
     format
         .check_size(w, h)
@@ -401,7 +493,7 @@ pub fn write_rgb8(rgb: &[u8], w: u32, h: u32, path: &Path) -> Result<(), OutputE
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(io)?;
         let mut writer = BufWriter::new(file);
-        encode_rgb8(rgb, w, h, format, &mut writer).map_err(|source| OutputError::Encode {
+        encode(format, &mut writer).map_err(|source| OutputError::Encode {
             path: path.to_path_buf(),
             source,
         })?;

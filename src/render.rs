@@ -4,8 +4,9 @@
 //! between rows; what was not reached stays black.
 
 use crate::film::Film;
-use crate::integrators::{Integrator, RayCounters};
-use crate::math::{Interval, Ray};
+use crate::integrators::{Integrator, RayCounters, SampleIntegrator};
+use crate::math::{Interval, Ray, Vec3};
+use crate::sampling::{pixel_offset, Sampler};
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -169,4 +170,174 @@ fn render_in_pool(
         counters,
         interrupted,
     }
+}
+
+/// How a sampled render goes: which samples of each pixel, under which seed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampleRange {
+    /// The first sample index taken.
+    pub first: u32,
+    /// One past the last.
+    pub end: u32,
+    /// The seed every random number is keyed with.
+    pub seed: u64,
+}
+
+/// What a sampled render gives back: the mean image, and per pixel the sum and count it was
+/// made from (for merging partial renders without loss).
+pub struct SampledOutput {
+    /// The image (each pixel the mean of its samples) and the counts, as `render` gives them.
+    pub output: RenderOutput,
+    /// Samples each pixel got.
+    pub counts: Vec<u32>,
+}
+
+/// Renders samples `range.first..range.end` of every pixel with a sample integrator, in
+/// progressive passes over the image (1, 1, 2, 4, … samples a pass), so that an interrupt after
+/// any pass, or inside one, leaves every pixel the mean of the samples it got. Sample `i` of
+/// pixel `p` draws its numbers from (seed, p, i) and the samples of a pixel are summed in
+/// index order, so the image is the same bytes whatever the thread count.
+pub fn render_samples(
+    scene: &Scene,
+    integrator: &dyn SampleIntegrator,
+    opts: &RenderOptions,
+    range: SampleRange,
+) -> Result<SampledOutput, RenderError> {
+    let (w, h) = (opts.width, opts.height);
+    let mut film = Film::try_new(w, h).ok_or(RenderError::Memory(w, h))?;
+    let mut counts = Vec::new();
+    counts
+        .try_reserve_exact(film.pixels.len())
+        .map_err(|_| RenderError::Memory(w, h))?;
+    counts.resize(film.pixels.len(), 0u32);
+    let run = |film: &mut Film, counts: &mut Vec<u32>| {
+        sample_passes(scene, integrator, opts, range, film, counts)
+    };
+    let (counters, interrupted) = if opts.threads == 0 {
+        run(&mut film, &mut counts)
+    } else {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(opts.threads)
+            .build()?;
+        pool.install(|| run(&mut film, &mut counts))
+    };
+    film.gamma = scene.settings.gamma;
+    Ok(SampledOutput {
+        output: RenderOutput {
+            film,
+            counters,
+            interrupted,
+        },
+        counts,
+    })
+}
+
+fn sample_passes(
+    scene: &Scene,
+    integrator: &dyn SampleIntegrator,
+    opts: &RenderOptions,
+    range: SampleRange,
+    film: &mut Film,
+    counts: &mut [u32],
+) -> (RayCounters, bool) {
+    let (width, height) = (opts.width, opts.height);
+    let bands = u64::from(height.div_ceil(TILE));
+    let total = u64::from(range.end.saturating_sub(range.first));
+    let bar = if opts.progress {
+        let bar = ProgressBar::with_draw_target(Some(bands * total), ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template(
+            "{bar:40} {percent:>3}%  {msg}  {elapsed_precise} elapsed, ETA {eta}",
+        ) {
+            bar.set_style(style);
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    // The running sums, kept apart from the film, which gets the means at the end.
+    let mut sums = std::mem::take(&mut film.pixels);
+    let mut counters = RayCounters::default();
+    let mut interrupted = false;
+    let mut first = range.first;
+    let mut pass = 1u32;
+    let done = std::sync::atomic::AtomicU64::new(0);
+    while first < range.end {
+        let end = range.end.min(first.saturating_add(pass));
+        bar.set_message(format!("samples {}..{} of {}", first, end, range.end));
+        let results: Vec<(RayCounters, bool)> = sums
+            .par_chunks_mut((width * TILE) as usize)
+            .zip(counts.par_chunks_mut((width * TILE) as usize))
+            .enumerate()
+            .map(|(band, (sum, count))| {
+                let y0 = band as u32 * TILE;
+                let mut c = RayCounters::default();
+                if cancelled() {
+                    return (c, false);
+                }
+                for (k, (acc, n)) in sum.iter_mut().zip(count.iter_mut()).enumerate() {
+                    let (x, y) = (k as u32 % width, y0 + k as u32 / width);
+                    let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+                    for i in first..end {
+                        let [ox, oy] = pixel_offset(range.seed, pixel, u64::from(i));
+                        let ray = scene
+                            .camera
+                            .ray(x as f32 + ox, y as f32 + oy, width, height);
+                        let mut sampler = Sampler::new(range.seed, pixel, u64::from(i));
+                        let v = integrator.sample(scene, &ray, &mut sampler, &mut c);
+                        // A NaN or infinity from one sample would spoil the pixel for good.
+                        *acc += if v.is_finite() { v } else { Vec3::ZERO };
+                        *n += 1;
+                    }
+                }
+                bar.inc(u64::from(end - first));
+                if let Some(report) = opts.report {
+                    let d = done.fetch_add(u64::from(end - first), Ordering::Relaxed)
+                        + u64::from(end - first);
+                    report(d, bands * total);
+                }
+                (c, true)
+            })
+            .collect();
+        for (c, complete) in results {
+            counters.add(&c);
+            interrupted |= !complete;
+        }
+        if interrupted {
+            break;
+        }
+        first = end;
+        pass = if first - range.first <= 1 {
+            1
+        } else {
+            pass * 2
+        };
+    }
+    bar.finish_and_clear();
+    for (s, &n) in sums.iter_mut().zip(counts.iter()) {
+        *s = if n > 0 { *s / n as f32 } else { Vec3::ZERO };
+    }
+    film.pixels = sums;
+    (counters, interrupted)
+}
+
+/// Renders a scene as its settings say: the Whitted ray tracer at one sample a pixel through
+/// its own loop (4x4 pixel blocks as packets), everything else through the sample loop, with
+/// samples `0..spp` under the scene's seed.
+pub fn render_scene(
+    scene: &Scene,
+    whitted: crate::integrators::Whitted,
+    opts: &RenderOptions,
+) -> Result<RenderOutput, RenderError> {
+    let s = &scene.settings;
+    if s.integrator == crate::settings::IntegratorKind::Raytracer && s.spp == 1 {
+        return render(scene, &whitted, opts);
+    }
+    let integrator = crate::integrators::for_scene(scene, whitted);
+    let range = SampleRange {
+        first: 0,
+        end: s.spp,
+        seed: s.seed,
+    };
+    render_samples(scene, integrator.as_ref(), opts, range).map(|s| s.output)
 }

@@ -78,7 +78,7 @@ fn empty() {
 fn hugedepth() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth 100000\npoint 0 0 4 1 1 1\nsphere 0 0 0 1\n",
-        "bad.test:3:10: warning: maxdepth 100000 is surely a typo; using 64\n 3 | maxdepth 100000\n   |          ^^^^^^\n=> builds\n",
+        "bad.test:3:10: warning: maxdepth 100000 is surely a typo: the ray tracer uses 64\n 3 | maxdepth 100000\n   |          ^^^^^^\n=> builds\n",
     );
 }
 
@@ -123,8 +123,8 @@ fn nan() {
 #[test]
 fn negdepth() {
     check(
-        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth -1\n",
-        "bad.test:3:10: error: maxdepth must not be negative, found -1\n 3 | maxdepth -1\n   |          ^^\n=> refused\n",
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth -2\n",
+        "bad.test:3:10: error: maxdepth must be -1 (unlimited) or more, found -2\n 3 | maxdepth -2\n   |          ^^\n=> refused\n",
     );
 }
 
@@ -270,7 +270,7 @@ fn every_error_in_one_run_whichever_phase() {
     // each located where it can be.
     check(
         b"size 10 10\noutput x.gif\npopTransform\nsphere 0 0 0 1\n",
-        "bad.test:2:8: error: Glint cannot write '.gif' images: use a .png, .ppm, .tga, .bmp or .jpg file name\n 2 | output x.gif\n   |        ^^^^^\nbad.test:3:1: warning: 'popTransform' without a matching 'pushTransform'; ignored (the current transform stays as it is)\n 3 | popTransform\n   | ^^^^^^^^^^^^\nbad.test: error: no 'camera' command: add 'camera fromx fromy fromz atx aty atz upx upy upz fovy'\n=> refused\n",
+        "bad.test:2:8: error: Glint cannot write '.gif' images: use a .png, .ppm, .tga, .bmp, .jpg, .exr, .hdr or .pfm file name\n 2 | output x.gif\n   |        ^^^^^\nbad.test:3:1: warning: 'popTransform' without a matching 'pushTransform'; ignored (the current transform stays as it is)\n 3 | popTransform\n   | ^^^^^^^^^^^^\nbad.test: error: no 'camera' command: add 'camera fromx fromy fromz atx aty atz upx upy upz fovy'\n=> refused\n",
     );
     // A missing size is found even when other lines fail.
     let got = diagnostics(b"camera 0 0 4 0 0 0 0 1 0 45\nsphere 0 0 0 x\n");
@@ -297,7 +297,7 @@ fn output_names() {
 fn settled_surprises_warn() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth 0\npoint 0 0 4 -1 1 1\nsphere 0 0 0 1\n",
-        "bad.test:3:10: warning: maxdepth 0 renders as maxdepth 1: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)\n 3 | maxdepth 0\n   |          ^\nbad.test:4:13: warning: a negative light colour: this light takes light away from what it reaches\n 4 | point 0 0 4 -1 1 1\n   |             ^^\n=> builds\n",
+        "bad.test:3:10: warning: maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)\n 3 | maxdepth 0\n   |          ^\nbad.test:4:13: warning: a negative light colour: this light takes light away from what it reaches\n 4 | point 0 0 4 -1 1 1\n   |             ^^\n=> builds\n",
     );
 }
 

@@ -3,8 +3,9 @@
 
 use super::{BuildOptions, Geometry};
 use crate::camera::Camera;
+use crate::geometry::Triangle;
 use crate::math::Vec3;
-use crate::scene::{Scene, Spheres, Triangles};
+use crate::scene::{PrimInfo, Scene, Spheres, Triangles};
 use crate::scene_file::{Diagnostic, Diagnostics};
 
 /// A scene as the description gave it, checked, in world space, before its acceleration
@@ -13,7 +14,9 @@ pub struct Interpreted {
     pub(super) width: u32,
     pub(super) height: u32,
     pub(super) camera: Camera,
-    pub(super) max_depth: u32,
+    pub(super) max_bounces: u32,
+    pub(super) path_bounces: u32,
+    pub(super) settings: crate::settings::RenderSettings,
     pub(super) output: Option<String>,
     pub(super) geo: Geometry,
 }
@@ -22,8 +25,27 @@ impl Interpreted {
     /// Builds the BVHs. The diagnostics are new ones only (an internal error, a warning).
     pub fn assemble(self, options: BuildOptions) -> (Option<Scene>, Diagnostics) {
         let mut diags = Diagnostics::default();
-        let triangles = Triangles::new(self.geo.triangles, self.geo.triangle_infos);
-        let spheres = Spheres::new(self.geo.spheres, self.geo.sphere_infos);
+        let mut geo = self.geo;
+        // Quad lights are part of the scene: two triangles each, wound so that their normal is
+        // the light's, with the light's own material (added right after the light).
+        for (i, q) in geo.quads.iter().enumerate() {
+            let material = geo
+                .materials
+                .iter()
+                .position(|m| m.light == Some(i as u32))
+                .expect("every quad light has its material") as u32;
+            let [c0, c1, c2, c3] = q.corners();
+            let info = PrimInfo {
+                material,
+                normals: PrimInfo::FLAT,
+            };
+            for t in [Triangle::new(c0, c3, c1), Triangle::new(c2, c1, c3)] {
+                geo.triangles.push(t);
+                geo.triangle_infos.push(info);
+            }
+        }
+        let triangles = Triangles::new(geo.triangles, geo.triangle_infos);
+        let spheres = Spheres::new(geo.spheres, geo.sphere_infos);
         if options.validate_bvh {
             for (what, check) in [
                 ("triangle", triangles.validate()),
@@ -40,14 +62,16 @@ impl Interpreted {
         let scene = Scene {
             width: self.width,
             height: self.height,
-            // `maxdepth` counts the rays of a path, the camera ray included.
-            max_bounces: self.max_depth.saturating_sub(1),
+            max_bounces: self.max_bounces,
+            path_bounces: self.path_bounces,
+            settings: self.settings,
             camera: self.camera,
             triangles,
             spheres,
-            vertex_normals: self.geo.shading_normals,
-            materials: self.geo.materials,
-            lights: self.geo.lights,
+            vertex_normals: geo.shading_normals,
+            materials: geo.materials,
+            lights: geo.lights,
+            quads: geo.quads,
             output: self.output,
             kernel: options.kernel,
         };

@@ -1,7 +1,10 @@
 //! The checks on the scene as a whole, once every command has been replayed: a missing `size`
 //! or `camera`, an image size the machine cannot hold, an image that must come out black.
 
-use super::{BuildOptions, Builder, Interpreted, MAX_ERRORS};
+use super::{
+    BuildOptions, Builder, Interpreted, DEFAULT_MAX_DEPTH, MAX_DEPTH_CAP, MAX_ERRORS,
+    NO_ROULETTE_BOUNCES, UNLIMITED_BOUNCES,
+};
 use crate::scene_file::Diagnostic;
 use crate::scene_file::Diagnostics;
 
@@ -29,6 +32,19 @@ impl Builder<'_> {
             self.diags.push(Diagnostic::file_error(
                 "no 'camera' command: add 'camera fromx fromy fromz atx aty atz upx upy upz fovy'",
             ));
+        }
+        let (max_bounces, path_bounces) = self.depths();
+        if self.settings.light_stratify {
+            let n = self.settings.light_samples;
+            let m = (f64::from(n).sqrt().round()) as u32;
+            if m * m != n {
+                let loc = self.light_samples_loc;
+                let msg = format!("lightsamples {n} is not a square: stratifying the first {} samples in a {k}x{k} grid, the rest uniformly", (f64::from(n).sqrt().floor() as u32).pow(2), k = f64::from(n).sqrt().floor() as u32);
+                match loc {
+                    Some(loc) => self.warn_at(loc, 1, msg),
+                    None => self.diags.push(Diagnostic::file_warning(msg)),
+                }
+            }
         }
         // The size rendered is the command line's, when it gives one.
         let size = match (options.size, self.size) {
@@ -80,11 +96,59 @@ impl Builder<'_> {
             width,
             height,
             camera,
-            max_depth: self.max_depth,
+            max_bounces,
+            path_bounces,
+            settings: self.settings,
             output: self.output.map(|(name, _)| name),
             geo: self.geo,
         };
         (Some(interpreted), self.diags)
+    }
+}
+
+impl Builder<'_> {
+    /// What `maxdepth` means for the integrator the scene uses: the ray tracer's mirror bounces
+    /// (the camera ray counts in `maxdepth`; a typo-sized value is capped with a warning), and
+    /// the Monte Carlo integrators' bounces (`maxdepth N` is N bounces; -1 is unlimited, ended by
+    /// Russian roulette).
+    fn depths(&mut self) -> (u32, u32) {
+        let mc = self.settings.integrator.is_monte_carlo();
+        let (d, loc) = match self.max_depth {
+            Some((d, loc)) => (d, Some(loc)),
+            None => (i64::from(DEFAULT_MAX_DEPTH), None),
+        };
+        let rays = if !mc && (d == -1 || d > i64::from(MAX_DEPTH_CAP)) {
+            if let Some(loc) = loc {
+                let what = if d == -1 {
+                    "maxdepth -1 (unlimited)".to_string()
+                } else {
+                    format!("maxdepth {d} is surely a typo")
+                };
+                self.warn_at(
+                    loc,
+                    1,
+                    format!("{what}: the ray tracer uses {MAX_DEPTH_CAP}"),
+                );
+            }
+            MAX_DEPTH_CAP
+        } else {
+            d.clamp(0, i64::from(u32::MAX)) as u32
+        };
+        let bounces = if d == -1 {
+            if self.settings.russian_roulette {
+                UNLIMITED_BOUNCES
+            } else {
+                if mc {
+                    if let Some(loc) = loc {
+                        self.warn_at(loc, 1, format!("maxdepth -1 without russianroulette: paths stop after {NO_ROULETTE_BOUNCES} bounces"));
+                    }
+                }
+                NO_ROULETTE_BOUNCES
+            }
+        } else {
+            rays.min(UNLIMITED_BOUNCES)
+        };
+        (rays.saturating_sub(1), bounces)
     }
 }
 

@@ -1,7 +1,7 @@
 //! Replaying one command: the transform stack, material state, vertex piles, lights and the
 //! image settings, each checked where it is given.
 
-use super::{Builder, MAX_DEPTH_CAP};
+use super::Builder;
 use crate::camera::{Camera, CameraError};
 use crate::geometry::Sphere;
 use crate::lights::Light;
@@ -30,16 +30,72 @@ impl Builder<'_> {
                 self.size = Some((w, h, loc));
             }
             K::MaxDepth(d) => {
-                if d < 0 {
-                    self.error_at(loc, 1, format!("maxdepth must not be negative, found {d}"));
-                } else if d > i64::from(MAX_DEPTH_CAP) {
-                    self.warn_at(loc, 1, format!("maxdepth {d} is surely a typo; using {MAX_DEPTH_CAP}"));
-                    self.max_depth = MAX_DEPTH_CAP;
+                // What it means depends on the integrator, which may come later: see `checks`.
+                if d < -1 {
+                    self.error_at(loc, 1, format!("maxdepth must be -1 (unlimited) or more, found {d}"));
                 } else {
                     if d == 0 {
-                        self.warn_at(loc, 1, "maxdepth 0 renders as maxdepth 1: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)");
+                        self.warn_at(loc, 1, "maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)");
                     }
-                    self.max_depth = d as u32;
+                    self.max_depth = Some((d, loc));
+                }
+            }
+            K::Integrator(k) => self.settings.integrator = k,
+            K::QuadLight { a, ab, ac, color } => {
+                if color.min_element() < 0.0 {
+                    self.error_at(loc, 10, "a quad light's radiance must not be negative");
+                    return;
+                }
+                let index = self.geo.quads.len() as u32;
+                match crate::lights::QuadLight::new(a, ab, ac, color) {
+                    Some(q) => {
+                        self.geo.quads.push(q);
+                        // Its surface: emits from the front, reflects nothing.
+                        self.geo.materials.push(crate::materials::Material {
+                            ambient: Vec3::ZERO,
+                            diffuse: Vec3::ZERO,
+                            specular: Vec3::ZERO,
+                            emission: color,
+                            light: Some(index),
+                            ..Default::default()
+                        });
+                        self.material_dirty = true;
+                    }
+                    None => self.error_line(loc, "this quad light has no area: its edges ab and ac are parallel or zero"),
+                }
+            }
+            K::LightSamples(n) => {
+                if n < 1 || n > i64::from(u32::MAX) {
+                    self.error_at(loc, 1, format!("lightsamples must be 1 or more, found {n}"));
+                } else {
+                    self.settings.light_samples = n as u32;
+                    self.light_samples_loc = Some(loc);
+                }
+            }
+            K::LightStratify(on) => self.settings.light_stratify = on,
+            K::Spp(n) => {
+                if n < 1 || n > i64::from(u32::MAX) {
+                    self.error_at(loc, 1, format!("spp must be 1 or more, found {n}"));
+                } else {
+                    self.settings.spp = n as u32;
+                }
+            }
+            K::NextEventEstimation(nee) => self.settings.nee = nee,
+            K::RussianRoulette(on) => self.settings.russian_roulette = on,
+            K::ImportanceSampling(mode) => self.settings.importance = mode,
+            K::Brdf(kind) => self.set_material(|m| m.brdf = kind),
+            K::Roughness(a) => {
+                if !(a >= 0.0) {
+                    self.error_at(loc, 1, format!("roughness must not be negative, found {a}"));
+                    return;
+                }
+                self.set_material(|m| m.roughness = a);
+            }
+            K::Gamma(g) => {
+                if !(g > 0.0) {
+                    self.error_at(loc, 1, format!("gamma must be positive, found {g}"));
+                } else {
+                    self.settings.gamma = g;
                 }
             }
             K::Output(ref name) => self.output(loc, name),

@@ -23,12 +23,19 @@ use crate::materials::Material;
 use crate::math::{Mat4, Vec3};
 use crate::scene::{PrimInfo, Scene};
 use crate::scene_file::{parser::MAX_ERRORS, CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
+use crate::settings::RenderSettings;
 use triangles::PendingTri;
 
 /// The default `maxdepth`.
 pub const DEFAULT_MAX_DEPTH: u32 = 5;
-/// A larger `maxdepth` is taken for a typo: it is capped here, with a warning.
+/// Under the ray tracer a larger `maxdepth` is taken for a typo: it is capped here, with a
+/// warning. The Monte Carlo integrators take long paths as meant.
 pub const MAX_DEPTH_CAP: u32 = 64;
+/// Under the path tracer, `maxdepth -1` (unlimited) still stops a path after this many
+/// bounces, where Russian roulette has not ended it (an albedo of one would never end).
+pub const UNLIMITED_BOUNCES: u32 = 10_000;
+/// `maxdepth -1` without Russian roulette: paths are capped at this many bounces.
+pub const NO_ROULETTE_BOUNCES: u32 = 100;
 /// Where the machine's free memory cannot be read, images are limited to this many bytes of
 /// render memory.
 pub const FALLBACK_IMAGE_BYTES: u64 = 16 << 30;
@@ -89,6 +96,7 @@ struct Geometry {
     shading_normals: Vec<[Vec3; 3]>,
     materials: Vec<Material>,
     lights: Vec<Light>,
+    quads: Vec<crate::lights::QuadLight>,
 }
 
 struct Builder<'a> {
@@ -107,7 +115,12 @@ struct Builder<'a> {
     /// The scene's `size`, and where it was given.
     size: Option<(u32, u32, Loc)>,
     camera: Option<Camera>,
-    max_depth: u32,
+    /// The scene's `maxdepth` (-1: unlimited) and where it was given.
+    max_depth: Option<(i64, Loc)>,
+    /// The render settings the scene chooses.
+    settings: RenderSettings,
+    /// Where `lightsamples` was given, for the stratification check.
+    light_samples_loc: Option<Loc>,
     /// The scene's `output`, and where it was given.
     output: Option<(String, Loc)>,
     degenerate: usize,
@@ -137,7 +150,9 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         geo: Geometry::default(),
         size: None,
         camera: None,
-        max_depth: DEFAULT_MAX_DEPTH,
+        max_depth: None,
+        settings: RenderSettings::default(),
+        light_samples_loc: None,
         output: None,
         degenerate: 0,
         pending: Vec::new(),

@@ -59,7 +59,7 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Write the image here (overrides the scene's `output`); the extension picks the format:
-    /// .png, .ppm, .tga, .bmp or .jpg.
+    /// .png, .ppm, .tga, .bmp, .jpg, or the linear .exr, .hdr, .pfm.
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// Worker threads, 1 to 1024 (default: all cores).
@@ -83,6 +83,13 @@ pub struct RenderArgs {
     /// kernel gives the same image; this is for comparing their speed.
     #[arg(long, value_name = "NAME", value_parser = parse_kernel)]
     pub kernel: Option<Kernel>,
+    /// Samples per pixel, instead of the scene's `spp`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub spp: Option<u32>,
+    /// The seed of every random number (the same seed gives the same image; another seed
+    /// changes the noise and nothing else).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub seed: u64,
     /// The old spelling of `glint check SCENE`.
     #[arg(long, hide = true)]
     pub check: bool,

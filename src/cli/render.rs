@@ -10,7 +10,7 @@ use super::console::{self, errln, outln};
 use super::{RenderArgs, SceneArgs};
 use glint::integrators::Whitted;
 use glint::output::{check_writable, partial_path, write_image};
-use glint::render::{render, RenderOptions, RenderOutput};
+use glint::render::{render_scene, RenderOptions, RenderOutput};
 use glint::{BuildOptions, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -198,12 +198,18 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
             rayon::current_num_threads()
         );
     }
+    if let Some(spp) = args.spp {
+        l.scene.settings.spp = spp;
+    }
+    l.scene.settings.seed = args.seed;
     STAGE.store(RENDERING, Ordering::SeqCst);
     let t0 = Instant::now();
     let whitted = Whitted {
         float_reflections: args.float_reflections,
     };
-    let out = match render(&l.scene, &whitted, &opts) {
+    let settings = l.scene.settings;
+    let result = render_scene(&l.scene, whitted, &opts);
+    let out = match result {
         Ok(out) => out,
         Err(e) => {
             errln!("glint: error: {e}");
@@ -254,6 +260,14 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
             l.bytes,
             [read, parse, build, t_render, t_write],
         );
+        let samples = u64::from(width) * u64::from(height) * u64::from(settings.spp);
+        errln!(
+            "samples:     {} ({} a pixel, {}), {:.2} M samples/s",
+            samples,
+            settings.spp,
+            settings.integrator.name(),
+            samples as f64 / secs(t_render).max(1e-9) / 1e6
+        );
     }
     ExitCode::SUCCESS
 }
@@ -292,10 +306,11 @@ fn print_stats(scene: &Scene, out: &RenderOutput, bytes: usize, t: [Duration; 5]
         );
     }
     errln!(
-        "rays:        {} camera, {} shadow, {} reflection; {:.2} Mrays/s",
+        "rays:        {} camera, {} shadow, {} reflection, {} bounce; {:.2} Mrays/s",
         c.camera,
         c.shadow,
         c.reflection,
+        c.bounce,
         c.total() as f64 / secs(render).max(1e-9) / 1e6
     );
     errln!("threads:     {}", rayon::current_num_threads());

@@ -1,11 +1,21 @@
-//! Integrators: what a camera ray is worth. The render loop drives any of them through the
-//! small `Integrator` trait.
+//! Integrators: what a camera ray is worth. The Whitted ray tracer (`whitted.rs`) is driven
+//! through `Integrator`, which lets it shade a 4x4 pixel block at once; the Monte Carlo ones
+//! (`analytic.rs`, `direct.rs`, `path.rs`, sharing `mc.rs`) through `SampleIntegrator`, one
+//! camera ray and a `Sampler` at a time, tracing every other ray themselves.
 
+mod analytic;
+mod direct;
+mod mc;
+mod path;
 mod whitted;
 
+pub use analytic::AnalyticDirect;
+pub use direct::Direct;
+pub use path::PathTracer;
 pub use whitted::Whitted;
 
 use crate::math::{Interval, Ray, Vec3};
+use crate::sampling::Sampler;
 use crate::scene::{Hit, Scene};
 
 /// Counts of rays traced, by kind, for `--stats` and the summary line.
@@ -17,12 +27,14 @@ pub struct RayCounters {
     pub shadow: u64,
     /// Mirror rays.
     pub reflection: u64,
+    /// Bounce rays of Monte Carlo paths.
+    pub bounce: u64,
 }
 
 impl RayCounters {
     /// All rays.
     pub fn total(&self) -> u64 {
-        self.camera + self.shadow + self.reflection
+        self.camera + self.shadow + self.reflection + self.bounce
     }
 
     /// Adds another set of counts.
@@ -30,6 +42,7 @@ impl RayCounters {
         self.camera += o.camera;
         self.shadow += o.shadow;
         self.reflection += o.reflection;
+        self.bounce += o.bounce;
     }
 }
 
@@ -62,5 +75,42 @@ pub trait Integrator: Sync {
     fn radiance(&self, scene: &Scene, ray: &Ray, counters: &mut RayCounters) -> Vec3 {
         let hit = scene.closest_hit(ray, Interval::POSITIVE);
         self.radiance_from(scene, ray, hit, counters)
+    }
+}
+
+/// An integrator that estimates a pixel one sample at a time: given the sample's camera ray
+/// and its random numbers, the colour it sees. Every call with the same ray and sampler gives
+/// the same colour.
+pub trait SampleIntegrator: Sync {
+    /// The colour seen along camera ray `ray` (unit direction).
+    fn sample(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        sampler: &mut Sampler,
+        counters: &mut RayCounters,
+    ) -> Vec3;
+}
+
+impl SampleIntegrator for Whitted {
+    fn sample(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        _: &mut Sampler,
+        counters: &mut RayCounters,
+    ) -> Vec3 {
+        self.radiance(scene, ray, counters)
+    }
+}
+
+/// The integrator a scene's settings choose, for the sample loop.
+pub fn for_scene(scene: &Scene, whitted: Whitted) -> Box<dyn SampleIntegrator> {
+    use crate::settings::IntegratorKind as K;
+    match scene.settings.integrator {
+        K::Raytracer => Box::new(whitted),
+        K::AnalyticDirect => Box::new(AnalyticDirect),
+        K::Direct => Box::new(Direct),
+        K::PathTracer => Box::new(PathTracer),
     }
 }

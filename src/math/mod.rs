@@ -2,10 +2,12 @@
 //! ray, the parameter interval used by ray queries, the axis-aligned box and the transform.
 
 mod aabb;
+mod frame;
 mod ray;
 pub mod transform;
 
 pub use aabb::Aabb;
+pub use frame::Frame;
 pub use glam::{Mat3, Mat4, Vec3, Vec4};
 pub use ray::{Interval, Ray};
 pub use transform::Transform;

@@ -67,6 +67,10 @@ pub struct Scene {
     /// rays of a path with the camera ray, so this is one less: the course's reference images
     /// show 4 mirror bounces for the default `maxdepth 5`.
     pub max_bounces: u32,
+    /// Bounces a Monte Carlo path may take after its first hit (`maxdepth N` is N bounces).
+    pub path_bounces: u32,
+    /// The render settings the scene chose (integrator, samples, estimators, gamma).
+    pub settings: crate::settings::RenderSettings,
     /// The camera.
     pub camera: Camera,
     /// Every triangle, under one BVH.
@@ -77,8 +81,10 @@ pub struct Scene {
     pub vertex_normals: Vec<[Vec3; 3]>,
     /// The distinct materials, indexed by `PrimInfo::material`.
     pub materials: Vec<Material>,
-    /// The lights, in file order.
+    /// The point and directional lights, in file order.
     pub lights: Vec<Light>,
+    /// The quad (area) lights, in file order; their surfaces are triangles of the scene.
+    pub quads: Vec<crate::lights::QuadLight>,
     /// The scene's own `output` file name, if it gave one.
     pub output: Option<String>,
     /// The packet kernel its sixteen-ray queries use (any gives the same answers).

@@ -4,7 +4,9 @@
 
 use super::diagnostics::{FileId, Sources, Span};
 use super::lexer::{line_from, Tokens};
+use crate::materials::BrdfKind;
 use crate::math::Vec3;
+use crate::settings::{Importance, IntegratorKind, Nee};
 
 /// One command of the scene file, with its arguments already converted to numbers. Each
 /// variant is the command of the same name; `docs/scene-format.md` gives their meaning.
@@ -94,8 +96,39 @@ pub enum CommandKind {
     Specular(Vec3),
     /// `shininess s` (material state).
     Shininess(f32),
-    /// `emission r g b` (material state).
+    /// `emission r g b` (material state; emitted radiance in the Monte Carlo integrators).
     Emission(Vec3),
+    /// `integrator name`.
+    Integrator(IntegratorKind),
+    /// `quadLight a ab ac r g b`: a parallelogram area light.
+    QuadLight {
+        /// A corner.
+        a: Vec3,
+        /// The edge to the second corner.
+        ab: Vec3,
+        /// The edge to the fourth corner.
+        ac: Vec3,
+        /// Emitted radiance.
+        color: Vec3,
+    },
+    /// `lightsamples n`.
+    LightSamples(i64),
+    /// `lightstratify on|off`.
+    LightStratify(bool),
+    /// `spp n`.
+    Spp(i64),
+    /// `nexteventestimation off|on|mis`.
+    NextEventEstimation(Nee),
+    /// `russianroulette on|off`.
+    RussianRoulette(bool),
+    /// `importancesampling hemisphere|cosine|brdf`.
+    ImportanceSampling(Importance),
+    /// `brdf phong|ggx` (material state).
+    Brdf(BrdfKind),
+    /// `roughness α` (material state).
+    Roughness(f32),
+    /// `gamma g`.
+    Gamma(f32),
 }
 
 /// The arguments of `camera`.
@@ -182,6 +215,17 @@ impl CommandKind {
             K::Specular(_) => "specular",
             K::Shininess(_) => "shininess",
             K::Emission(_) => "emission",
+            K::Integrator(_) => "integrator",
+            K::QuadLight { .. } => "quadLight",
+            K::LightSamples(_) => "lightsamples",
+            K::LightStratify(_) => "lightstratify",
+            K::Spp(_) => "spp",
+            K::NextEventEstimation(_) => "nexteventestimation",
+            K::RussianRoulette(_) => "russianroulette",
+            K::ImportanceSampling(_) => "importancesampling",
+            K::Brdf(_) => "brdf",
+            K::Roughness(_) => "roughness",
+            K::Gamma(_) => "gamma",
         }
     }
 }

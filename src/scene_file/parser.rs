@@ -8,7 +8,9 @@ use super::desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
 use super::diagnostics::{Diagnostic, Diagnostics, FileId, Lenient, Span};
 use super::lexer::{is_space, quoted, Tokens};
 use super::numbers::{parse_f32, parse_int, NumError};
+use crate::materials::BrdfKind;
 use crate::math::Vec3;
+use crate::settings::{Importance, IntegratorKind, Nee};
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
@@ -38,6 +40,17 @@ pub const COMMANDS: &[(&str, &str)] = &[
     ("specular", "r g b"),
     ("shininess", "s"),
     ("emission", "r g b"),
+    ("integrator", "raytracer|analyticdirect|direct|pathtracer"),
+    ("quadLight", "ax ay az abx aby abz acx acy acz r g b"),
+    ("lightsamples", "count"),
+    ("lightstratify", "on|off"),
+    ("spp", "count"),
+    ("nexteventestimation", "off|on|mis"),
+    ("russianroulette", "on|off"),
+    ("importancesampling", "hemisphere|cosine|brdf"),
+    ("brdf", "phong|ggx"),
+    ("roughness", "alpha"),
+    ("gamma", "g"),
 ];
 
 /// The index in `COMMANDS` of a command name (a `match` compiles to a switch on the length
@@ -69,6 +82,17 @@ fn lookup(word: &[u8]) -> Option<usize> {
         b"specular" => 21,
         b"shininess" => 22,
         b"emission" => 23,
+        b"integrator" => 24,
+        b"quadLight" => 25,
+        b"lightsamples" => 26,
+        b"lightstratify" => 27,
+        b"spp" => 28,
+        b"nexteventestimation" => 29,
+        b"russianroulette" => 30,
+        b"importancesampling" => 31,
+        b"brdf" => 32,
+        b"roughness" => 33,
+        b"gamma" => 34,
         _ => return None,
     })
 }
@@ -76,23 +100,14 @@ fn lookup(word: &[u8]) -> Option<usize> {
 /// Commands of other dialects of this format that Glint does not read (yet), with the dialect:
 /// a line with one is skipped with a warning that says so, never with a misleading suggestion.
 pub const FOREIGN: &[(&str, &str)] = &[
-    ("integrator", "UCSD CSE 168's Monte Carlo extensions"),
-    ("quadLight", "UCSD CSE 168's Monte Carlo extensions"),
-    ("lightsamples", "UCSD CSE 168's Monte Carlo extensions"),
-    ("lightstratify", "UCSD CSE 168's Monte Carlo extensions"),
-    ("spp", "UCSD CSE 168's Monte Carlo extensions"),
     (
         "nexteventestimation",
         "UCSD CSE 168's Monte Carlo extensions",
     ),
-    ("russianroulette", "UCSD CSE 168's Monte Carlo extensions"),
     (
         "importancesampling",
         "UCSD CSE 168's Monte Carlo extensions",
     ),
-    ("brdf", "UCSD CSE 168's Monte Carlo extensions"),
-    ("roughness", "UCSD CSE 168's Monte Carlo extensions"),
-    ("gamma", "UCSD CSE 168's Monte Carlo extensions"),
     ("refraction", "students' refraction extensions"),
     ("refractionIndex", "students' refraction extensions"),
     ("ior", "students' refraction extensions"),
@@ -531,6 +546,35 @@ impl<'a> LineParser<'a, '_> {
         }
     }
 
+    /// The next argument, one of `choices`: its index, or an error that lists them (with a
+    /// suggestion for a near miss).
+    fn word(&mut self, choices: &[&str]) -> Option<usize> {
+        let tok = self.arg()?;
+        if let Some(i) = choices.iter().position(|c| c.as_bytes() == tok) {
+            return Some(i);
+        }
+        let shown = quoted(tok);
+        let near = choices
+            .iter()
+            .map(|c| (edit_distance(&shown.to_ascii_lowercase(), c), *c))
+            .filter(|&(d, _)| d <= 2 && 3 * d <= shown.chars().count())
+            .min_by_key(|&(d, _)| d)
+            .map(|(_, c)| format!("; did you mean '{c}'?"))
+            .unwrap_or_default();
+        let span = self.token_span_of(tok);
+        let msg = format!(
+            "'{}' takes one of {}, found '{shown}'{near}",
+            self.name,
+            choices
+                .iter()
+                .map(|c| format!("'{c}'"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        self.error(span, msg);
+        None
+    }
+
     fn int3(&mut self) -> [i64; 3] {
         [self.int(), self.int(), self.int()]
     }
@@ -657,6 +701,30 @@ impl<'a> LineParser<'a, '_> {
             "specular" => K::Specular(self.vec3()),
             "shininess" => K::Shininess(self.float()),
             "emission" => K::Emission(self.vec3()),
+            "integrator" => {
+                let i = self.word(IntegratorKind::NAMES)?;
+                K::Integrator(IntegratorKind::from_name(IntegratorKind::NAMES[i])?)
+            }
+            "quadLight" => K::QuadLight {
+                a: self.vec3(),
+                ab: self.vec3(),
+                ac: self.vec3(),
+                color: self.vec3(),
+            },
+            "lightsamples" => K::LightSamples(self.int()),
+            "lightstratify" => K::LightStratify(self.word(&["on", "off"])? == 0),
+            "spp" => K::Spp(self.int()),
+            "nexteventestimation" => K::NextEventEstimation(
+                [Nee::Off, Nee::On, Nee::Mis][self.word(&["off", "on", "mis"])?],
+            ),
+            "russianroulette" => K::RussianRoulette(self.word(&["on", "off"])? == 0),
+            "importancesampling" => K::ImportanceSampling(
+                [Importance::Hemisphere, Importance::Cosine, Importance::Brdf]
+                    [self.word(&["hemisphere", "cosine", "brdf"])?],
+            ),
+            "brdf" => K::Brdf([BrdfKind::Phong, BrdfKind::Ggx][self.word(&["phong", "ggx"])?]),
+            "roughness" => K::Roughness(self.float()),
+            "gamma" => K::Gamma(self.float()),
             _ => unreachable!("every name in COMMANDS is handled"),
         };
         self.finish(kind)

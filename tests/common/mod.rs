@@ -4,7 +4,7 @@
 
 use glint::film::Film;
 use glint::integrators::Whitted;
-use glint::render::{render, RenderOptions};
+use glint::render::{render_scene, RenderOptions};
 use glint::{BuildOptions, Scene};
 use std::path::{Path, PathBuf};
 
@@ -88,7 +88,7 @@ pub fn render_file(path: &Path, threads: usize) -> Film {
         cancel: None,
         report: None,
     };
-    render(&scene, &Whitted::default(), &opts)
+    render_scene(&scene, Whitted::default(), &opts)
         .expect("thread pool")
         .film
 }

@@ -1,5 +1,11 @@
-//! Lights: a closed set. Point lights fall off with OpenGL's constant/linear/quadratic
-//! attenuation; directional lights do not fall off.
+//! Lights. The delta lights of the course format (`Light`: point lights falling off with
+//! OpenGL's constant/linear/quadratic attenuation, directional lights that do not), which every
+//! integrator uses, and the area lights of the CSE 168 extension (`QuadLight`, `quad.rs`), which
+//! the Monte Carlo integrators sample.
+
+mod quad;
+
+pub use quad::{QuadLight, QuadSample};
 
 use crate::math::Vec3;
 

@@ -1,0 +1,39 @@
+//! `direct`: Monte Carlo direct lighting. At a camera ray's hit, `lightsamples` points on each
+//! quad light (stratified with `lightstratify on`) and every point and directional light, each
+//! with a shadow ray: L = Σ_lights (A/N) Σ_k L f V max(0, n·ω) max(0, n_l·(−ω)) / R², f the
+//! material's BRDF; plus what the hit emits. No indirect light.
+
+use super::mc::{direct_light, Shading};
+use super::{RayCounters, SampleIntegrator};
+use crate::math::{Interval, Ray, Vec3};
+use crate::sampling::Sampler;
+use crate::scene::Scene;
+
+/// The Monte Carlo direct-lighting integrator.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Direct;
+
+impl SampleIntegrator for Direct {
+    fn sample(&self, scene: &Scene, ray: &Ray, sampler: &mut Sampler, c: &mut RayCounters) -> Vec3 {
+        c.camera += 1;
+        let Some(hit) = scene.closest_hit(ray, Interval::POSITIVE) else {
+            return Vec3::ZERO;
+        };
+        let s = Shading::new(scene, ray, &hit);
+        let mut color = s.emitted(scene);
+        if s.bsdf().is_black() {
+            return color;
+        }
+        let st = &scene.settings;
+        color += direct_light(
+            scene,
+            &s,
+            st.light_samples,
+            st.light_stratify,
+            None,
+            sampler,
+            c,
+        );
+        color
+    }
+}

@@ -1,0 +1,101 @@
+//! `pathtracer`: paths of up to `maxdepth` bounces from the camera.
+//!
+//! - `nexteventestimation off`: emission counts wherever a path meets it.
+//! - `on`: every light is sampled at every vertex (`lightsamples` points on each quad light);
+//!   a quad light's emission then counts only on camera rays, and surfaces' own `emission`
+//!   (which no light sample reaches) wherever they are met.
+//! - `mis`: both, quad-light samples and BSDF samples weighted by the power heuristic.
+//!
+//! Bounce directions come from `importancesampling` (hemisphere, cosine or BRDF lobes).
+//! `maxdepth N` is N bounces in every mode, so all of them converge to the same image; with
+//! `russianroulette on` a path continues with probability min(1, max channel of its
+//! throughput) and is divided by it, and `maxdepth -1` leaves the length to the roulette.
+
+use super::mc::{direct_light, Shading};
+use super::{RayCounters, SampleIntegrator};
+use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
+use crate::sampling::{power_heuristic, Sampler};
+use crate::scene::Scene;
+use crate::settings::Nee;
+
+/// The path tracer.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PathTracer;
+
+impl SampleIntegrator for PathTracer {
+    fn sample(&self, scene: &Scene, ray: &Ray, sampler: &mut Sampler, c: &mut RayCounters) -> Vec3 {
+        let st = &scene.settings;
+        let n_light = st.light_samples as f32;
+        let mut radiance = Vec3::ZERO;
+        let mut beta = Vec3::ONE;
+        let mut ray = *ray;
+        let mut range = Interval::POSITIVE;
+        // The density of the BSDF sample that made `ray` (for MIS), and where it left from.
+        let mut prev_pdf = 0.0f32;
+        let mut prev_p = ray.origin;
+        for depth in 0..=scene.path_bounces {
+            if depth == 0 {
+                c.camera += 1;
+            } else {
+                c.bounce += 1;
+            }
+            let Some(hit) = scene.closest_hit(&ray, range) else {
+                break;
+            };
+            let s = Shading::new(scene, &ray, &hit);
+            let le = s.emitted(scene);
+            if le != Vec3::ZERO {
+                let weight = match (depth, st.nee, s.m.light) {
+                    (0, _, _) | (_, Nee::Off, _) | (_, _, None) => 1.0,
+                    (_, Nee::On, Some(_)) => 0.0,
+                    (_, Nee::Mis, Some(i)) => {
+                        let pl = scene.quads[i as usize].pdf(prev_p, ray.dir, hit.t);
+                        power_heuristic(1.0, prev_pdf, n_light, pl)
+                    }
+                };
+                radiance += beta * le * weight;
+            }
+            if depth == scene.path_bounces {
+                break;
+            }
+            let bsdf = s.bsdf();
+            if bsdf.is_black() {
+                break;
+            }
+            if st.nee != Nee::Off {
+                let mis = (st.nee == Nee::Mis).then_some(st.importance);
+                radiance += beta
+                    * direct_light(
+                        scene,
+                        &s,
+                        st.light_samples,
+                        st.light_stratify,
+                        mis,
+                        sampler,
+                        c,
+                    );
+            }
+            let u_lobe = sampler.next_1d();
+            let u = sampler.next_2d();
+            let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
+                break;
+            };
+            beta *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+            if beta == Vec3::ZERO || !beta.is_finite() {
+                break;
+            }
+            if st.russian_roulette {
+                let q = beta.max_element().min(1.0);
+                if sampler.next_1d() >= q {
+                    break;
+                }
+                beta /= q;
+            }
+            prev_pdf = pdf;
+            prev_p = s.p;
+            ray = Ray::new(s.p, wi);
+            range = Interval::new(RAY_EPSILON, f32::INFINITY);
+        }
+        radiance
+    }
+}

@@ -1,0 +1,57 @@
+//! The material each object captures from the material state when it is created: the
+//! Blinn-Phong terms of the Whitted renderer, and for the Monte Carlo integrators the BRDF they
+//! define (`bsdf.rs`: normalised Phong or GGX, each with `eval`, `sample` and `pdf`).
+
+mod bsdf;
+
+pub use bsdf::Bsdf;
+
+use crate::math::Vec3;
+
+/// Which BRDF the Monte Carlo integrators use for a material (`brdf`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BrdfKind {
+    /// The energy-normalised ("modified") Phong BRDF.
+    #[default]
+    Phong,
+    /// A GGX microfacet specular lobe over a Lambertian base.
+    Ggx,
+}
+
+/// The material state of the format, captured by each primitive when it is created.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Per-object ambient term (the format treats `ambient` as material state).
+    pub ambient: Vec3,
+    /// The Lambertian colour.
+    pub diffuse: Vec3,
+    /// Weights both the highlight and the mirror reflection.
+    pub specular: Vec3,
+    /// Light the surface gives off by itself.
+    pub emission: Vec3,
+    /// The Blinn-Phong exponent (and the normalised Phong lobe's).
+    pub shininess: f32,
+    /// The BRDF of the Monte Carlo integrators.
+    pub brdf: BrdfKind,
+    /// GGX roughness α.
+    pub roughness: f32,
+    /// Set on the surfaces of quad light `i`: they emit its radiance from their front side
+    /// only, and reflect nothing.
+    pub light: Option<u32>,
+}
+
+impl Default for Material {
+    /// The format's defaults: ambient 0.2, everything else black, shininess 0.
+    fn default() -> Self {
+        Material {
+            ambient: Vec3::splat(0.2),
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            emission: Vec3::ZERO,
+            shininess: 0.0,
+            brdf: BrdfKind::Phong,
+            roughness: 0.0,
+            light: None,
+        }
+    }
+}

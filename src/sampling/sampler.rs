@@ -1,0 +1,111 @@
+//! The render's random numbers: each is a hash of (seed, pixel, sample index, dimension), so a
+//! pixel's samples are the same whatever thread takes them and in whatever order, one pixel can
+//! be rendered alone, and `--seed` changes the noise and nothing else.
+
+/// The random numbers of one sample of one pixel, drawn dimension by dimension.
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    key: u64,
+    dim: u64,
+}
+
+/// A strong 64-bit mix (the SplitMix64 finaliser).
+#[inline]
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl Sampler {
+    /// The sampler of sample `index` of pixel `pixel` (its index in the image) under `seed`.
+    #[inline]
+    pub fn new(seed: u64, pixel: u64, index: u64) -> Sampler {
+        let key =
+            mix(mix(mix(seed ^ 0x5851_F42D_4C95_7F2D).wrapping_add(pixel)).wrapping_add(index));
+        Sampler { key, dim: 0 }
+    }
+
+    /// The next number, uniform in [0, 1) with 24 random bits.
+    #[inline]
+    pub fn next_1d(&mut self) -> f32 {
+        self.dim += 1;
+        let bits = mix(self
+            .key
+            .wrapping_add(self.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+        (bits >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+    }
+
+    /// The next two numbers.
+    #[inline]
+    pub fn next_2d(&mut self) -> [f32; 2] {
+        [self.next_1d(), self.next_1d()]
+    }
+}
+
+/// Where sample `index` of a pixel falls inside it, in [0, 1)²: the centre for the first
+/// sample (so one sample per pixel gives the pinhole image), then the R2 sequence (Roberts'
+/// generalised golden ratio, well spread for any count) rotated by a per-pixel offset.
+pub fn pixel_offset(seed: u64, pixel: u64, index: u64) -> [f32; 2] {
+    if index == 0 {
+        return [0.5, 0.5];
+    }
+    const A1: f64 = 0.754_877_666_246_692_7;
+    const A2: f64 = 0.569_840_290_998_053_3;
+    let mut s = Sampler::new(seed ^ 0xA5A5_A5A5, pixel, u64::MAX);
+    let (r1, r2) = (f64::from(s.next_1d()), f64::from(s.next_1d()));
+    let i = index as f64;
+    [(r1 + i * A1).fract() as f32, (r2 + i * A2).fract() as f32]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_key_gives_the_same_numbers() {
+        let a: Vec<f32> = {
+            let mut s = Sampler::new(7, 12345, 3);
+            (0..10).map(|_| s.next_1d()).collect()
+        };
+        let mut s = Sampler::new(7, 12345, 3);
+        let b: Vec<f32> = (0..10).map(|_| s.next_1d()).collect();
+        assert_eq!(a, b);
+        let mut other = Sampler::new(8, 12345, 3);
+        assert_ne!(a[0], other.next_1d(), "the seed changes the numbers");
+    }
+
+    #[test]
+    fn numbers_are_uniform() {
+        // Mean and variance of 10^5 draws from many keys: U(0,1) has mean 1/2 and variance
+        // 1/12; five standard errors of each.
+        let n = 100_000usize;
+        let v: Vec<f64> = (0..n)
+            .map(|k| f64::from(Sampler::new(1, k as u64 / 10, k as u64 % 10).next_1d()))
+            .collect();
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(
+            (mean - 0.5).abs() < 5.0 * (1.0f64 / 12.0 / n as f64).sqrt(),
+            "{mean}"
+        );
+        // Var of (x - 1/2)^2 for U(0,1) is 1/180.
+        assert!(
+            (var - 1.0 / 12.0).abs() < 5.0 * (1.0f64 / 180.0 / n as f64).sqrt(),
+            "{var}"
+        );
+    }
+
+    #[test]
+    fn pixel_offsets_start_at_the_centre_and_spread() {
+        assert_eq!(pixel_offset(0, 5, 0), [0.5, 0.5]);
+        // 64 samples over 16 cells of a 4x4 grid: each cell gets 2 to 6.
+        let mut cells = [0; 16];
+        for i in 1..65 {
+            let [x, y] = pixel_offset(0, 5, i);
+            assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+            cells[(x * 4.0) as usize + 4 * (y * 4.0) as usize] += 1;
+        }
+        assert!(cells.iter().all(|&c| (2..=6).contains(&c)), "{cells:?}");
+    }
+}

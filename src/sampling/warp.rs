@@ -1,0 +1,188 @@
+//! Warps: two uniform numbers in [0, 1)² into a direction with a known density (per unit solid
+//! angle). Each sampler below is paired with the density it draws from; tests integrate each
+//! density over the sphere and check that sampled means match quadrature.
+
+use crate::math::{Frame, Vec3};
+use std::f32::consts::PI;
+
+/// A direction uniform over the hemisphere around `n`.
+#[inline]
+pub fn uniform_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
+    let z = u[0];
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * PI * u[1];
+    Frame::new(n).to_world(Vec3::new(r * phi.cos(), r * phi.sin(), z))
+}
+
+/// The density of `uniform_hemisphere`: 1/2π above the surface.
+#[inline]
+pub fn uniform_hemisphere_pdf(cos: f32) -> f32 {
+    if cos > 0.0 {
+        1.0 / (2.0 * PI)
+    } else {
+        0.0
+    }
+}
+
+/// A direction around `n` with density cos θ / π (Malley's method).
+#[inline]
+pub fn cosine_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
+    let r = u[0].sqrt();
+    let phi = 2.0 * PI * u[1];
+    let z = (1.0 - u[0]).max(0.0).sqrt();
+    Frame::new(n).to_world(Vec3::new(r * phi.cos(), r * phi.sin(), z))
+}
+
+/// The density of `cosine_hemisphere`.
+#[inline]
+pub fn cosine_hemisphere_pdf(cos: f32) -> f32 {
+    cos.max(0.0) / PI
+}
+
+/// A direction around the unit axis `r` with density (s + 1)/2π · cos^s α, α the angle to `r`:
+/// the lobe of the normalised Phong BRDF.
+#[inline]
+pub fn phong_lobe(r: Vec3, s: f32, u: [f32; 2]) -> Vec3 {
+    let cos = u[0].powf(1.0 / (s + 1.0));
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let phi = 2.0 * PI * u[1];
+    Frame::new(r).to_world(Vec3::new(sin * phi.cos(), sin * phi.sin(), cos))
+}
+
+/// The density of `phong_lobe` for a direction at cos α = `cos` from its axis.
+#[inline]
+pub fn phong_lobe_pdf(cos: f32, s: f32) -> f32 {
+    if cos > 0.0 {
+        (s + 1.0) / (2.0 * PI) * cos.powf(s)
+    } else {
+        0.0
+    }
+}
+
+/// A GGX half vector around `n` for roughness `alpha`: tan θ_h = α √u₀ / √(1 − u₀), which has
+/// density D(h) cos θ_h per unit solid angle of half vectors.
+#[inline]
+pub fn ggx_half_vector(n: Vec3, alpha: f32, u: [f32; 2]) -> Vec3 {
+    let theta = (alpha * u[0].sqrt() / (1.0 - u[0]).max(1e-12).sqrt()).atan();
+    let phi = 2.0 * PI * u[1];
+    let (sin, cos) = theta.sin_cos();
+    Frame::new(n).to_world(Vec3::new(sin * phi.cos(), sin * phi.sin(), cos))
+}
+
+/// The GGX normal distribution D(h) at cos θ_h = `cos` (zero below the surface).
+#[inline]
+pub fn ggx_d(cos: f32, alpha: f32) -> f32 {
+    if cos <= 0.0 {
+        return 0.0;
+    }
+    let a2 = alpha * alpha;
+    let c2 = cos * cos;
+    let tan2 = (1.0 - c2).max(0.0) / c2;
+    let k = a2 + tan2;
+    a2 / (PI * c2 * c2 * k * k)
+}
+
+/// A point uniform on the parallelogram `a + u ab + v ac`.
+#[inline]
+pub fn parallelogram(a: Vec3, ab: Vec3, ac: Vec3, u: [f32; 2]) -> Vec3 {
+    a + ab * u[0] + ac * u[1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    /// ∫ pdf dω over the sphere, by the midpoint rule on a (θ, φ) grid.
+    fn integrate(pdf: impl Fn(Vec3) -> f32) -> f64 {
+        let (nt, np) = (800, 400);
+        let mut sum = 0.0f64;
+        for i in 0..nt {
+            let theta = (i as f64 + 0.5) / nt as f64 * std::f64::consts::PI;
+            for j in 0..np {
+                let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
+                let d = Vec3::new(
+                    (theta.sin() * phi.cos()) as f32,
+                    (theta.sin() * phi.sin()) as f32,
+                    theta.cos() as f32,
+                );
+                sum += f64::from(pdf(d)) * theta.sin();
+            }
+        }
+        sum * (std::f64::consts::PI / nt as f64) * (2.0 * std::f64::consts::PI / np as f64)
+    }
+
+    #[test]
+    fn densities_integrate_to_one() {
+        let n = Vec3::Z;
+        assert!((integrate(|d| uniform_hemisphere_pdf(d.dot(n))) - 1.0).abs() < 2e-3);
+        assert!((integrate(|d| cosine_hemisphere_pdf(d.dot(n))) - 1.0).abs() < 2e-3);
+        let r = Vec3::new(0.3, 0.2, 0.9).normalize();
+        for s in [1.0, 10.0, 50.0] {
+            let i = integrate(|d| phong_lobe_pdf(d.dot(r), s));
+            assert!((i - 1.0).abs() < 5e-3, "phong {s}: {i}");
+        }
+        for alpha in [0.1, 0.5, 1.0] {
+            // Half-vector density D(h) cos θ_h.
+            let i = integrate(|h| ggx_d(h.z, alpha) * h.z.max(0.0));
+            assert!((i - 1.0).abs() < 1e-2, "ggx {alpha}: {i}");
+        }
+    }
+
+    type Warp = Box<dyn Fn([f32; 2]) -> Vec3>;
+    type Density = Box<dyn Fn(Vec3) -> f32>;
+
+    /// Each warp's samples have the mean cosine its density implies: the sample mean of cos θ
+    /// against ∫ cos θ pdf dω, within five standard errors.
+    #[test]
+    fn samples_follow_their_densities() {
+        let n = Vec3::new(0.0, 0.6, 0.8);
+        let mut g = Rng::new(3);
+        let cases: Vec<(&str, Warp, Density)> = vec![
+            (
+                "uniform",
+                Box::new(move |u| uniform_hemisphere(n, u)),
+                Box::new(move |d: Vec3| uniform_hemisphere_pdf(d.dot(n))),
+            ),
+            (
+                "cosine",
+                Box::new(move |u| cosine_hemisphere(n, u)),
+                Box::new(move |d: Vec3| cosine_hemisphere_pdf(d.dot(n))),
+            ),
+            (
+                "phong 20",
+                Box::new(move |u| phong_lobe(n, 20.0, u)),
+                Box::new(move |d: Vec3| phong_lobe_pdf(d.dot(n), 20.0)),
+            ),
+            (
+                "ggx 0.3",
+                Box::new(move |u| ggx_half_vector(n, 0.3, u)),
+                Box::new(move |d: Vec3| ggx_d(d.dot(n), 0.3) * d.dot(n).max(0.0)),
+            ),
+        ];
+        let frame = Frame::new(n);
+        for (name, sample, pdf) in cases {
+            let k = 200_000;
+            let c: Vec<f64> = (0..k)
+                .map(|_| f64::from(sample([g.uniform(), g.uniform()]).dot(n)))
+                .collect();
+            let mean = c.iter().sum::<f64>() / k as f64;
+            let sd = (c.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / k as f64).sqrt();
+            let expect = integrate(|d| {
+                let w = frame.to_world(d);
+                pdf(w) * w.dot(n)
+            });
+            let se = sd / (k as f64).sqrt();
+            assert!(
+                (mean - expect).abs() < 5.0 * se + 1e-3,
+                "{name}: mean cos {mean:.5}, quadrature {expect:.5}, se {se:.5}"
+            );
+        }
+    }
+
+    #[test]
+    fn parallelogram_points_lie_on_it() {
+        let p = parallelogram(Vec3::ONE, Vec3::X, Vec3::Y * 2.0, [0.5, 0.25]);
+        assert_eq!(p, Vec3::new(1.5, 1.5, 1.0));
+    }
+}

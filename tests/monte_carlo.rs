@@ -1,0 +1,407 @@
+//! The Monte Carlo integrators, checked statistically: fixed seeds, and tolerances derived from
+//! the estimated variance, so that noise cannot fail a test and a biased estimator cannot pass.
+//!
+//! The standard errors come from independent renders under different seeds (each pixel's mean
+//! over K renders, its standard error from their spread), aggregated over blocks of pixels.
+//! A test passes when every block agrees within `Z` standard errors: with a few hundred
+//! comparisons, noise alone exceeds 5 with probability about 10^-4, while a biased estimator's
+//! error grows with the sample count and does not hide inside 5.
+
+mod common;
+
+use glint::integrators::{for_scene, Whitted};
+use glint::render::{render_samples, RenderOptions, SampleRange};
+use glint::Scene;
+
+/// How many standard errors a block may be off.
+const Z: f64 = 5.0;
+
+/// Per-pixel means and the variance of those means, from `k` renders of `spp` samples each,
+/// under seeds 1..=k.
+struct Estimate {
+    w: usize,
+    h: usize,
+    mean: Vec<[f64; 3]>,
+    var: Vec<[f64; 3]>,
+}
+
+fn render(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
+    let integrator = for_scene(scene, Whitted::default());
+    let opts = RenderOptions {
+        width: scene.width,
+        height: scene.height,
+        threads: 0,
+        progress: false,
+        cancel: None,
+        report: None,
+    };
+    let range = SampleRange {
+        first: 0,
+        end: spp,
+        seed,
+    };
+    render_samples(scene, integrator.as_ref(), &opts, range)
+        .expect("renders")
+        .output
+        .film
+        .pixels
+        .iter()
+        .map(|p| p.to_array().map(f64::from))
+        .collect()
+}
+
+fn estimate(text: &str, spp: u32, k: u64) -> Estimate {
+    let scene = common::scene(text);
+    let runs: Vec<Vec<[f64; 3]>> = (1..=k).map(|seed| render(&scene, spp, seed)).collect();
+    let n = runs[0].len();
+    let kf = k as f64;
+    let mut mean = vec![[0.0; 3]; n];
+    let mut var = vec![[0.0; 3]; n];
+    for i in 0..n {
+        for c in 0..3 {
+            let m = runs.iter().map(|r| r[i][c]).sum::<f64>() / kf;
+            let v = runs.iter().map(|r| (r[i][c] - m).powi(2)).sum::<f64>() / (kf - 1.0);
+            mean[i][c] = m;
+            var[i][c] = v / kf;
+        }
+    }
+    Estimate {
+        w: scene.width as usize,
+        h: scene.height as usize,
+        mean,
+        var,
+    }
+}
+
+impl Estimate {
+    /// Block means and their variances, blocks of `b` x `b` pixels, per channel.
+    fn blocks(&self, b: usize) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for by in 0..self.h / b {
+            for bx in 0..self.w / b {
+                for c in 0..3 {
+                    let (mut m, mut v) = (0.0, 0.0);
+                    for y in by * b..(by + 1) * b {
+                        for x in bx * b..(bx + 1) * b {
+                            m += self.mean[y * self.w + x][c];
+                            v += self.var[y * self.w + x][c];
+                        }
+                    }
+                    let nb = (b * b) as f64;
+                    out.push((m / nb, v / (nb * nb)));
+                }
+            }
+        }
+        out
+    }
+
+    fn overall(&self) -> (f64, f64) {
+        let n = self.mean.len() as f64 * 3.0;
+        let m = self.mean.iter().flatten().sum::<f64>() / n;
+        let v = self.var.iter().flatten().sum::<f64>() / (n * n);
+        (m, v)
+    }
+}
+
+/// Asserts that two estimates agree block by block and overall within `Z` standard errors.
+fn agree(what: &str, a: &Estimate, b: &Estimate, block: usize) {
+    let (ba, bb) = (a.blocks(block), b.blocks(block));
+    let mut worst = 0.0f64;
+    for (i, (x, y)) in ba.iter().zip(&bb).enumerate() {
+        let se = (x.1 + y.1).sqrt();
+        let diff = (x.0 - y.0).abs();
+        // A block both estimates see as exactly black has nothing to compare.
+        if se == 0.0 {
+            assert!(
+                diff < 1e-9,
+                "{what}: block {i}: {} vs {} with no noise",
+                x.0,
+                y.0
+            );
+            continue;
+        }
+        worst = worst.max(diff / se);
+        assert!(
+            diff <= Z * se,
+            "{what}: block {i} (channel {}): {:.5} vs {:.5}, {:.1} standard errors apart",
+            i % 3,
+            x.0,
+            y.0,
+            diff / se
+        );
+    }
+    let ((ma, va), (mb, vb)) = (a.overall(), b.overall());
+    let z = (ma - mb).abs() / (va + vb).sqrt();
+    assert!(
+        z <= Z,
+        "{what}: image means {ma:.5} vs {mb:.5}, {z:.1} standard errors apart"
+    );
+    eprintln!("{what}: worst block {worst:.2} SE, image means {ma:.5} vs {mb:.5} ({z:.2} SE)");
+}
+
+/// A small Cornell box: the official scene's walls, box and light at 48x48.
+fn cornell(settings: &str) -> String {
+    let dir = common::testscenes();
+    let text = match &dir {
+        Some(d) => std::fs::read_to_string(d.join("cse168/hw3/cornellSimple.test")).unwrap(),
+        None => panic!("the Cornell box comes from the course scenes"),
+    };
+    let body: String = text
+        .lines()
+        .filter(|l| {
+            let w = l.split_whitespace().next().unwrap_or("");
+            !matches!(
+                w,
+                "size" | "spp" | "integrator" | "output" | "maxdepth" | "nexteventestimation"
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    format!("size 48 48\n{settings}\n{body}\n")
+}
+
+#[test]
+fn next_event_estimation_and_sampling_strategies_converge_to_the_same_image() {
+    if common::testscenes().is_none() {
+        return;
+    }
+    let base =
+        "integrator pathtracer\nmaxdepth 3\nnexteventestimation off\nimportancesampling cosine";
+    // Equal sample counts on both sides: the first sample of a pixel goes through its centre,
+    // so images of different counts converge to slightly different pixel filters.
+    let reference = estimate(&cornell(base), 16, 8);
+    for variant in [
+        "integrator pathtracer\nmaxdepth 3\nnexteventestimation on\nimportancesampling cosine",
+        "integrator pathtracer\nmaxdepth 3\nnexteventestimation mis\nimportancesampling brdf",
+        "integrator pathtracer\nmaxdepth 3\nnexteventestimation on\nimportancesampling hemisphere",
+        "integrator pathtracer\nmaxdepth 3\nnexteventestimation on\nimportancesampling brdf\nrussianroulette on",
+    ] {
+        let other = estimate(&cornell(variant), 16, 8);
+        agree(&variant.replace('\n', ", "), &reference, &other, 8);
+    }
+}
+
+#[test]
+fn the_path_tracer_at_one_bounce_is_direct_lighting() {
+    if common::testscenes().is_none() {
+        return;
+    }
+    let direct = estimate(&cornell("integrator direct\nlightsamples 4"), 16, 8);
+    for nee in ["off", "on", "mis"] {
+        let path = estimate(
+            &cornell(&format!(
+                "integrator pathtracer\nmaxdepth 1\nnexteventestimation {nee}\nimportancesampling brdf"
+            )),
+            16,
+            8,
+        );
+        agree(
+            &format!("pathtracer maxdepth 1, nee {nee}"),
+            &direct,
+            &path,
+            8,
+        );
+    }
+}
+
+/// The analytic scene of the course (a plane under a quad light, nothing in between): Monte
+/// Carlo direct lighting converges to the closed form.
+#[test]
+fn monte_carlo_direct_lighting_converges_to_the_analytic_solution() {
+    let scene = "size 64 48\ncamera 0.0001 0 -4 0 0 0 0 1 0 45\nmaxverts 4\n\
+                 vertex -10 -1 -10\nvertex -10 -1 10\nvertex 10 -1 -10\nvertex 10 -1 10\n\
+                 diffuse 0.87 0.5 0.15\ntri 0 1 2\ntri 1 3 2\n\
+                 quadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
+    // The closed form's only noise is where in a pixel its samples fall.
+    let analytic = estimate(&format!("integrator analyticdirect\n{scene}"), 4, 8);
+    for options in [
+        "lightsamples 4",
+        "lightsamples 9\nlightstratify on",
+        "lightsamples 1",
+    ] {
+        let mc = estimate(&format!("integrator direct\n{options}\n{scene}"), 4, 8);
+        agree(
+            &format!("direct, {}", options.replace('\n', ", ")),
+            &analytic,
+            &mc,
+            8,
+        );
+    }
+}
+
+/// A closed box whose walls all have albedo a and emit E: at every point the radiance is
+/// E / (1 − a), by the rendering equation's Neumann series. The path tracer must neither gain
+/// nor lose energy, in every estimator mode.
+#[test]
+fn white_furnace() {
+    let (albedo, emission) = (0.5, 0.25);
+    let expected = emission / (1.0 - albedo);
+    let mut walls = String::from("maxverts 8\n");
+    for z in [-1, 1] {
+        for y in [-1, 1] {
+            for x in [-1, 1] {
+                walls.push_str(&format!("vertex {x} {y} {z}\n"));
+            }
+        }
+    }
+    // The cube's six faces, two triangles each, wound to face inward.
+    for [a, b, c, d] in [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ] {
+        walls.push_str(&format!("tri {a} {b} {c}\ntri {a} {c} {d}\n"));
+    }
+    for (mode, spp) in [
+        ("nexteventestimation off\nimportancesampling cosine", 8),
+        ("nexteventestimation on\nimportancesampling hemisphere", 8),
+        ("nexteventestimation mis\nimportancesampling brdf", 8),
+    ] {
+        let text = format!(
+            "size 24 24\ncamera 0 0 0.5 0 0 0 0 1 0 90\nintegrator pathtracer\nmaxdepth -1\nrussianroulette on\n{mode}\n\
+             ambient 0 0 0\ndiffuse {albedo} {albedo} {albedo}\nemission {emission} {emission} {emission}\n{walls}"
+        );
+        let e = estimate(&text, spp, 8);
+        let (m, v) = e.overall();
+        let z = (m - expected).abs() / v.sqrt();
+        eprintln!(
+            "furnace, {}: {m:.5} (expected {expected}), {z:.2} SE",
+            mode.replace('\n', ", ")
+        );
+        assert!(
+            z <= Z,
+            "furnace, {mode}: mean {m:.5}, expected {expected}, {z:.1} SE"
+        );
+        for (i, (bm, bv)) in e.blocks(8).iter().enumerate() {
+            let z = (bm - expected).abs() / bv.sqrt();
+            assert!(z <= Z, "furnace, {mode}: block {i}: {bm:.5}, {z:.1} SE");
+        }
+    }
+}
+
+/// The course-made references of the two Monte Carlo direct-lighting scenes, compared by 8x8
+/// block means (each block's standard error from the spread of its pixels in both images):
+/// a wrong estimator moves the block means, noise does not; and the noise itself must be the
+/// reference's (stratified sampling is less noisy than plain).
+#[test]
+fn direct_lighting_matches_the_course_references() {
+    let Some(dir) = common::testscenes() else {
+        return;
+    };
+    let mut noise = Vec::new();
+    for name in ["direct3x3-fake", "direct9-fake"] {
+        let film = common::render_file(&dir.join(format!("cse168/reference-hw2/{name}.test")), 0);
+        let ours = common::film_to_image(&film);
+        let theirs = image::open(dir.join(format!("cse168/reference-hw2/{name}.png")))
+            .unwrap()
+            .to_rgb8();
+        let (w, h) = ours.dimensions();
+        let (mut zs, mut var_ours, mut var_theirs) = (Vec::new(), 0.0, 0.0);
+        for by in 0..h / 8 {
+            for bx in 0..w / 8 {
+                for c in 0..3 {
+                    let px = |img: &image::RgbImage| -> Vec<f64> {
+                        (0..64)
+                            .map(|k| f64::from(img.get_pixel(bx * 8 + k % 8, by * 8 + k / 8)[c]))
+                            .collect()
+                    };
+                    let (a, b) = (px(&ours), px(&theirs));
+                    let mean = |v: &[f64]| v.iter().sum::<f64>() / 64.0;
+                    let var =
+                        |v: &[f64], m: f64| v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 63.0;
+                    let (ma, mb) = (mean(&a), mean(&b));
+                    let (va, vb) = (var(&a, ma), var(&b, mb));
+                    var_ours += va;
+                    var_theirs += vb;
+                    let se = ((va + vb) / 64.0).sqrt();
+                    if se > 0.0 {
+                        zs.push((ma - mb) / se);
+                    } else {
+                        assert_eq!(ma, mb, "{name}: a noiseless block differs");
+                    }
+                }
+            }
+        }
+        let n = zs.len() as f64;
+        let mean_z = zs.iter().sum::<f64>() / n;
+        let over3 = zs.iter().filter(|z| z.abs() > 3.0).count() as f64 / n;
+        let ratio = var_ours / var_theirs;
+        eprintln!("{name}: {n} blocks, mean z {mean_z:.3}, share beyond 3 SE {over3:.4}, noise ratio {ratio:.3}");
+        // Under the null, mean z has standard error 1/√n (0.013 here) and the share beyond
+        // 3 SE is 0.0027 with standard error 0.0007.
+        assert!(mean_z.abs() < Z / n.sqrt(), "{name}: mean z {mean_z}");
+        assert!(
+            over3 < 0.0027 + Z * (0.0027 / n).sqrt(),
+            "{name}: {over3} of blocks beyond 3 SE"
+        );
+        assert!((0.8..1.25).contains(&ratio), "{name}: noise ratio {ratio}");
+        noise.push(var_ours);
+    }
+    assert!(
+        noise[0] < noise[1],
+        "stratified light samples are less noisy: {noise:?}"
+    );
+}
+
+#[test]
+fn analytic_direct_matches_the_course_reference() {
+    let Some(dir) = common::testscenes() else {
+        return;
+    };
+    let film = common::render_file(&dir.join("cse168/reference-hw2/analytic-fake.test"), 0);
+    let ours = common::film_to_image(&film);
+    let theirs = image::open(dir.join("cse168/reference-hw2/analytic-fake.png"))
+        .unwrap()
+        .to_rgb8();
+    let c = glint::compare::compare(&ours, &theirs).unwrap();
+    eprintln!(
+        "analytic-fake: >0: {:.4}%, >1: {:.4}%",
+        c.percent_over(0),
+        c.percent_over(1)
+    );
+    assert!(
+        c.percent_over(1) <= 0.1,
+        "{:.3}% of pixels more than 1 level off",
+        c.percent_over(1)
+    );
+}
+
+#[test]
+fn sampled_renders_are_the_same_bytes_on_any_thread_count_and_the_seed_only_moves_noise() {
+    let text = "size 24 16\ncamera 0.0001 0 -4 0 0 0 0 1 0 45\nintegrator pathtracer\nspp 4\n\
+                nexteventestimation mis\nimportancesampling brdf\nrussianroulette on\nmaxdepth -1\n\
+                maxverts 4\nvertex -10 -1 -10\nvertex -10 -1 10\nvertex 10 -1 -10\nvertex 10 -1 10\n\
+                diffuse 0.5 0.5 0.5\ntri 0 1 2\ntri 1 3 2\nsphere 0 0 0 0.5\n\
+                quadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
+    let scene = common::scene(text);
+    let integrator = for_scene(&scene, Whitted::default());
+    let go = |threads: usize, seed: u64| {
+        let opts = RenderOptions {
+            width: scene.width,
+            height: scene.height,
+            threads,
+            progress: false,
+            cancel: None,
+            report: None,
+        };
+        let range = SampleRange {
+            first: 0,
+            end: 4,
+            seed,
+        };
+        render_samples(&scene, integrator.as_ref(), &opts, range)
+            .unwrap()
+            .output
+            .film
+            .pixels
+            .iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect::<Vec<u32>>()
+    };
+    let one = go(1, 0);
+    assert_eq!(one, go(3, 0), "1 and 3 threads");
+    assert_ne!(one, go(1, 1), "another seed, other noise");
+}
