@@ -275,19 +275,51 @@ fn sample_passes(
                 if cancelled() {
                     return (c, false);
                 }
-                for (k, (acc, n)) in sum.iter_mut().zip(count.iter_mut()).enumerate() {
-                    let (x, y) = (k as u32 % width, y0 + k as u32 / width);
-                    let pixel = u64::from(y) * u64::from(width) + u64::from(x);
-                    for i in first..end {
-                        let [ox, oy] = pixel_offset(range.seed, pixel, u64::from(i));
-                        let ray = scene
-                            .camera
-                            .ray(x as f32 + ox, y as f32 + oy, width, height);
-                        let mut sampler = Sampler::new(range.seed, pixel, u64::from(i));
-                        let v = integrator.sample(scene, &ray, &mut sampler, &mut c);
-                        // A NaN or infinity from one sample would spoil the pixel for good.
-                        *acc += if v.is_finite() { v } else { Vec3::ZERO };
-                        *n += 1;
+                let rows = (sum.len() / width as usize) as u32;
+                // 4x4 pixel blocks, each sample index traced for the sixteen pixels together
+                // (lanes past the image's edge left out).
+                for by in (0..rows).step_by(4) {
+                    for bx in (0..width).step_by(4) {
+                        let mut lanes = 0u16;
+                        let mut at = [(0u32, 0u32); 16];
+                        for (l, a) in at.iter_mut().enumerate() {
+                            let (x, y) = (bx + l as u32 % 4, by + l as u32 / 4);
+                            *a = (x, y);
+                            if x < width && y < rows {
+                                lanes |= 1 << l;
+                            }
+                        }
+                        for i in first..end {
+                            let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); 16];
+                            let mut samplers: [Sampler; 16] =
+                                std::array::from_fn(|_| Sampler::new(0, 0, 0));
+                            for l in 0..16 {
+                                if lanes >> l & 1 == 0 {
+                                    continue;
+                                }
+                                let (x, y) = at[l];
+                                let pixel = u64::from(y0 + y) * u64::from(width) + u64::from(x);
+                                let [ox, oy] = pixel_offset(range.seed, pixel, u64::from(i));
+                                rays[l] = scene.camera.ray(
+                                    x as f32 + ox,
+                                    (y0 + y) as f32 + oy,
+                                    width,
+                                    height,
+                                );
+                                samplers[l] = Sampler::new(range.seed, pixel, u64::from(i));
+                            }
+                            let v = integrator.sample16(scene, &rays, lanes, &mut samplers, &mut c);
+                            for l in 0..16 {
+                                if lanes >> l & 1 == 0 {
+                                    continue;
+                                }
+                                let (x, y) = at[l];
+                                let k = (y * width + x) as usize;
+                                // A NaN or infinity from one sample would spoil the pixel.
+                                sum[k] += if v[l].is_finite() { v[l] } else { Vec3::ZERO };
+                                count[k] += 1;
+                            }
+                        }
                     }
                 }
                 bar.inc(u64::from(end - first));

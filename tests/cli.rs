@@ -89,7 +89,10 @@ fn unknown_extension_fails_before_rendering() {
     let o = run_in(&dir, &["s.test", "-o", "out.gif"]);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
-    assert!(err.contains(".png, .ppm, .tga, .bmp, .jpg, .exr, .hdr or .pfm"), "{err}");
+    assert!(
+        err.contains(".png, .ppm, .tga, .bmp, .jpg, .exr, .hdr or .pfm"),
+        "{err}"
+    );
     assert!(!err.contains("rays"), "nothing was rendered: {err}");
     assert!(!dir.join("out.gif").exists());
 }

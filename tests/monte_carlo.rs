@@ -405,3 +405,60 @@ fn sampled_renders_are_the_same_bytes_on_any_thread_count_and_the_seed_only_move
     assert_eq!(one, go(3, 0), "1 and 3 threads");
     assert_ne!(one, go(1, 1), "another seed, other noise");
 }
+
+/// The sixteen-ray form of each Monte Carlo integrator (camera, bounce and shadow rays as
+/// packets) gives every lane exactly what the one-ray form gives, bit for bit, in every mode.
+#[test]
+fn packet_paths_are_the_single_ray_paths() {
+    use glint::math::Vec3;
+    use glint::sampling::Sampler;
+    let base = "size 16 8\ncamera 0.0001 0 -4 0 0 0 0 1 0 45\nmaxverts 4\n\
+                vertex -10 -1 -10\nvertex -10 -1 10\nvertex 10 -1 -10\nvertex 10 -1 10\n\
+                diffuse 0.5 0.4 0.3\nspecular 0.3 0.3 0.3\nshininess 40\ntri 0 1 2\ntri 1 3 2\n\
+                brdf ggx\nroughness 0.2\nsphere 0 -0.3 0 0.6\nemission 0.2 0 0\nsphere 1.2 0 0.5 0.3\n\
+                point 0 3 -2 0.5 0.5 0.5\ndirectional 1 1 -1 0.2 0.2 0.2\n\
+                quadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
+    let modes = [
+        "integrator direct\nlightsamples 4\nlightstratify on",
+        "integrator pathtracer\nmaxdepth 4\nnexteventestimation off\nimportancesampling cosine",
+        "integrator pathtracer\nmaxdepth 4\nnexteventestimation on\nimportancesampling brdf",
+        "integrator pathtracer\nmaxdepth -1\nrussianroulette on\nnexteventestimation mis\nimportancesampling brdf\nlightsamples 2",
+    ];
+    for mode in modes {
+        let scene = common::scene(&format!("{mode}\n{base}"));
+        let integrator = for_scene(&scene, Whitted::default());
+        let (mut c1, mut c16) = Default::default();
+        let mut lit = 0;
+        for by in (0..8).step_by(4) {
+            for bx in (0..16).step_by(4) {
+                for sample in 0..3u64 {
+                    let lanes = 0b1110_1111_1011_1111u16;
+                    let pixel = |l: usize| ((by + l / 4) * 16 + bx + l % 4) as u64;
+                    let rays: [glint::math::Ray; 16] = std::array::from_fn(|l| {
+                        let (x, y) = ((bx + l % 4) as f32 + 0.3, (by + l / 4) as f32 + 0.6);
+                        scene.camera.ray(x, y, 16, 8)
+                    });
+                    let mut samplers: [Sampler; 16] =
+                        std::array::from_fn(|l| Sampler::new(5, pixel(l), sample));
+                    let block = integrator.sample16(&scene, &rays, lanes, &mut samplers, &mut c16);
+                    for l in 0..16 {
+                        let one = if lanes >> l & 1 == 1 {
+                            let mut s = Sampler::new(5, pixel(l), sample);
+                            integrator.sample(&scene, &rays[l], &mut s, &mut c1)
+                        } else {
+                            Vec3::ZERO
+                        };
+                        lit += usize::from(one.max_element() > 0.0);
+                        assert_eq!(
+                            one.to_array().map(f32::to_bits),
+                            block[l].to_array().map(f32::to_bits),
+                            "{mode}: block ({bx}, {by}), lane {l}, sample {sample}"
+                        );
+                    }
+                }
+            }
+        }
+        assert_eq!(c1, c16, "{mode}: the same rays are counted");
+        assert!(lit > 10, "{mode}: {lit} lit samples, the test tests little");
+    }
+}

@@ -3,7 +3,7 @@
 //! with a shadow ray: L = Σ_lights (A/N) Σ_k L f V max(0, n·ω) max(0, n_l·(−ω)) / R², f the
 //! material's BRDF; plus what the hit emits. No indirect light.
 
-use super::mc::{direct_light, Shading};
+use super::mc::{direct_light, direct_light16, Shading};
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
 use crate::sampling::Sampler;
@@ -34,6 +34,41 @@ impl SampleIntegrator for Direct {
             sampler,
             c,
         );
+        color
+    }
+
+    fn sample16(
+        &self,
+        scene: &Scene,
+        rays: &[Ray; 16],
+        lanes: u16,
+        samplers: &mut [Sampler; 16],
+        c: &mut RayCounters,
+    ) -> [Vec3; 16] {
+        c.camera += u64::from(lanes.count_ones());
+        let hits = scene.closest_hits16(rays, lanes, Interval::POSITIVE);
+        let mut color = [Vec3::ZERO; 16];
+        let shading: [Option<Shading>; 16] = std::array::from_fn(|i| {
+            let s = Shading::new(scene, &rays[i], hits[i].as_ref()?);
+            color[i] = s.emitted(scene);
+            (!s.bsdf().is_black()).then_some(s)
+        });
+        let st = &scene.settings;
+        let d = direct_light16(
+            scene,
+            &shading,
+            st.light_samples,
+            st.light_stratify,
+            None,
+            samplers,
+            true,
+            c,
+        );
+        for i in 0..16 {
+            if shading[i].is_some() {
+                color[i] += d[i];
+            }
+        }
         color
     }
 }

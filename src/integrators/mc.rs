@@ -66,8 +66,7 @@ pub(super) fn blocked(
     c: &mut RayCounters,
 ) -> bool {
     c.shadow += 1;
-    // Stop short of the far end: a point sampled on a light lies on the light's own triangles.
-    let t_max = distance * (1.0 - 1e-5) - RAY_EPSILON;
+    let t_max = shadow_t_max(distance);
     scene.occluded(&Ray::new(p, dir), Interval::new(RAY_EPSILON, t_max))
 }
 
@@ -145,6 +144,151 @@ pub(super) fn direct_light(
             light += f * ls.radiance * (cos * w / ls.pdf);
         }
         sum += light / samples as f32;
+    }
+    sum
+}
+
+/// How far a shadow ray toward something `distance` away looks: stopping short of the far end,
+/// because a point sampled on a light lies on the light's own triangles.
+#[inline]
+fn shadow_t_max(distance: f32) -> f32 {
+    distance * (1.0 - 1e-5) - RAY_EPSILON
+}
+
+/// Shadow rays of up to sixteen shading points, traced as one packet.
+struct ShadowPacket {
+    rays: [Ray; 16],
+    t_max: [f32; 16],
+    value: [Vec3; 16],
+    need: u16,
+}
+
+impl ShadowPacket {
+    fn new() -> Self {
+        ShadowPacket {
+            rays: [Ray::new(Vec3::ZERO, Vec3::Z); 16],
+            t_max: [0.0; 16],
+            value: [Vec3::ZERO; 16],
+            need: 0,
+        }
+    }
+
+    fn push(&mut self, lane: usize, p: Vec3, dir: Vec3, distance: f32, value: Vec3) {
+        self.rays[lane] = Ray::new(p, dir);
+        self.t_max[lane] = shadow_t_max(distance);
+        self.value[lane] = value;
+        self.need |= 1 << lane;
+    }
+
+    /// The lanes whose shadow ray is open, after counting the rays: as one packet when the
+    /// rays are `coherent` (they leave from a pixel block's camera hits), else one by one
+    /// (rays from scattered bounce points share few BVH nodes, and a packet walks the union
+    /// of theirs). Either way the same answers.
+    fn open(&self, scene: &Scene, coherent: bool, c: &mut RayCounters) -> u16 {
+        if self.need == 0 {
+            return 0;
+        }
+        c.shadow += u64::from(self.need.count_ones());
+        if coherent {
+            return self.need & !scene.occluded16(&self.rays, self.need, RAY_EPSILON, &self.t_max);
+        }
+        let mut open = 0u16;
+        for i in 0..16 {
+            if self.need >> i & 1 == 1
+                && !scene.occluded(&self.rays[i], Interval::new(RAY_EPSILON, self.t_max[i]))
+            {
+                open |= 1 << i;
+            }
+        }
+        open
+    }
+}
+
+/// `direct_light` for up to sixteen shading points at once (lanes without one are left out),
+/// the shadow rays of each light sample traced as one packet. Per lane exactly what
+/// `direct_light` gives, bit for bit: the same random numbers in the same order, the same
+/// arithmetic, sums in the same order. `coherent`: the points are a pixel block's camera hits.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn direct_light16(
+    scene: &Scene,
+    s: &[Option<Shading>; 16],
+    samples: u32,
+    stratify: bool,
+    mis: Option<Importance>,
+    samplers: &mut [Sampler; 16],
+    coherent: bool,
+    c: &mut RayCounters,
+) -> [Vec3; 16] {
+    let mut sum = [Vec3::ZERO; 16];
+    for light in &scene.lights {
+        let mut packet = ShadowPacket::new();
+        for (i, s) in s.iter().enumerate() {
+            let Some(s) = s else { continue };
+            let ls = light.sample(s.p);
+            let cos = s.n.dot(ls.dir);
+            if cos <= 0.0 || ls.intensity == Vec3::ZERO {
+                continue;
+            }
+            let f = s.bsdf().eval(s.wo, ls.dir);
+            if f == Vec3::ZERO {
+                continue;
+            }
+            let distance = match light {
+                Light::Point { .. } => ls.distance,
+                Light::Directional { .. } => f32::INFINITY,
+            };
+            packet.push(i, s.p, ls.dir, distance, f * ls.intensity * cos);
+        }
+        let open = packet.open(scene, coherent, c);
+        for (i, v) in sum.iter_mut().enumerate() {
+            if open >> i & 1 == 1 {
+                *v += packet.value[i];
+            }
+        }
+    }
+    for q in &scene.quads {
+        let mut light = [Vec3::ZERO; 16];
+        for k in 0..samples {
+            let mut packet = ShadowPacket::new();
+            for (i, s) in s.iter().enumerate() {
+                let Some(s) = s else { continue };
+                let u = light_point(k, samples, stratify, &mut samplers[i]);
+                let ls = q.sample(s.p, u);
+                let cos = s.n.dot(ls.dir);
+                if cos <= 0.0 || ls.radiance == Vec3::ZERO || !ls.pdf.is_finite() {
+                    continue;
+                }
+                let bsdf = s.bsdf();
+                let f = bsdf.eval(s.wo, ls.dir);
+                if f == Vec3::ZERO {
+                    continue;
+                }
+                let w = match mis {
+                    Some(mode) => {
+                        power_heuristic(samples as f32, ls.pdf, 1.0, bsdf.pdf(s.wo, ls.dir, mode))
+                    }
+                    None => 1.0,
+                };
+                packet.push(
+                    i,
+                    s.p,
+                    ls.dir,
+                    ls.distance,
+                    f * ls.radiance * (cos * w / ls.pdf),
+                );
+            }
+            let open = packet.open(scene, coherent, c);
+            for (i, l) in light.iter_mut().enumerate() {
+                if open >> i & 1 == 1 {
+                    *l += packet.value[i];
+                }
+            }
+        }
+        for (i, v) in sum.iter_mut().enumerate() {
+            if s[i].is_some() {
+                *v += light[i] / samples as f32;
+            }
+        }
     }
     sum
 }

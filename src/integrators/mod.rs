@@ -90,6 +90,26 @@ pub trait SampleIntegrator: Sync {
         sampler: &mut Sampler,
         counters: &mut RayCounters,
     ) -> Vec3;
+
+    /// The colours seen along the camera rays in `lanes` (a 4x4 pixel block's, bit `i` for
+    /// ray `i`), each exactly what `sample` gives it with its own sampler; lanes left out
+    /// answer black. An integrator may trace the rays as packets; by default each goes alone.
+    fn sample16(
+        &self,
+        scene: &Scene,
+        rays: &[Ray; 16],
+        lanes: u16,
+        samplers: &mut [Sampler; 16],
+        counters: &mut RayCounters,
+    ) -> [Vec3; 16] {
+        std::array::from_fn(|i| {
+            if lanes >> i & 1 == 1 {
+                self.sample(scene, &rays[i], &mut samplers[i], counters)
+            } else {
+                Vec3::ZERO
+            }
+        })
+    }
 }
 
 impl SampleIntegrator for Whitted {

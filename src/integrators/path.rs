@@ -11,12 +11,18 @@
 //! `russianroulette on` a path continues with probability min(1, max channel of its
 //! throughput) and is divided by it, and `maxdepth -1` leaves the length to the roulette.
 
-use super::mc::{direct_light, Shading};
+use super::mc::{direct_light, direct_light16, Shading};
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
 use crate::scene::Scene;
 use crate::settings::Nee;
+
+/// Scenes of at most this many primitives trace even incoherent bounce and shadow rays as
+/// packets: their BVHs are so shallow that the rays visit the same nodes anyway (measured on
+/// the Cornell box, 40 primitives, and the dragon, 100k: packets are faster on the first,
+/// single rays on the second).
+const SMALL_SCENE: usize = 4096;
 
 /// The path tracer.
 #[derive(Clone, Copy, Debug, Default)]
@@ -94,6 +100,127 @@ impl SampleIntegrator for PathTracer {
             prev_pdf = pdf;
             prev_p = s.p;
             ray = Ray::new(s.p, wi);
+            range = Interval::new(RAY_EPSILON, f32::INFINITY);
+        }
+        radiance
+    }
+
+    fn sample16(
+        &self,
+        scene: &Scene,
+        rays: &[Ray; 16],
+        lanes: u16,
+        samplers: &mut [Sampler; 16],
+        c: &mut RayCounters,
+    ) -> [Vec3; 16] {
+        let st = &scene.settings;
+        let n_light = st.light_samples as f32;
+        let mut radiance = [Vec3::ZERO; 16];
+        let mut beta = [Vec3::ONE; 16];
+        let mut rays = *rays;
+        let mut range = Interval::POSITIVE;
+        let mut prev_pdf = [0.0f32; 16];
+        let mut prev_p: [Vec3; 16] = std::array::from_fn(|i| rays[i].origin);
+        let mut alive = lanes;
+        let small = scene.primitive_count() <= SMALL_SCENE;
+        for depth in 0..=scene.path_bounces {
+            if alive == 0 {
+                break;
+            }
+            let n = u64::from(alive.count_ones());
+            if depth == 0 {
+                c.camera += n;
+            } else {
+                c.bounce += n;
+            }
+            // Camera rays as one packet; bounce rays, which scatter, one by one unless the
+            // scene is small enough for all of them to walk the same few nodes anyway.
+            let coherent = depth == 0 || small;
+            let hits: [Option<crate::scene::Hit>; 16] = if coherent {
+                scene.closest_hits16(&rays, alive, range)
+            } else {
+                std::array::from_fn(|i| {
+                    (alive >> i & 1 == 1)
+                        .then(|| scene.closest_hit(&rays[i], range))
+                        .flatten()
+                })
+            };
+            let mut shading: [Option<Shading>; 16] = std::array::from_fn(|_| None);
+            for i in 0..16 {
+                if alive >> i & 1 == 0 {
+                    continue;
+                }
+                let Some(hit) = hits[i] else {
+                    alive &= !(1 << i);
+                    continue;
+                };
+                let s = Shading::new(scene, &rays[i], &hit);
+                let le = s.emitted(scene);
+                if le != Vec3::ZERO {
+                    let weight = match (depth, st.nee, s.m.light) {
+                        (0, _, _) | (_, Nee::Off, _) | (_, _, None) => 1.0,
+                        (_, Nee::On, Some(_)) => 0.0,
+                        (_, Nee::Mis, Some(l)) => {
+                            let pl = scene.quads[l as usize].pdf(prev_p[i], rays[i].dir, hit.t);
+                            power_heuristic(1.0, prev_pdf[i], n_light, pl)
+                        }
+                    };
+                    radiance[i] += beta[i] * le * weight;
+                }
+                if s.bsdf().is_black() {
+                    alive &= !(1 << i);
+                    continue;
+                }
+                shading[i] = Some(s);
+            }
+            if depth == scene.path_bounces {
+                break;
+            }
+            if st.nee != Nee::Off {
+                let mis = (st.nee == Nee::Mis).then_some(st.importance);
+                let d = direct_light16(
+                    scene,
+                    &shading,
+                    st.light_samples,
+                    st.light_stratify,
+                    mis,
+                    samplers,
+                    coherent,
+                    c,
+                );
+                for i in 0..16 {
+                    if shading[i].is_some() {
+                        radiance[i] += beta[i] * d[i];
+                    }
+                }
+            }
+            for i in 0..16 {
+                let Some(s) = &shading[i] else { continue };
+                let sampler = &mut samplers[i];
+                let bsdf = s.bsdf();
+                let u_lobe = sampler.next_1d();
+                let u = sampler.next_2d();
+                let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
+                    alive &= !(1 << i);
+                    continue;
+                };
+                beta[i] *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+                if beta[i] == Vec3::ZERO || !beta[i].is_finite() {
+                    alive &= !(1 << i);
+                    continue;
+                }
+                if st.russian_roulette {
+                    let q = beta[i].max_element().min(1.0);
+                    if sampler.next_1d() >= q {
+                        alive &= !(1 << i);
+                        continue;
+                    }
+                    beta[i] /= q;
+                }
+                prev_pdf[i] = pdf;
+                prev_p[i] = s.p;
+                rays[i] = Ray::new(s.p, wi);
+            }
             range = Interval::new(RAY_EPSILON, f32::INFINITY);
         }
         radiance
