@@ -399,3 +399,24 @@ fn fifty_errors_of_each_phase_are_shown_and_the_rest_counted() {
         "{out}"
     );
 }
+
+#[test]
+fn monte_carlo_commands_are_checked_where_they_are_given() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtrace\nspp 0\nlightsamples -3\ngamma 0\nroughness -1\nnexteventestimation maybe\nquadLight 0 0 0 1 0 0 2 0 0 1 1 1\nquadLight 0 0 0 1 0 0 0 1 0 -1 1 1\nmaxdepth -1\n",
+        "bad.test:3:12: error: 'integrator' takes one of 'raytracer', 'analyticdirect', 'direct', 'pathtracer', found 'pathtrace'; did you mean 'pathtracer'?\n 3 | integrator pathtrace\n   |            ^^^^^^^^^\nbad.test:8:21: error: 'nexteventestimation' takes one of 'off', 'on', 'mis', found 'maybe'\n 8 | nexteventestimation maybe\n   |                     ^^^^^\nbad.test:4:5: error: spp must be 1 or more, found 0\n 4 | spp 0\n   |     ^\nbad.test:5:14: error: lightsamples must be 1 or more, found -3\n 5 | lightsamples -3\n   |              ^^\nbad.test:6:7: error: gamma must be positive, found 0\n 6 | gamma 0\n   |       ^\nbad.test:7:11: error: roughness must not be negative, found -1\n 7 | roughness -1\n   |           ^^\nbad.test:9:1: error: this quad light has no area: its edges ab and ac are parallel or zero\n 9 | quadLight 0 0 0 1 0 0 2 0 0 1 1 1\n   | ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\nbad.test:10:29: error: a quad light's radiance must not be negative\n 10 | quadLight 0 0 0 1 0 0 0 1 0 -1 1 1\n    |                             ^^\nbad.test:11:10: warning: maxdepth -1 (unlimited): the ray tracer uses 64\n 11 | maxdepth -1\n    |          ^^\n=> refused\n",
+    );
+}
+
+#[test]
+fn unlimited_depth_without_roulette_is_capped_with_a_warning() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtracer\nmaxdepth -1\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\nlightsamples 5\nlightstratify on\n",
+        "bad.test:4:10: warning: maxdepth -1 without russianroulette: paths stop after 100 bounces\n 4 | maxdepth -1\n   |          ^^\nbad.test:7:14: warning: lightsamples 5 is not a square: stratifying the first 4 samples in a 2x2 grid, the rest uniformly\n 7 | lightsamples 5\n   |              ^\n=> builds\n",
+    );
+    // The path tracer takes long paths as meant: no typo warning for maxdepth 400.
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtracer\nmaxdepth 400\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\n",
+        "=> builds\n",
+    );
+}

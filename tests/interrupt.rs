@@ -192,3 +192,36 @@ fn a_kill_while_writing_leaves_the_previous_image_and_its_debris_is_cleaned_up()
         "{left} temporary file(s) of the killed process, not removed"
     );
 }
+
+/// A Monte Carlo render goes in passes over the whole image, so an interrupt leaves every
+/// pixel the mean of the samples it got: a complete, noisier image, not a half-black one.
+#[test]
+fn an_interrupted_path_tracer_image_is_complete_and_noisier() {
+    let dir = scratch("sigint-samples");
+    let scene = dir.join("box.test");
+    std::fs::write(
+        &scene,
+        "size 64 64\nintegrator pathtracer\nspp 20000\nnexteventestimation on\n\
+         camera 0 3 3 0 0 0 0 1 0 45\nmaxverts 4\nvertex -9 0 -9\nvertex 9 0 -9\nvertex 9 0 9\nvertex -9 0 9\n\
+         diffuse 0.8 0.8 0.8\ntri 0 2 1\ntri 0 3 2\nsphere 0 0.5 0 0.5\n\
+         quadLight -1 4 -1 0 0 2 2 0 0 30 26 21\n",
+    )
+    .unwrap();
+    let mut run = Run::start(&dir, &scene, &["-o", "box.png"]);
+    run.wait_for("% rendered");
+    run.signal("-INT");
+    let (code, err) = run.finish();
+    assert_eq!(code, Some(130), "{err}");
+    let img = image::open(dir.join("box.partial.png"))
+        .expect("the partial image")
+        .to_rgb8();
+    // The floor fills the view: every band of rows got samples (an unrendered band would be
+    // black throughout).
+    for band in 0..4 {
+        let lit = (0..64)
+            .flat_map(|x| (band * 16..band * 16 + 16).map(move |y| (x, y)))
+            .filter(|&(x, y)| img.get_pixel(x, y).0 != [0, 0, 0])
+            .count();
+        assert!(lit > 16 * 64 * 9 / 10, "band {band}: {lit} lit pixels");
+    }
+}
