@@ -462,3 +462,69 @@ fn packet_paths_are_the_single_ray_paths() {
         assert!(lit > 10, "{mode}: {lit} lit samples, the test tests little");
     }
 }
+
+/// A PFM file (as `tests/scripts/mitsuba_reference.py` writes them): width, height, and RGB
+/// rows from the top.
+fn read_pfm(path: &std::path::Path) -> (usize, usize, Vec<[f64; 3]>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut fields = Vec::new();
+    let mut at = 0;
+    while fields.len() < 4 {
+        let end = at
+            + bytes[at..]
+                .iter()
+                .position(|b| b.is_ascii_whitespace())
+                .unwrap();
+        if end > at {
+            fields.push(String::from_utf8_lossy(&bytes[at..end]).into_owned());
+        }
+        at = end + 1;
+    }
+    assert_eq!(fields[0], "PF");
+    let (w, h): (usize, usize) = (fields[1].parse().unwrap(), fields[2].parse().unwrap());
+    assert!(fields[3].starts_with('-'), "little-endian");
+    let f: Vec<f32> = bytes[at..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    let mut px = vec![[0.0; 3]; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let i = 3 * ((h - 1 - y) * w + x);
+            px[y * w + x] = [f64::from(f[i]), f64::from(f[i + 1]), f64::from(f[i + 2])];
+        }
+    }
+    (w, h, px)
+}
+
+/// Against an independent renderer: the Lambertian variant of the course's Cornell box
+/// (every `specular` set to 0, 64x64), rendered by Mitsuba 3 with a one-sided rectangle area
+/// emitter and a box filter (`tests/scripts/make_mitsuba_reference.sh` made the committed
+/// reference, with the variance of its mean from two seeds). Glint's path tracer must agree
+/// block by block within the combined standard errors.
+#[test]
+fn the_path_tracer_agrees_with_mitsuba() {
+    let Some(dir) = common::testscenes() else {
+        return;
+    };
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let (w, h, mean) = read_pfm(&data.join("mitsuba-cornell-mean.pfm"));
+    let (_, _, var) = read_pfm(&data.join("mitsuba-cornell-var.pfm"));
+    let reference = Estimate { w, h, mean, var };
+    let text = std::fs::read_to_string(dir.join("cse168/hw3/cornellSimple.test")).unwrap();
+    let lambert: String = text
+        .lines()
+        .map(|l| match l.split_whitespace().next() {
+            Some("specular") => "specular 0 0 0".to_string(),
+            Some("size") => "size 64 64".to_string(),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let ours = estimate(
+        &format!("{lambert}\nnexteventestimation mis\nimportancesampling brdf\n"),
+        64,
+        8,
+    );
+    agree("glint against Mitsuba 3", &ours, &reference, 8);
+}
