@@ -493,9 +493,13 @@ fn write_with(
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(io)?;
         let mut writer = BufWriter::new(file);
-        encode(format, &mut writer).map_err(|source| OutputError::Encode {
-            path: path.to_path_buf(),
-            source,
+        encode(format, &mut writer).map_err(|source| match source {
+            // A write that failed (a full disk) is a write error, not an encoding one.
+            image::ImageError::IoError(e) => io(e),
+            source => OutputError::Encode {
+                path: path.to_path_buf(),
+                source,
+            },
         })?;
         let file = writer.into_inner().map_err(|e| io(e.into_error()))?;
         file.sync_all().map_err(io)?;

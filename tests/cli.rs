@@ -616,3 +616,75 @@ fn every_output_format_is_written() {
     assert!(stderr(&o).contains("too large for TGA"), "{}", stderr(&o));
     assert!(!stderr(&o).contains("rays"));
 }
+
+/// A write that fails half-way (here: the file-size limit, as a full disk would) is an error
+/// that names the file, leaves the previous image as it was, and leaves no temporary file.
+#[cfg(unix)]
+#[test]
+fn a_failed_write_leaves_the_previous_image_and_no_debris() {
+    let dir = scratch("full-disk");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.test");
+    std::fs::write(dir.join("keep.png"), b"the user's image").unwrap();
+    let exe = env!("CARGO_BIN_EXE_glint");
+    // SIGXFSZ ignored, so that writing past the limit fails with EFBIG instead of killing.
+    let o = Command::new("sh")
+        .current_dir(&dir)
+        .args([
+            "-c",
+            &format!(
+                "trap '' XFSZ; ulimit -f 64 && exec '{exe}' '{}' --size 1600x1000 -o keep.png",
+                demo.display()
+            ),
+        ])
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("cannot write 'keep.png'"), "{err}");
+    assert_eq!(
+        std::fs::read(dir.join("keep.png")).unwrap(),
+        b"the user's image"
+    );
+    let debris: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".glint-"))
+        .collect();
+    assert!(debris.is_empty(), "{debris:?}");
+}
+
+/// On a terminal a progress bar with an ETA is drawn while rendering; elsewhere nothing is.
+#[test]
+fn the_progress_bar_is_drawn_on_a_terminal_only() {
+    if Command::new("script").arg("--version").output().is_err() {
+        common::skipped("script(1) is not installed; the progress bar is not checked");
+        return;
+    }
+    let dir = scratch("progress");
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.test");
+    let exe = env!("CARGO_BIN_EXE_glint");
+    let o = Command::new("script")
+        .current_dir(&dir)
+        .args([
+            "-qec",
+            &format!("'{exe}' '{}' --size 3000x2000 -o p.png", demo.display()),
+            "/dev/null",
+        ])
+        .env("TERM", "xterm")
+        .output()
+        .unwrap();
+    let tty = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        tty.contains("ETA"),
+        "no progress bar on a terminal: {tty:?}"
+    );
+    let o = run_in(
+        &dir,
+        &[demo.to_str().unwrap(), "--size", "3000x2000", "-o", "q.png"],
+    );
+    assert!(
+        !stderr(&o).contains("ETA"),
+        "a progress bar on a pipe: {}",
+        stderr(&o)
+    );
+}
