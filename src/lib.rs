@@ -25,6 +25,7 @@ pub mod lights;
 pub mod materials;
 pub mod math;
 pub mod output;
+pub mod partial;
 pub mod render;
 pub mod sampling;
 pub mod scene;

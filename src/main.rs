@@ -32,5 +32,6 @@ fn main() -> ExitCode {
         Command::Render(args) => cli::render::render_command(args),
         Command::Check(args) => cli::render::check(args),
         Command::Compare(args) => cli::compare::run(args),
+        Command::Merge(args) => cli::render::merge(args),
     }
 }

@@ -462,6 +462,39 @@ pub fn write_rgb8(rgb: &[u8], w: u32, h: u32, path: &Path) -> Result<(), OutputE
     })
 }
 
+/// Writes `bytes` to `path` atomically (a temporary file beside it, renamed into place), with
+/// the same care as an image: symlinks followed, the mode kept, dead processes' leftovers
+/// removed.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let target = write_target(path);
+    if let Some(dir) = target.parent() {
+        remove_stale_temps(if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        });
+    }
+    let tmp = temp_path(&target);
+    let io = |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let previous = fs::metadata(&target).ok().map(|m| m.permissions());
+    let result = (|| {
+        let mut file = fs::File::create(&tmp).map_err(io)?;
+        file.write_all(bytes).map_err(io)?;
+        file.sync_all().map_err(io)?;
+        if let Some(p) = previous {
+            fs::set_permissions(&tmp, p).map_err(io)?;
+        }
+        fs::rename(&tmp, &target).map_err(io)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
 /// The atomic write of a `w` x `h` image that `encode` produces.
 fn write_with(
     path: &Path,

@@ -172,7 +172,9 @@ fn render_in_pool(
     }
 }
 
-/// How a sampled render goes: which samples of each pixel, under which seed.
+/// Which part of a sampled render to do: a range of sample indices, under a seed, over the
+/// whole image or a rectangle of it. Parts of one render done apart (other processes, other
+/// machines) add up exactly to the whole (see `Accumulator`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SampleRange {
     /// The first sample index taken.
@@ -181,22 +183,99 @@ pub struct SampleRange {
     pub end: u32,
     /// The seed every random number is keyed with.
     pub seed: u64,
+    /// The pixels `x0..x1`, `y0..y1` only (`None`: the whole image).
+    pub crop: Option<[u32; 4]>,
 }
 
-/// What a sampled render gives back: the mean image, and per pixel the sum and count it was
-/// made from (for merging partial renders without loss).
-pub struct SampledOutput {
-    /// The image (each pixel the mean of its samples) and the counts, as `render` gives them.
-    pub output: RenderOutput,
-    /// Samples each pixel got.
+impl SampleRange {
+    /// Samples `0..spp` of the whole image.
+    pub fn all(spp: u32, seed: u64) -> Self {
+        SampleRange {
+            first: 0,
+            end: spp,
+            seed,
+            crop: None,
+        }
+    }
+}
+
+/// Fixed-point sums of a pixel's samples: each sample's value is rounded to a multiple of
+/// 2^-40 and added as an integer, so that sums are exact, the same whatever order or grouping
+/// they are added in, and parts of a render merge into exactly the sums of the whole.
+pub const FIXED_SCALE: f64 = (1u64 << 40) as f64;
+
+/// Per pixel of a sampled render (or of the rectangle it covers): the fixed-point sums of its
+/// samples and how many there were.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Accumulator {
+    /// Width of the rectangle.
+    pub width: u32,
+    /// Height of the rectangle.
+    pub height: u32,
+    /// Channel sums, in units of 2^-40, row-major.
+    pub sums: Vec<[i128; 3]>,
+    /// Samples per pixel.
     pub counts: Vec<u32>,
 }
 
-/// Renders samples `range.first..range.end` of every pixel with a sample integrator, in
-/// progressive passes over the image (1, 1, 2, 4, … samples a pass), so that an interrupt after
-/// any pass, or inside one, leaves every pixel the mean of the samples it got. Sample `i` of
-/// pixel `p` draws its numbers from (seed, p, i) and the samples of a pixel are summed in
-/// index order, so the image is the same bytes whatever the thread count.
+impl Accumulator {
+    /// Empty sums for a `width` x `height` rectangle, or `None` without the memory.
+    pub fn try_new(width: u32, height: u32) -> Option<Self> {
+        let n = width as usize * height as usize;
+        let mut sums = Vec::new();
+        sums.try_reserve_exact(n).ok()?;
+        sums.resize(n, [0i128; 3]);
+        let mut counts = Vec::new();
+        counts.try_reserve_exact(n).ok()?;
+        counts.resize(n, 0);
+        Some(Accumulator {
+            width,
+            height,
+            sums,
+            counts,
+        })
+    }
+
+    /// A sample's value as fixed point (non-finite values count as black).
+    #[inline]
+    pub fn fixed(v: Vec3) -> [i128; 3] {
+        let v = if v.is_finite() { v } else { Vec3::ZERO };
+        v.to_array()
+            .map(|c| (f64::from(c) * FIXED_SCALE).round().clamp(-1e36, 1e36) as i128)
+    }
+
+    /// The mean of pixel `i`'s samples (black without any).
+    #[inline]
+    pub fn mean(&self, i: usize) -> Vec3 {
+        let n = self.counts[i];
+        if n == 0 {
+            return Vec3::ZERO;
+        }
+        let d = FIXED_SCALE * f64::from(n);
+        let s = self.sums[i];
+        Vec3::new(
+            (s[0] as f64 / d) as f32,
+            (s[1] as f64 / d) as f32,
+            (s[2] as f64 / d) as f32,
+        )
+    }
+}
+
+/// What a sampled render gives back.
+pub struct SampledOutput {
+    /// The image (each pixel the mean of its samples; outside a crop, black), the rays, and
+    /// whether it was interrupted.
+    pub output: RenderOutput,
+    /// The sums the image was made from, over the rectangle rendered.
+    pub accum: Accumulator,
+}
+
+/// Renders samples `range.first..range.end` of every pixel (of `range.crop`, if given) with a
+/// sample integrator, in progressive passes over the image (1, 1, 2, 4, … samples a pass), so
+/// that an interrupt after any pass, or inside one, leaves every pixel the mean of the samples
+/// it got. Sample `i` of pixel `p` draws its numbers from (seed, p, i), `p` numbered over the
+/// whole image, and sums are exact, so the image is the same bytes whatever the thread count
+/// and however the render is split.
 pub fn render_samples(
     scene: &Scene,
     integrator: &dyn SampleIntegrator,
@@ -204,23 +283,27 @@ pub fn render_samples(
     range: SampleRange,
 ) -> Result<SampledOutput, RenderError> {
     let (w, h) = (opts.width, opts.height);
+    let [x0, y0, x1, y1] = range.crop.unwrap_or([0, 0, w, h]);
+    let (x1, y1) = (x1.min(w), y1.min(h));
+    let (x0, y0) = (x0.min(x1), y0.min(y1));
     let mut film = Film::try_new(w, h).ok_or(RenderError::Memory(w, h))?;
-    let mut counts = Vec::new();
-    counts
-        .try_reserve_exact(film.pixels.len())
-        .map_err(|_| RenderError::Memory(w, h))?;
-    counts.resize(film.pixels.len(), 0u32);
-    let run = |film: &mut Film, counts: &mut Vec<u32>| {
-        sample_passes(scene, integrator, opts, range, film, counts)
-    };
+    let mut accum = Accumulator::try_new(x1 - x0, y1 - y0).ok_or(RenderError::Memory(w, h))?;
+    let rect = [x0, y0, x1, y1];
+    let run = |accum: &mut Accumulator| sample_passes(scene, integrator, opts, range, rect, accum);
     let (counters, interrupted) = if opts.threads == 0 {
-        run(&mut film, &mut counts)
+        run(&mut accum)
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(opts.threads)
             .build()?;
-        pool.install(|| run(&mut film, &mut counts))
+        pool.install(|| run(&mut accum))
     };
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let k = ((y - y0) * (x1 - x0) + (x - x0)) as usize;
+            film.pixels[(y * w + x) as usize] = accum.mean(k);
+        }
+    }
     film.gamma = scene.settings.gamma;
     Ok(SampledOutput {
         output: RenderOutput {
@@ -228,7 +311,7 @@ pub fn render_samples(
             counters,
             interrupted,
         },
-        counts,
+        accum,
     })
 }
 
@@ -237,11 +320,15 @@ fn sample_passes(
     integrator: &dyn SampleIntegrator,
     opts: &RenderOptions,
     range: SampleRange,
-    film: &mut Film,
-    counts: &mut [u32],
+    [x0, y0, x1, y1]: [u32; 4],
+    accum: &mut Accumulator,
 ) -> (RayCounters, bool) {
     let (width, height) = (opts.width, opts.height);
-    let bands = u64::from(height.div_ceil(TILE));
+    let cw = x1 - x0;
+    if cw == 0 || y1 == y0 {
+        return (RayCounters::default(), false);
+    }
+    let bands = u64::from((y1 - y0).div_ceil(TILE));
     let total = u64::from(range.end.saturating_sub(range.first));
     let bar = if opts.progress {
         let bar = ProgressBar::with_draw_target(Some(bands * total), ProgressDrawTarget::stderr());
@@ -255,8 +342,6 @@ fn sample_passes(
         ProgressBar::hidden()
     };
     let cancelled = || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    // The running sums, kept apart from the film, which gets the means at the end.
-    let mut sums = std::mem::take(&mut film.pixels);
     let mut counters = RayCounters::default();
     let mut interrupted = false;
     let mut first = range.first;
@@ -265,27 +350,28 @@ fn sample_passes(
     while first < range.end {
         let end = range.end.min(first.saturating_add(pass));
         bar.set_message(format!("samples {}..{} of {}", first, end, range.end));
-        let results: Vec<(RayCounters, bool)> = sums
-            .par_chunks_mut((width * TILE) as usize)
-            .zip(counts.par_chunks_mut((width * TILE) as usize))
+        let results: Vec<(RayCounters, bool)> = accum
+            .sums
+            .par_chunks_mut((cw * TILE) as usize)
+            .zip(accum.counts.par_chunks_mut((cw * TILE) as usize))
             .enumerate()
             .map(|(band, (sum, count))| {
-                let y0 = band as u32 * TILE;
+                let by0 = y0 + band as u32 * TILE;
+                let rows = (sum.len() / cw as usize) as u32;
                 let mut c = RayCounters::default();
                 if cancelled() {
                     return (c, false);
                 }
-                let rows = (sum.len() / width as usize) as u32;
                 // 4x4 pixel blocks, each sample index traced for the sixteen pixels together
-                // (lanes past the image's edge left out).
+                // (lanes past the rectangle's edge left out).
                 for by in (0..rows).step_by(4) {
-                    for bx in (0..width).step_by(4) {
+                    for bx in (0..cw).step_by(4) {
                         let mut lanes = 0u16;
                         let mut at = [(0u32, 0u32); 16];
                         for (l, a) in at.iter_mut().enumerate() {
                             let (x, y) = (bx + l as u32 % 4, by + l as u32 / 4);
                             *a = (x, y);
-                            if x < width && y < rows {
+                            if x < cw && y < rows {
                                 lanes |= 1 << l;
                             }
                         }
@@ -297,15 +383,13 @@ fn sample_passes(
                                 if lanes >> l & 1 == 0 {
                                     continue;
                                 }
-                                let (x, y) = at[l];
-                                let pixel = u64::from(y0 + y) * u64::from(width) + u64::from(x);
+                                let (x, y) = (x0 + at[l].0, by0 + at[l].1);
+                                let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                                 let [ox, oy] = pixel_offset(range.seed, pixel, u64::from(i));
-                                rays[l] = scene.camera.ray(
-                                    x as f32 + ox,
-                                    (y0 + y) as f32 + oy,
-                                    width,
-                                    height,
-                                );
+                                rays[l] =
+                                    scene
+                                        .camera
+                                        .ray(x as f32 + ox, y as f32 + oy, width, height);
                                 samplers[l] = Sampler::new(range.seed, pixel, u64::from(i));
                             }
                             let v = integrator.sample16(scene, &rays, lanes, &mut samplers, &mut c);
@@ -314,9 +398,11 @@ fn sample_passes(
                                     continue;
                                 }
                                 let (x, y) = at[l];
-                                let k = (y * width + x) as usize;
-                                // A NaN or infinity from one sample would spoil the pixel.
-                                sum[k] += if v[l].is_finite() { v[l] } else { Vec3::ZERO };
+                                let k = (y * cw + x) as usize;
+                                let f = Accumulator::fixed(v[l]);
+                                for (s, v) in sum[k].iter_mut().zip(f) {
+                                    *s += v;
+                                }
                                 count[k] += 1;
                             }
                         }
@@ -346,10 +432,6 @@ fn sample_passes(
         };
     }
     bar.finish_and_clear();
-    for (s, &n) in sums.iter_mut().zip(counts.iter()) {
-        *s = if n > 0 { *s / n as f32 } else { Vec3::ZERO };
-    }
-    film.pixels = sums;
     (counters, interrupted)
 }
 
@@ -366,10 +448,11 @@ pub fn render_scene(
         return render(scene, &whitted, opts);
     }
     let integrator = crate::integrators::for_scene(scene, whitted);
-    let range = SampleRange {
-        first: 0,
-        end: s.spp,
-        seed: s.seed,
-    };
-    render_samples(scene, integrator.as_ref(), opts, range).map(|s| s.output)
+    render_samples(
+        scene,
+        integrator.as_ref(),
+        opts,
+        SampleRange::all(s.spp, s.seed),
+    )
+    .map(|s| s.output)
 }

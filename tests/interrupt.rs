@@ -137,6 +137,8 @@ fn a_second_interrupt_stops_at_once_and_says_so() {
     let mut run = Run::start(&dir, &demo(), &["--size", LONG, "-o", "keep.png"]);
     run.wait_for("glint: rendering");
     run.signal("-INT");
+    // Two signals sent at once may arrive as one: send the second once the first is seen.
+    run.wait_for("interrupt again to stop at once");
     run.signal("-INT");
     let (code, err) = run.finish();
     assert_eq!(code, Some(130), "{err}");

@@ -35,11 +35,7 @@ fn render(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
         cancel: None,
         report: None,
     };
-    let range = SampleRange {
-        first: 0,
-        end: spp,
-        seed,
-    };
+    let range = SampleRange::all(spp, seed);
     render_samples(scene, integrator.as_ref(), &opts, range)
         .expect("renders")
         .output
@@ -387,11 +383,7 @@ fn sampled_renders_are_the_same_bytes_on_any_thread_count_and_the_seed_only_move
             cancel: None,
             report: None,
         };
-        let range = SampleRange {
-            first: 0,
-            end: 4,
-            seed,
-        };
+        let range = SampleRange::all(4, seed);
         render_samples(&scene, integrator.as_ref(), &opts, range)
             .unwrap()
             .output

@@ -34,6 +34,20 @@ pub enum Command {
     /// Compare two images as the course grader does. Exit status: 0 within the grader's bar,
     /// 1 not, 2 trouble (unreadable image, different sizes).
     Compare(compare::CompareArgs),
+    /// Put partial renders (`--crop`, `--samples`, written as .gpart) together into one image,
+    /// exactly the image one process would have rendered.
+    Merge(MergeArgs),
+}
+
+/// `merge`'s arguments.
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The partial renders (.gpart files).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The image to write; the extension picks the format.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
 }
 
 /// What `render` and `check` share: the scene and how to read it.
@@ -90,6 +104,14 @@ pub struct RenderArgs {
     /// changes the noise and nothing else).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub seed: u64,
+    /// Render only the pixels x0..x1, y0..y1 (a partial render: give `-o NAME.gpart`, then
+    /// `glint merge`).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop)]
+    pub crop: Option<[u32; 4]>,
+    /// Take only samples FIRST..LAST of each pixel (a partial render: give `-o NAME.gpart`,
+    /// then `glint merge`).
+    #[arg(long, value_name = "FIRST..LAST", value_parser = parse_samples)]
+    pub samples: Option<[u32; 2]>,
     /// The old spelling of `glint check SCENE`.
     #[arg(long, hide = true)]
     pub check: bool,
@@ -108,6 +130,37 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+fn parse_crop(s: &str) -> Result<[u32; 4], String> {
+    let v: Vec<u32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| "expected four whole numbers X0,Y0,X1,Y1, e.g. 0,0,320,240")?;
+    match v[..] {
+        [x0, y0, x1, y1] if x0 < x1 && y0 < y1 => Ok([x0, y0, x1, y1]),
+        [_, _, _, _] => Err("the rectangle is empty: X0 < X1 and Y0 < Y1 are needed".into()),
+        _ => Err("expected four whole numbers X0,Y0,X1,Y1, e.g. 0,0,320,240".into()),
+    }
+}
+
+fn parse_samples(s: &str) -> Result<[u32; 2], String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or("expected FIRST..LAST, e.g. 0..32")?;
+    let a: u32 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad first sample '{a}'"))?;
+    let b: u32 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad last sample '{b}'"))?;
+    if a >= b {
+        return Err("the range is empty: FIRST < LAST is needed".into());
+    }
+    Ok([a, b])
+}
+
 fn parse_kernel(s: &str) -> Result<Kernel, String> {
     let k = Kernel::from_name(s).ok_or("expected avx512, avx2 or portable")?;
     if !k.runs_here() {
@@ -123,6 +176,7 @@ pub fn with_default_command(mut args: Vec<OsString>) -> Vec<OsString> {
         "render",
         "check",
         "compare",
+        "merge",
         "help",
         "-h",
         "--help",

@@ -10,7 +10,8 @@ use super::console::{self, errln, outln};
 use super::{RenderArgs, SceneArgs};
 use glint::integrators::Whitted;
 use glint::output::{check_writable, partial_path, write_image};
-use glint::render::{render_scene, RenderOptions, RenderOutput};
+use glint::partial::PartInfo;
+use glint::render::{render_samples, render_scene, RenderOptions, RenderOutput, SampleRange};
 use glint::{BuildOptions, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -37,7 +38,10 @@ fn install_interrupt_handler() {
                 console::err("\nglint: interrupted while loading the scene; nothing rendered\n");
                 std::process::exit(130);
             }
-            // Rendering stops after the rows in flight; a write finishes (it is atomic).
+            RENDERING => {
+                console::err("\nglint: interrupted: finishing the rows in flight (interrupt again to stop at once)\n");
+            }
+            // A write finishes (it is atomic).
             _ => {}
         }
     });
@@ -172,7 +176,31 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
             PathBuf::from(format!("{stem}.png"))
         }
     };
-    if let Err(e) = check_writable(&out_path, width, height, Some(&args.scene.scene)) {
+    let partial = out_path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gpart"));
+    if (args.crop.is_some() || args.samples.is_some()) && !partial {
+        errln!("glint: error: --crop and --samples make a partial render: write it to a .gpart file (-o NAME.gpart) and put the parts together with 'glint merge'");
+        return ExitCode::from(2);
+    }
+    if let Some([x0, y0, x1, y1]) = args.crop {
+        if x1 > width || y1 > height {
+            errln!(
+                "glint: error: --crop {x0},{y0},{x1},{y1} is not inside the {width}x{height} image"
+            );
+            return ExitCode::from(2);
+        }
+    }
+    let checked = if partial {
+        if glint::output::same_file(&args.scene.scene, &out_path) {
+            Err(glint::output::OutputError::IsInput(out_path.clone()))
+        } else {
+            Ok(glint::output::ImageFormat::Pfm)
+        }
+    } else {
+        check_writable(&out_path, width, height, Some(&args.scene.scene))
+    };
+    if let Err(e) = checked {
         errln!("glint: error: {e}");
         return ExitCode::from(1);
     }
@@ -208,6 +236,9 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
         float_reflections: args.float_reflections,
     };
     let settings = l.scene.settings;
+    if partial {
+        return render_partial(args, &l, whitted, &opts, &out_path);
+    }
     let result = render_scene(&l.scene, whitted, &opts);
     let out = match result {
         Ok(out) => out,
@@ -268,6 +299,110 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
             settings.integrator.name(),
             samples as f64 / secs(t_render).max(1e-9) / 1e6
         );
+    }
+    ExitCode::SUCCESS
+}
+
+/// A partial render (`--crop`, `--samples`, or a `.gpart` output): the sums of the pixels and
+/// samples asked for, written for `glint merge`.
+fn render_partial(
+    args: &RenderArgs,
+    l: &Loaded,
+    whitted: Whitted,
+    opts: &RenderOptions,
+    out_path: &std::path::Path,
+) -> ExitCode {
+    let s = &l.scene.settings;
+    let [first, end] = args.samples.unwrap_or([0, s.spp]);
+    let range = SampleRange {
+        first,
+        end,
+        seed: s.seed,
+        crop: args.crop,
+    };
+    let integrator = glint::integrators::for_scene(&l.scene, whitted);
+    let out = match render_samples(&l.scene, integrator.as_ref(), opts, range) {
+        Ok(o) => o,
+        Err(e) => {
+            errln!("glint: error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let rect = args.crop.unwrap_or([0, 0, opts.width, opts.height]);
+    let info = PartInfo {
+        width: opts.width,
+        height: opts.height,
+        rect,
+        samples: [first, end],
+        seed: s.seed,
+        gamma: s.gamma,
+    };
+    STAGE.store(WRITING, Ordering::SeqCst);
+    let target = if out.output.interrupted {
+        partial_path(out_path)
+    } else {
+        out_path.to_path_buf()
+    };
+    if let Err(e) = glint::partial::write(&target, &info, &out.accum) {
+        errln!("glint: error: {e}");
+        return ExitCode::from(1);
+    }
+    if out.output.interrupted {
+        errln!(
+            "glint: interrupted: wrote the samples taken so far to {}",
+            target.display()
+        );
+        return ExitCode::from(130);
+    }
+    if !args.scene.quiet {
+        errln!(
+            "{}: pixels {},{}..{},{}, samples {first}..{end} -> {}",
+            l.file_name,
+            rect[0],
+            rect[1],
+            rect[2],
+            rect[3],
+            out_path.display()
+        );
+    }
+    ExitCode::SUCCESS
+}
+
+/// `glint merge`.
+pub fn merge(args: &super::MergeArgs) -> ExitCode {
+    let mut parts = Vec::new();
+    for p in &args.parts {
+        let name = p.display().to_string();
+        let bytes = match std::fs::read(p) {
+            Ok(b) => b,
+            Err(e) => {
+                errln!("glint: error: cannot read '{name}': {e}");
+                return ExitCode::from(1);
+            }
+        };
+        match glint::partial::decode(&bytes) {
+            Ok((info, accum)) => parts.push((name, info, accum)),
+            Err(e) => {
+                errln!("glint: error: {name}: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    let (film, uncovered) = match glint::partial::merge(&parts) {
+        Ok(m) => m,
+        Err(e) => {
+            errln!("glint: error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if uncovered > 0 {
+        errln!("glint: warning: {uncovered} pixels are in no part; they are black");
+    }
+    if let Err(e) = check_writable(&args.output, film.width, film.height, None)
+        .and_then(|_| write_image(&film, &args.output))
+    {
+        errln!("glint: error: {e}");
+        return ExitCode::from(1);
     }
     ExitCode::SUCCESS
 }
