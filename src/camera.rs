@@ -16,6 +16,10 @@ pub struct Camera {
     pub w: Vec3,
     /// tan(fovy / 2).
     pub tan_half_fovy: f32,
+    /// The thin lens's radius (`lens`); 0 is a pinhole.
+    pub aperture: f32,
+    /// Distance from the eye to the plane in focus (`lens`).
+    pub focus: f32,
 }
 
 /// Why a camera cannot be built.
@@ -73,7 +77,26 @@ impl Camera {
             v,
             w,
             tan_half_fovy: (fovy_degrees.to_radians() * 0.5).tan(),
+            aperture: 0.0,
+            focus: 1.0,
         })
+    }
+
+    /// The primary ray through image position (`x`, `y`) of a thin-lens camera, leaving the
+    /// lens at the point `u` ∈ [0, 1)² picks (uniform on the lens disc): all rays through one
+    /// image point meet on the plane at distance `focus`. With no aperture, `ray`.
+    #[inline]
+    pub fn ray_lens(&self, x: f32, y: f32, width: u32, height: u32, u: [f32; 2]) -> Ray {
+        let pin = self.ray(x, y, width, height);
+        if self.aperture <= 0.0 {
+            return pin;
+        }
+        let forward = -self.w;
+        let focal = pin.origin + pin.dir * (self.focus / pin.dir.dot(forward));
+        let r = self.aperture * u[0].sqrt();
+        let phi = 2.0 * std::f32::consts::PI * u[1];
+        let origin = self.eye + self.u * (r * phi.cos()) + self.v * (r * phi.sin());
+        Ray::new(origin, (focal - origin).normalize())
     }
 
     /// The primary ray through image position (`x`, `y`) in pixels from the top-left corner

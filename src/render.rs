@@ -199,6 +199,9 @@ impl SampleRange {
     }
 }
 
+/// Mixed into the seed for the lens's random numbers.
+const LENS_STREAM: u64 = 0x1E45_0000_0000_0001;
+
 /// Fixed-point sums of a pixel's samples: each sample's value is rounded to a multiple of
 /// 2^-40 and added as an integer, so that sums are exact, the same whatever order or grouping
 /// they are added in, and parts of a render merge into exactly the sums of the whole.
@@ -386,10 +389,20 @@ fn sample_passes(
                                 let (x, y) = (x0 + at[l].0, by0 + at[l].1);
                                 let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                                 let [ox, oy] = pixel_offset(range.seed, pixel, u64::from(i));
-                                rays[l] =
-                                    scene
-                                        .camera
-                                        .ray(x as f32 + ox, y as f32 + oy, width, height);
+                                // The lens has its own numbers, apart from the integrator's.
+                                let lens = if scene.camera.aperture > 0.0 {
+                                    Sampler::new(range.seed ^ LENS_STREAM, pixel, u64::from(i))
+                                        .next_2d()
+                                } else {
+                                    [0.0; 2]
+                                };
+                                rays[l] = scene.camera.ray_lens(
+                                    x as f32 + ox,
+                                    y as f32 + oy,
+                                    width,
+                                    height,
+                                    lens,
+                                );
                                 samplers[l] = Sampler::new(range.seed, pixel, u64::from(i));
                             }
                             let v = integrator.sample16(scene, &rays, lanes, &mut samplers, &mut c);
@@ -444,7 +457,10 @@ pub fn render_scene(
     opts: &RenderOptions,
 ) -> Result<RenderOutput, RenderError> {
     let s = &scene.settings;
-    if s.integrator == crate::settings::IntegratorKind::Raytracer && s.spp == 1 {
+    if s.integrator == crate::settings::IntegratorKind::Raytracer
+        && s.spp == 1
+        && scene.camera.aperture == 0.0
+    {
         return render(scene, &whitted, opts);
     }
     let integrator = crate::integrators::for_scene(scene, whitted);

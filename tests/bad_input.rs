@@ -420,3 +420,11 @@ fn unlimited_depth_without_roulette_is_capped_with_a_warning() {
         "=> builds\n",
     );
 }
+
+#[test]
+fn glass_quad_plane_and_lens_commands_are_checked() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nior 0\ntransparency -1 0 0\nquad 0 0 0 1 0 0 2 0 0\nplane 0 0 0 1\nlens 0 1\nlens 3 -1\nbrdf glass\n",
+        "bad.test:9:6: error: 'brdf' takes one of 'phong', 'ggx', 'dielectric', found 'glass'\n 9 | brdf glass\n   |      ^^^^^\nbad.test:3:5: error: ior must be positive, found 0\n 3 | ior 0\n   |     ^\nbad.test:4:1: error: transparency must not be negative\n 4 | transparency -1 0 0\n   | ^^^^^^^^^^^^^^^^^^^\nbad.test:5:1: error: this quad has no area: its edges ab and ac are parallel or zero\n 5 | quad 0 0 0 1 0 0 2 0 0\n   | ^^^^^^^^^^^^^^^^^^^^^^\nbad.test:6:7: error: a plane needs a non-zero normal (a, b, c)\n 6 | plane 0 0 0 1\n   |       ^\nbad.test:7:6: error: the focal distance must be positive, found 0\n 7 | lens 0 1\n   |      ^\nbad.test:8:8: error: the aperture must not be negative, found -1\n 8 | lens 3 -1\n   |        ^^\n=> refused\n",
+    );
+}

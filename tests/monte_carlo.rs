@@ -408,6 +408,7 @@ fn packet_paths_are_the_single_ray_paths() {
                 vertex -10 -1 -10\nvertex -10 -1 10\nvertex 10 -1 -10\nvertex 10 -1 10\n\
                 diffuse 0.5 0.4 0.3\nspecular 0.3 0.3 0.3\nshininess 40\ntri 0 1 2\ntri 1 3 2\n\
                 brdf ggx\nroughness 0.2\nsphere 0 -0.3 0 0.6\nemission 0.2 0 0\nsphere 1.2 0 0.5 0.3\n\
+                emission 0 0 0\nbrdf dielectric\nior 1.5\nsphere -1.2 0 0 0.4\n\
                 point 0 3 -2 0.5 0.5 0.5\ndirectional 1 1 -1 0.2 0.2 0.2\n\
                 quadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
     let modes = [

@@ -89,9 +89,13 @@ impl Builder<'_> {
         if self.diags.has_errors() {
             return (None, self.diags);
         }
-        let (Some((width, height)), Some(camera)) = (size, self.camera) else {
+        let (Some((width, height)), Some(mut camera)) = (size, self.camera) else {
             return (None, self.diags);
         };
+        if let Some((focus, aperture)) = self.lens {
+            camera.focus = focus;
+            camera.aperture = aperture;
+        }
         let interpreted = Interpreted {
             width,
             height,

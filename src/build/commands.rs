@@ -2,6 +2,9 @@
 //! image settings, each checked where it is given.
 
 use super::Builder;
+
+/// A `plane` is a square this many units across.
+pub const PLANE_SIZE: f32 = 2.0e5;
 use crate::camera::{Camera, CameraError};
 use crate::geometry::Sphere;
 use crate::lights::Light;
@@ -90,6 +93,55 @@ impl Builder<'_> {
                     return;
                 }
                 self.set_material(|m| m.roughness = a);
+            }
+            K::Ior(n) => {
+                if !(n > 0.0) {
+                    self.error_at(loc, 1, format!("ior must be positive, found {n}"));
+                    return;
+                }
+                self.set_material(|m| m.ior = n);
+            }
+            K::Transparency(t) => {
+                if t.min_element() < 0.0 {
+                    self.error_line(loc, "transparency must not be negative");
+                    return;
+                }
+                self.set_material(|m| m.transparency = t);
+            }
+            K::Quad { a, ab, ac } => {
+                if !(ab.cross(ac).length_squared() > 0.0) {
+                    self.error_line(loc, "this quad has no area: its edges ab and ac are parallel or zero");
+                    return;
+                }
+                let (b, c, d) = (a + ab, a + ab + ac, a + ac);
+                self.internal_triangle(loc, [a, b, c]);
+                self.internal_triangle(loc, [a, c, d]);
+            }
+            K::Plane { normal, d } => {
+                let len = normal.length();
+                if !(len > 0.0) {
+                    self.error_at(loc, 1, "a plane needs a non-zero normal (a, b, c)");
+                    return;
+                }
+                // A square PLANE_SIZE across around the point nearest the origin: unbounded for
+                // any scene, and still in reach of single precision.
+                let n = normal / len;
+                let centre = -n * (d / len);
+                let f = crate::math::Frame::new(n);
+                let h = PLANE_SIZE / 2.0;
+                let (s, t) = (f.s * h, f.t * h);
+                let corners = [centre - s - t, centre + s - t, centre + s + t, centre - s + t];
+                self.internal_triangle(loc, [corners[0], corners[1], corners[2]]);
+                self.internal_triangle(loc, [corners[0], corners[2], corners[3]]);
+            }
+            K::Lens { focus, aperture } => {
+                if !(focus > 0.0) {
+                    self.error_at(loc, 1, format!("the focal distance must be positive, found {focus}"));
+                } else if !(aperture >= 0.0) {
+                    self.error_at(loc, 2, format!("the aperture must not be negative, found {aperture}"));
+                } else {
+                    self.lens = Some((focus, aperture));
+                }
             }
             K::Gamma(g) => {
                 if !(g > 0.0) {

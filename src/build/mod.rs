@@ -109,6 +109,8 @@ struct Builder<'a> {
     attenuation: Vec3,
     vertices: Vec<Vec3>,
     vertex_normals: Vec<(Vec3, Vec3)>,
+    /// Corners of `quad` and `plane` triangles, object space.
+    internal_vertices: Vec<Vec3>,
     max_verts: Option<(usize, bool)>,
     max_vert_norms: Option<(usize, bool)>,
     geo: Geometry,
@@ -119,6 +121,8 @@ struct Builder<'a> {
     max_depth: Option<(i64, Loc)>,
     /// The render settings the scene chooses.
     settings: RenderSettings,
+    /// `lens`: focal distance and aperture radius.
+    lens: Option<(f32, f32)>,
     /// Where `lightsamples` was given, for the stratification check.
     light_samples_loc: Option<Loc>,
     /// The scene's `output`, and where it was given.
@@ -145,6 +149,7 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         attenuation: Vec3::new(1.0, 0.0, 0.0),
         vertices: Vec::new(),
         vertex_normals: Vec::new(),
+        internal_vertices: Vec::new(),
         max_verts: None,
         max_vert_norms: None,
         geo: Geometry::default(),
@@ -152,6 +157,7 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         camera: None,
         max_depth: None,
         settings: RenderSettings::default(),
+        lens: None,
         light_samples_loc: None,
         output: None,
         degenerate: 0,

@@ -4,7 +4,7 @@
 
 use super::Builder;
 use crate::geometry::Triangle;
-use crate::math::Mat3;
+use crate::math::{Mat3, Vec3};
 use crate::scene::PrimInfo;
 use crate::scene_file::Loc;
 use rayon::prelude::*;
@@ -14,6 +14,8 @@ use rayon::prelude::*;
 pub(super) struct PendingTri {
     v: [u32; 3],
     smooth: bool,
+    /// The vertices are in the builder's own pile (`quad`, `plane`), not the file's.
+    internal: bool,
     transform: u32,
     material: u32,
     loc: Loc,
@@ -104,6 +106,37 @@ impl Builder<'_> {
         self.pending.push(PendingTri {
             v,
             smooth,
+            internal: false,
+            transform,
+            material,
+            loc,
+        });
+    }
+
+    fn transform_index(&mut self) -> u32 {
+        match self.transform_id {
+            Some(id) => id,
+            None => {
+                self.transforms.push(self.current);
+                let id = (self.transforms.len() - 1) as u32;
+                self.transform_id = Some(id);
+                id
+            }
+        }
+    }
+
+    /// Queues a flat triangle of object-space corners (for `quad` and `plane`), under the
+    /// current transform and material; its vertices go to a pile of the builder's own, so the
+    /// file's vertex numbering is untouched.
+    pub(super) fn internal_triangle(&mut self, loc: Loc, corners: [Vec3; 3]) {
+        let base = self.internal_vertices.len() as u32;
+        self.internal_vertices.extend(corners);
+        let transform = self.transform_index();
+        let material = self.material_index();
+        self.pending.push(PendingTri {
+            v: [base, base + 1, base + 2],
+            smooth: false,
+            internal: true,
             transform,
             material,
             loc,
@@ -115,9 +148,12 @@ impl Builder<'_> {
     pub(super) fn resolve_triangles(&mut self) {
         let (vertices, vertex_normals, transforms) =
             (&self.vertices, &self.vertex_normals, &self.transforms);
+        let internal = &self.internal_vertices;
         let pending = std::mem::take(&mut self.pending);
         let position = |p: &PendingTri, v: u32| {
-            let local = if p.smooth {
+            let local = if p.internal {
+                internal[v as usize]
+            } else if p.smooth {
                 vertex_normals[v as usize].0
             } else {
                 vertices[v as usize]

@@ -18,6 +18,8 @@ pub(super) struct Shading<'a> {
     pub n: Vec3,
     /// Toward where the ray came from.
     pub wo: Vec3,
+    /// Whether `wo` is on the surface's outward side (for dielectrics: entering, not leaving).
+    pub outside: bool,
     /// The material.
     pub m: &'a Material,
 }
@@ -26,11 +28,13 @@ impl<'a> Shading<'a> {
     pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Shading<'a> {
         let sp = scene.surface(ray, hit);
         let wo = -ray.dir;
-        let n = if sp.n.dot(wo) < 0.0 { -sp.n } else { sp.n };
+        let outside = sp.n.dot(wo) >= 0.0;
+        let n = if outside { sp.n } else { -sp.n };
         Shading {
             p: sp.p,
             n,
             wo,
+            outside,
             m: &scene.materials[sp.material as usize],
         }
     }

@@ -39,6 +39,7 @@ impl SampleIntegrator for PathTracer {
         // The density of the BSDF sample that made `ray` (for MIS), and where it left from.
         let mut prev_pdf = 0.0f32;
         let mut prev_p = ray.origin;
+        let mut prev_delta = false;
         for depth in 0..=scene.path_bounces {
             if depth == 0 {
                 c.camera += 1;
@@ -51,10 +52,12 @@ impl SampleIntegrator for PathTracer {
             let s = Shading::new(scene, &ray, &hit);
             let le = s.emitted(scene);
             if le != Vec3::ZERO {
-                let weight = match (depth, st.nee, s.m.light) {
-                    (0, _, _) | (_, Nee::Off, _) | (_, _, None) => 1.0,
-                    (_, Nee::On, Some(_)) => 0.0,
-                    (_, Nee::Mis, Some(i)) => {
+                // A light reached through a mirror-like (delta) bounce no light sample could
+                // have found: it counts in full.
+                let weight = match (depth, st.nee, s.m.light, prev_delta) {
+                    (0, ..) | (_, Nee::Off, ..) | (_, _, None, _) | (.., true) => 1.0,
+                    (_, Nee::On, Some(_), _) => 0.0,
+                    (_, Nee::Mis, Some(i), _) => {
                         let pl = scene.quads[i as usize].pdf(prev_p, ray.dir, hit.t);
                         power_heuristic(1.0, prev_pdf, n_light, pl)
                     }
@@ -68,7 +71,7 @@ impl SampleIntegrator for PathTracer {
             if bsdf.is_black() {
                 break;
             }
-            if st.nee != Nee::Off {
+            if st.nee != Nee::Off && !bsdf.is_delta() {
                 let mis = (st.nee == Nee::Mis).then_some(st.importance);
                 radiance += beta
                     * direct_light(
@@ -83,10 +86,18 @@ impl SampleIntegrator for PathTracer {
             }
             let u_lobe = sampler.next_1d();
             let u = sampler.next_2d();
-            let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
-                break;
+            let (wi, pdf) = if bsdf.is_delta() {
+                let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe);
+                beta *= weight;
+                (wi, f32::INFINITY)
+            } else {
+                let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
+                    break;
+                };
+                beta *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+                (wi, pdf)
             };
-            beta *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+            prev_delta = bsdf.is_delta();
             if beta == Vec3::ZERO || !beta.is_finite() {
                 break;
             }
@@ -121,6 +132,7 @@ impl SampleIntegrator for PathTracer {
         let mut range = Interval::POSITIVE;
         let mut prev_pdf = [0.0f32; 16];
         let mut prev_p: [Vec3; 16] = std::array::from_fn(|i| rays[i].origin);
+        let mut prev_delta = [false; 16];
         let mut alive = lanes;
         let small = scene.primitive_count() <= SMALL_SCENE;
         for depth in 0..=scene.path_bounces {
@@ -157,10 +169,10 @@ impl SampleIntegrator for PathTracer {
                 let s = Shading::new(scene, &rays[i], &hit);
                 let le = s.emitted(scene);
                 if le != Vec3::ZERO {
-                    let weight = match (depth, st.nee, s.m.light) {
-                        (0, _, _) | (_, Nee::Off, _) | (_, _, None) => 1.0,
-                        (_, Nee::On, Some(_)) => 0.0,
-                        (_, Nee::Mis, Some(l)) => {
+                    let weight = match (depth, st.nee, s.m.light, prev_delta[i]) {
+                        (0, ..) | (_, Nee::Off, ..) | (_, _, None, _) | (.., true) => 1.0,
+                        (_, Nee::On, Some(_), _) => 0.0,
+                        (_, Nee::Mis, Some(l), _) => {
                             let pl = scene.quads[l as usize].pdf(prev_p[i], rays[i].dir, hit.t);
                             power_heuristic(1.0, prev_pdf[i], n_light, pl)
                         }
@@ -178,9 +190,16 @@ impl SampleIntegrator for PathTracer {
             }
             if st.nee != Nee::Off {
                 let mis = (st.nee == Nee::Mis).then_some(st.importance);
+                // No light sample can pass through a delta (glass) vertex.
+                let lit: [Option<Shading>; 16] = std::array::from_fn(|i| {
+                    shading[i]
+                        .as_ref()
+                        .filter(|s| !s.bsdf().is_delta())
+                        .map(|s| Shading { m: s.m, ..*s })
+                });
                 let d = direct_light16(
                     scene,
-                    &shading,
+                    &lit,
                     st.light_samples,
                     st.light_stratify,
                     mis,
@@ -189,7 +208,7 @@ impl SampleIntegrator for PathTracer {
                     c,
                 );
                 for i in 0..16 {
-                    if shading[i].is_some() {
+                    if lit[i].is_some() {
                         radiance[i] += beta[i] * d[i];
                     }
                 }
@@ -200,11 +219,19 @@ impl SampleIntegrator for PathTracer {
                 let bsdf = s.bsdf();
                 let u_lobe = sampler.next_1d();
                 let u = sampler.next_2d();
-                let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
-                    alive &= !(1 << i);
-                    continue;
+                let (wi, pdf) = if bsdf.is_delta() {
+                    let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe);
+                    beta[i] *= weight;
+                    (wi, f32::INFINITY)
+                } else {
+                    let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
+                        alive &= !(1 << i);
+                        continue;
+                    };
+                    beta[i] *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+                    (wi, pdf)
                 };
-                beta[i] *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+                prev_delta[i] = bsdf.is_delta();
                 if beta[i] == Vec3::ZERO || !beta[i].is_finite() {
                     alive &= !(1 << i);
                     continue;

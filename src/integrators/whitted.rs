@@ -83,7 +83,44 @@ impl Whitted {
             );
             color += self.reflected(m.specular, seen);
         }
+        if m.transparency != Vec3::ZERO && bounce < scene.max_bounces {
+            color += self.transmitted(scene, m, &sp, ray, bounce, counters);
+        }
         color
+    }
+
+    /// What a transparent surface adds: `transparency` times the light through it, split by
+    /// the exact Fresnel reflectance between the mirror ray and the refracted one (all of it
+    /// mirrored under total internal reflection). Entering and leaving are told apart by the
+    /// side of the surface the ray meets; the outside is air.
+    fn transmitted(
+        &self,
+        scene: &Scene,
+        m: &Material,
+        sp: &SurfacePoint,
+        ray: &Ray,
+        bounce: u32,
+        counters: &mut RayCounters,
+    ) -> Vec3 {
+        use crate::materials::optics::{fresnel, refract};
+        let outside = sp.n.dot(ray.dir) < 0.0;
+        let n = if outside { sp.n } else { -sp.n };
+        let (eta_i, eta_t) = if outside { (1.0, m.ior) } else { (m.ior, 1.0) };
+        let range = Interval::new(RAY_EPSILON, f32::INFINITY);
+        let mirror = Ray::new(sp.p, reflect(ray.dir, n).normalize());
+        match refract(ray.dir, n, eta_i / eta_t) {
+            Some(t) => {
+                let f = fresnel(-ray.dir.dot(n), eta_i, eta_t);
+                counters.reflection += 2;
+                let through = self.trace(scene, &Ray::new(sp.p, t), range, bounce + 1, counters);
+                let back = self.trace(scene, &mirror, range, bounce + 1, counters);
+                m.transparency * (through * (1.0 - f) + back * f)
+            }
+            None => {
+                counters.reflection += 1;
+                m.transparency * self.trace(scene, &mirror, range, bounce + 1, counters)
+            }
+        }
     }
 
     /// `shade` for the rays in `lanes` at once, with their hits: the shadow rays toward each
@@ -227,6 +264,10 @@ impl Integrator for Whitted {
         hits: &[Option<Hit>; 16],
         counters: &mut RayCounters,
     ) -> [Vec3; 16] {
+        // Transparent surfaces are traced one ray at a time (their rays split).
+        if scene.materials.iter().any(|m| m.transparency != Vec3::ZERO) {
+            return std::array::from_fn(|i| self.radiance_from(scene, &rays[i], hits[i], counters));
+        }
         counters.camera += 16;
         self.shade16(scene, rays, hits, 0xFFFF, 0, counters)
     }

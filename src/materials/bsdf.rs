@@ -48,21 +48,52 @@ impl<'a> Bsdf<'a> {
         let (s, d) = (avg(self.m.specular), avg(self.m.diffuse));
         let t = if s + d > 0.0 { s / (s + d) } else { 0.0 };
         match self.m.brdf {
-            BrdfKind::Phong => t,
+            BrdfKind::Phong | BrdfKind::Dielectric => t,
             BrdfKind::Ggx => t.max(0.25),
         }
     }
 
     /// Whether the BRDF is zero everywhere (a light's surface, or a black material).
     pub fn is_black(&self) -> bool {
-        self.m.light.is_some() || (self.m.diffuse == Vec3::ZERO && self.m.specular == Vec3::ZERO)
+        self.m.light.is_some()
+            || (self.m.brdf != BrdfKind::Dielectric
+                && self.m.diffuse == Vec3::ZERO
+                && self.m.specular == Vec3::ZERO)
+    }
+
+    /// Whether the BSDF is a delta distribution (a smooth dielectric): it scatters into single
+    /// directions that only `sample_delta` gives, and is zero for every other direction.
+    pub fn is_delta(&self) -> bool {
+        self.m.brdf == BrdfKind::Dielectric
+    }
+
+    /// A smooth dielectric's scattering of light arriving toward `wo`: the mirror direction
+    /// with probability F (Fresnel), else the refracted one, and the path's weight for it (1
+    /// for the mirror; (η_o/η_i)² for the refraction, radiance being compressed into the denser
+    /// medium). `outside`: `wo` is on the surface's outward side.
+    pub fn sample_delta(&self, wo: Vec3, outside: bool, u: f32) -> (Vec3, Vec3) {
+        let n = self.n;
+        let (eta_o, eta_i) = if outside {
+            (1.0, self.m.ior)
+        } else {
+            (self.m.ior, 1.0)
+        };
+        let cos = n.dot(wo);
+        let f = super::optics::fresnel(cos, eta_o, eta_i);
+        if u < f {
+            return (reflect(-wo, n), Vec3::ONE);
+        }
+        match super::optics::refract(-wo, n, eta_o / eta_i) {
+            Some(t) => (t, Vec3::splat((eta_o / eta_i) * (eta_o / eta_i))),
+            None => (reflect(-wo, n), Vec3::ONE),
+        }
     }
 
     /// The BRDF value for light arriving from `wi` and leaving toward `wo`.
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         let n = self.n;
         let (co, ci) = (n.dot(wo), n.dot(wi));
-        if co <= 0.0 || ci <= 0.0 || self.m.light.is_some() {
+        if co <= 0.0 || ci <= 0.0 || self.m.light.is_some() || self.is_delta() {
             return Vec3::ZERO;
         }
         let diffuse = self.m.diffuse / PI;
@@ -70,7 +101,7 @@ impl<'a> Bsdf<'a> {
             return diffuse;
         }
         match self.m.brdf {
-            BrdfKind::Phong => {
+            BrdfKind::Phong | BrdfKind::Dielectric => {
                 let s = self.m.shininess;
                 let r = reflect(-wo, n);
                 let lobe = r.dot(wi).max(0.0).powf(s);
@@ -104,7 +135,9 @@ impl<'a> Bsdf<'a> {
             Importance::Brdf => {
                 if u_lobe < self.specular_share() {
                     match self.m.brdf {
-                        BrdfKind::Phong => warp::phong_lobe(reflect(-wo, n), self.m.shininess, u),
+                        BrdfKind::Phong | BrdfKind::Dielectric => {
+                            warp::phong_lobe(reflect(-wo, n), self.m.shininess, u)
+                        }
                         BrdfKind::Ggx => {
                             let h = warp::ggx_half_vector(n, self.alpha(), u);
                             reflect(-wo, h)
@@ -132,7 +165,7 @@ impl<'a> Bsdf<'a> {
             Importance::Brdf => {
                 let t = self.specular_share();
                 let spec = match self.m.brdf {
-                    BrdfKind::Phong => {
+                    BrdfKind::Phong | BrdfKind::Dielectric => {
                         warp::phong_lobe_pdf(reflect(-wo, n).dot(wi), self.m.shininess)
                     }
                     BrdfKind::Ggx => {

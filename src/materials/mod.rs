@@ -3,6 +3,7 @@
 //! define (`bsdf.rs`: normalised Phong or GGX, each with `eval`, `sample` and `pdf`).
 
 mod bsdf;
+pub mod optics;
 
 pub use bsdf::Bsdf;
 
@@ -16,6 +17,9 @@ pub enum BrdfKind {
     Phong,
     /// A GGX microfacet specular lobe over a Lambertian base.
     Ggx,
+    /// A smooth dielectric (glass, water): delta reflection and transmission by Fresnel, with
+    /// index `ior`.
+    Dielectric,
 }
 
 /// The material state of the format, captured by each primitive when it is created.
@@ -35,6 +39,10 @@ pub struct Material {
     pub brdf: BrdfKind,
     /// GGX roughness α.
     pub roughness: f32,
+    /// Index of refraction (the outside is taken as air, 1).
+    pub ior: f32,
+    /// Weight of the refracted ray under the ray tracer (as `specular` weighs the mirror).
+    pub transparency: Vec3,
     /// Set on the surfaces of quad light `i`: they emit its radiance from their front side
     /// only, and reflect nothing.
     pub light: Option<u32>,
@@ -51,6 +59,8 @@ impl Default for Material {
             shininess: 0.0,
             brdf: BrdfKind::Phong,
             roughness: 0.0,
+            ior: 1.5,
+            transparency: Vec3::ZERO,
             light: None,
         }
     }

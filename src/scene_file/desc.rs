@@ -129,6 +129,33 @@ pub enum CommandKind {
     Roughness(f32),
     /// `gamma g`.
     Gamma(f32),
+    /// `ior n` (also `refractionIndex`; material state).
+    Ior(f32),
+    /// `transparency r g b` (material state): the refracted ray's weight under the ray tracer.
+    Transparency(Vec3),
+    /// `quad a ab ac`: the parallelogram a, a+ab, a+ab+ac, a+ac, front side ab × ac.
+    Quad {
+        /// A corner.
+        a: Vec3,
+        /// The edge to the second corner.
+        ab: Vec3,
+        /// The edge to the fourth corner.
+        ac: Vec3,
+    },
+    /// `plane a b c d`: the plane a x + b y + c z + d = 0, front side (a, b, c).
+    Plane {
+        /// (a, b, c).
+        normal: Vec3,
+        /// d.
+        d: f32,
+    },
+    /// `lens focaldistance aperture`: a thin-lens camera.
+    Lens {
+        /// Distance from the eye to the plane in focus.
+        focus: f32,
+        /// The lens's radius (0: a pinhole).
+        aperture: f32,
+    },
 }
 
 /// The arguments of `camera`.
@@ -226,6 +253,11 @@ impl CommandKind {
             K::Brdf(_) => "brdf",
             K::Roughness(_) => "roughness",
             K::Gamma(_) => "gamma",
+            K::Ior(_) => "ior",
+            K::Transparency(_) => "transparency",
+            K::Quad { .. } => "quad",
+            K::Plane { .. } => "plane",
+            K::Lens { .. } => "lens",
         }
     }
 }

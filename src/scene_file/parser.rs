@@ -48,9 +48,14 @@ pub const COMMANDS: &[(&str, &str)] = &[
     ("nexteventestimation", "off|on|mis"),
     ("russianroulette", "on|off"),
     ("importancesampling", "hemisphere|cosine|brdf"),
-    ("brdf", "phong|ggx"),
+    ("brdf", "phong|ggx|dielectric"),
     ("roughness", "alpha"),
     ("gamma", "g"),
+    ("ior", "n"),
+    ("transparency", "r g b"),
+    ("quad", "ax ay az abx aby abz acx acy acz"),
+    ("plane", "a b c d"),
+    ("lens", "focaldistance aperture"),
 ];
 
 /// The index in `COMMANDS` of a command name (a `match` compiles to a switch on the length
@@ -93,6 +98,11 @@ fn lookup(word: &[u8]) -> Option<usize> {
         b"brdf" => 32,
         b"roughness" => 33,
         b"gamma" => 34,
+        b"ior" | b"refractionIndex" => 35,
+        b"transparency" => 36,
+        b"quad" => 37,
+        b"plane" => 38,
+        b"lens" => 39,
         _ => return None,
     })
 }
@@ -109,20 +119,15 @@ pub const FOREIGN: &[(&str, &str)] = &[
         "UCSD CSE 168's Monte Carlo extensions",
     ),
     ("refraction", "students' refraction extensions"),
-    ("refractionIndex", "students' refraction extensions"),
-    ("ior", "students' refraction extensions"),
-    ("transparency", "students' refraction extensions"),
     ("reflection", "students' reflection extensions"),
     ("mirror", "students' reflection extensions"),
     ("obj", "students' mesh-loading extensions"),
     ("model", "students' mesh-loading extensions"),
     ("area", "students' area-light extensions"),
-    ("plane", "students' primitive extensions"),
     ("cylinder", "students' primitive extensions"),
     ("cone", "students' primitive extensions"),
     ("box", "students' primitive extensions"),
     ("torus", "students' primitive extensions"),
-    ("lens", "students' depth-of-field extensions"),
     ("aa", "students' antialiasing extensions"),
     ("aadepth", "students' antialiasing extensions"),
     ("antialias", "students' antialiasing extensions"),
@@ -722,9 +727,27 @@ impl<'a> LineParser<'a, '_> {
                 [Importance::Hemisphere, Importance::Cosine, Importance::Brdf]
                     [self.word(&["hemisphere", "cosine", "brdf"])?],
             ),
-            "brdf" => K::Brdf([BrdfKind::Phong, BrdfKind::Ggx][self.word(&["phong", "ggx"])?]),
+            "brdf" => K::Brdf(
+                [BrdfKind::Phong, BrdfKind::Ggx, BrdfKind::Dielectric]
+                    [self.word(&["phong", "ggx", "dielectric"])?],
+            ),
             "roughness" => K::Roughness(self.float()),
             "gamma" => K::Gamma(self.float()),
+            "ior" => K::Ior(self.float()),
+            "transparency" => K::Transparency(self.vec3()),
+            "quad" => K::Quad {
+                a: self.vec3(),
+                ab: self.vec3(),
+                ac: self.vec3(),
+            },
+            "plane" => K::Plane {
+                normal: self.vec3(),
+                d: self.float(),
+            },
+            "lens" => K::Lens {
+                focus: self.float(),
+                aperture: self.float(),
+            },
             _ => unreachable!("every name in COMMANDS is handled"),
         };
         self.finish(kind)

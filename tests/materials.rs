@@ -1,0 +1,170 @@
+//! Glass, quads, planes and the thin lens: known answers and conservation.
+
+mod common;
+
+use glint::integrators::{for_scene, Whitted};
+use glint::render::{render_samples, RenderOptions, SampleRange};
+
+fn film(text: &str) -> Vec<[f32; 3]> {
+    let film = glint::render_str(text).unwrap_or_else(|e| panic!("{e}"));
+    film.pixels.iter().map(|p| p.to_array()).collect()
+}
+
+const BACKDROP: &str = "size 32 24\ncamera 0 0 5 0 0 0 0 1 0 40\nmaxdepth 8\n\
+    ambient 0.3 0.6 0.9\nquad -20 -20 -3 40 0 0 0 40 0\n";
+
+/// A transparent sphere of index 1 bends nothing and reflects nothing: the ray tracer sees
+/// straight through it.
+#[test]
+fn glass_of_index_one_is_invisible_to_the_ray_tracer() {
+    let without = film(BACKDROP);
+    let with = film(&format!(
+        "{BACKDROP}ambient 0 0 0\ntransparency 1 1 1\nior 1\nsphere 0 0 0 1.5\n"
+    ));
+    assert_eq!(with, without);
+    // Real glass bends the backdrop it shows (here: a uniform one, so it looks the same but
+    // the rays split); a coloured transparency tints it.
+    let tinted = film(&format!(
+        "{BACKDROP}ambient 0 0 0\ntransparency 0.5 1 1\nior 1\nsphere 0 0 0 1.5\n"
+    ));
+    let centre = 12 * 32 + 16;
+    assert_eq!(
+        tinted[centre],
+        [0.3 * 0.5 * 0.5, 0.6, 0.9],
+        "two passes at 0.5: a quarter"
+    );
+}
+
+#[test]
+fn glass_reflects_the_fresnel_share_at_normal_incidence() {
+    // A glass slab (a quad facing the camera, index 1.5, transparency 1) in front of a black
+    // backdrop, with an emitter behind the camera: the camera sees the emitter reflected at
+    // normal incidence, F = ((n−1)/(n+1))² = 0.04.
+    let text = "size 9 9\ncamera 0 0 1 0 0 0 0 1 0 20\nmaxdepth 2\nambient 0 0 0\n\
+        transparency 1 1 1\nior 1.5\nquad -5 -5 0 10 0 0 0 10 0\n\
+        transparency 0 0 0\nemission 1 1 1\nquad -50 -50 3 0 100 0 100 0 0\n";
+    let f = film(text);
+    let c = f[4 * 9 + 4];
+    assert!((c[0] - 0.04).abs() < 1e-4, "{c:?}");
+}
+
+fn render_mean(text: &str, spp: u32, seed: u64) -> (f64, f64) {
+    let scene = common::scene(text);
+    let integrator = for_scene(&scene, Whitted::default());
+    let opts = RenderOptions {
+        width: scene.width,
+        height: scene.height,
+        threads: 0,
+        progress: false,
+        cancel: None,
+        report: None,
+    };
+    let out = render_samples(
+        &scene,
+        integrator.as_ref(),
+        &opts,
+        SampleRange::all(spp, seed),
+    )
+    .unwrap();
+    let v: Vec<f64> = out
+        .output
+        .film
+        .pixels
+        .iter()
+        .map(|p| f64::from(p.x))
+        .collect();
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, var / n)
+}
+
+/// A glass sphere inside a closed box that emits E everywhere and reflects nothing: every path,
+/// however it is reflected and refracted, ends on a wall, so every pixel sees E. Glass neither
+/// creates nor loses energy (the (η_o/η_i)² of entering and leaving cancel).
+#[test]
+fn glass_in_a_furnace_neither_creates_nor_loses_energy() {
+    let mut walls = String::from("maxverts 8\n");
+    for z in [-1, 1] {
+        for y in [-1, 1] {
+            for x in [-1, 1] {
+                walls.push_str(&format!("vertex {x} {y} {z}\n"));
+            }
+        }
+    }
+    for [a, b, c, d] in [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ] {
+        walls.push_str(&format!("tri {a} {b} {c}\ntri {a} {c} {d}\n"));
+    }
+    for nee in ["off", "on"] {
+        let text = format!(
+            "size 16 16\ncamera 0 0 0.9 0 0 0 0 1 0 70\nintegrator pathtracer\nmaxdepth 64\nnexteventestimation {nee}\n\
+             ambient 0 0 0\ndiffuse 0 0 0\nemission 0.5 0.5 0.5\n{walls}\
+             emission 0 0 0\nbrdf dielectric\nior 1.5\nsphere 0 0 0 0.5\n"
+        );
+        let (m, se2) = render_mean(&text, 16, 1);
+        let z = (m - 0.5).abs() / se2.sqrt().max(1e-9);
+        eprintln!(
+            "glass furnace, nee {nee}: {m:.7} ({:e} off), {z:.2} SE",
+            m - 0.5
+        );
+        // Every path returns E times the (η_o/η_i)² factors of its crossings, which cancel up to
+        // single-precision rounding (about 1e-7 a crossing), so the noise is nearly nil and the
+        // tolerance is the rounding's: 1e-5, or five standard errors if those are larger.
+        // Gaining or losing even 0.1% of the energy fails.
+        assert!(
+            (m - 0.5).abs() < (5.0 * se2.sqrt()).max(1e-5),
+            "nee {nee}: {m}"
+        );
+    }
+}
+
+#[test]
+fn a_quad_is_its_two_triangles_and_a_plane_is_a_floor() {
+    let head = "size 24 16\ncamera 0 2 6 0 0 0 0 1 0 50\npoint 2 4 3 1 1 1\ndiffuse 0.7 0.3 0.2\n";
+    let quad = film(&format!("{head}quad -1 0 -1 2 0 0 0 0 2\n"));
+    let tris = film(&format!(
+        "{head}maxverts 4\nvertex -1 0 -1\nvertex 1 0 -1\nvertex 1 0 1\nvertex -1 0 1\ntri 0 1 2\ntri 0 2 3\n"
+    ));
+    assert_eq!(quad, tris);
+    // `plane 0 1 0 0` is the floor y = 0, seen to the horizon.
+    let floor = film(&format!("{head}plane 0 1 0 0\n"));
+    let big = film(&format!("{head}quad -1e5 0 -1e5 0 0 2e5 2e5 0 0\n"));
+    let lit = floor.iter().filter(|p| p[0] > 0.1).count();
+    assert!(lit > 24 * 6, "{lit} floor pixels");
+    let same = floor.iter().zip(&big).filter(|(a, b)| a == b).count();
+    assert!(same >= floor.len() - 2, "{same} of {}", floor.len());
+}
+
+/// The thin lens: what lies on the plane in focus is as sharp as under a pinhole; what lies
+/// off it is blurred.
+#[test]
+fn the_lens_focuses_on_its_focal_plane() {
+    let scene = |focus: f32| {
+        format!(
+            "size 32 16\ncamera 0 0 4 0 0 0 0 1 0 30\nspp 16\nlens {focus} 0.3\nambient 0 0 0\n\
+             emission 1 1 1\nquad -10 -10 0 10 0 0 0 20 0\n"
+        )
+    };
+    let pinhole = film(&scene(4.0).replace("lens 4 0.3\n", ""));
+    let sharp = film(&scene(4.0));
+    let blurred = film(&scene(2.0));
+    let grey = |f: &[[f32; 3]]| f.iter().filter(|p| p[0] > 0.02 && p[0] < 0.98).count();
+    assert!(grey(&pinhole) <= 16, "the pinhole's edge is a pixel wide");
+    assert!(
+        grey(&sharp) <= grey(&pinhole) + 4,
+        "in focus: {} grey pixels",
+        grey(&sharp)
+    );
+    assert!(
+        grey(&blurred) > 3 * 16,
+        "out of focus: {} grey pixels",
+        grey(&blurred)
+    );
+}
