@@ -20,6 +20,7 @@ pub mod compare;
 pub mod film;
 pub mod generate;
 pub mod geometry;
+pub mod import;
 pub mod integrators;
 pub mod lights;
 pub mod materials;
@@ -52,15 +53,20 @@ pub const MAX_LINE_BYTES: usize = 1 << 20;
 /// never ends (`/dev/zero`, `/dev/urandom`) is therefore refused after at most a megabyte or
 /// two, never read whole.
 pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
+    read_bounded(path, "a scene file")
+}
+
+/// `read_scene_file` for any kind of text file (`what`, for messages).
+fn read_bounded(path: &Path, what: &str) -> Result<Vec<u8>, String> {
     use std::io::Read;
     let name = path.display();
     if path.is_dir() {
-        return Err(format!("'{name}' is a directory, not a scene file"));
+        return Err(format!("'{name}' is a directory, not {what}"));
     }
     let mut file = std::fs::File::open(path).map_err(|e| format!("cannot read '{name}': {e}"))?;
     let too_big = || {
         format!(
-            "'{name}' is larger than {} GiB, the most a scene file may be",
+            "'{name}' is larger than {} GiB, the most {what} may be",
             MAX_SCENE_BYTES >> 30
         )
     };
@@ -86,7 +92,7 @@ pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
         let part = &chunk[..n];
         if let Some(at) = part.iter().position(|&b| b == 0) {
             return Err(format!(
-                "'{name}' holds a NUL byte (at byte {}): it is binary data, not a scene file",
+                "'{name}' holds a NUL byte (at byte {}): it is binary data, not {what}",
                 data.len() + at
             ));
         }
@@ -94,7 +100,7 @@ pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
             line_len += piece.len();
             if line_len > MAX_LINE_BYTES {
                 return Err(format!(
-                    "line {line} of '{name}' is longer than {} MiB, the most a line may be: is it a scene file?",
+                    "line {line} of '{name}' is longer than {} MiB, the most a line may be: is it {what}?",
                     MAX_LINE_BYTES >> 20
                 ));
             }
@@ -140,7 +146,8 @@ pub fn load(
     mut report: impl FnMut(&Diagnostics, &Sources),
 ) -> Loaded {
     let t0 = Instant::now();
-    let (desc, mut diags) = scene_file::parse(file_name, source);
+    let (mut desc, mut diags) = scene_file::parse(file_name, source);
+    load_meshes(&mut desc, file_name, &mut diags);
     if options.strict {
         diags.make_strict();
     }
@@ -171,6 +178,40 @@ pub fn load(
         diagnostics: diags,
         parse_time,
         build_time: t0.elapsed(),
+    }
+}
+
+/// Reads and parses the OBJ files the scene's `obj` lines name (relative to the scene file's
+/// folder), each as a source file of its own, so that its problems are reported with its own
+/// `file:line:col`.
+fn load_meshes(desc: &mut SceneDesc, file_name: &str, diags: &mut Diagnostics) {
+    let folder = Path::new(file_name).parent().unwrap_or(Path::new(""));
+    let wanted: Vec<(String, scene_file::Loc)> = desc
+        .commands
+        .iter()
+        .filter_map(|c| match &c.kind {
+            scene_file::CommandKind::Obj(path) => Some((path.clone(), c.loc)),
+            _ => None,
+        })
+        .collect();
+    for (path, loc) in wanted {
+        let full = folder.join(&path);
+        match read_bounded(&full, "an OBJ file") {
+            Ok(bytes) => {
+                let id = scene_file::FileId(desc.files.len().min(u16::MAX as usize) as u16);
+                let (mesh, more) = import::obj::parse(id, &bytes);
+                desc.files.push(scene_file::SourceFile {
+                    name: full.display().to_string(),
+                    text: bytes,
+                });
+                diags.extend(more);
+                desc.meshes.push(Some(mesh));
+            }
+            Err(msg) => {
+                diags.push(Diagnostic::error(desc.token_span(loc, 1), msg));
+                desc.meshes.push(None);
+            }
+        }
     }
 }
 
@@ -250,4 +291,24 @@ pub fn exercise(data: &[u8]) -> bool {
         }
     }
     true
+}
+
+/// What the OBJ fuzz target runs on arbitrary bytes (and the corpus replay with it): the OBJ
+/// parser, every diagnostic rendered, and every face corner checked to lie inside the mesh.
+/// Nothing in it may panic. Returns how many triangles the mesh has.
+pub fn exercise_obj(data: &[u8]) -> usize {
+    let (mesh, diags) = import::obj::parse(scene_file::FileId(1), data);
+    let mut sources = Sources::one("fuzz.test", b"obj fuzz.obj\n");
+    sources.add("fuzz.obj", data);
+    let _ = diags.render(&sources, false);
+    for t in &mesh.triangles {
+        for c in t {
+            assert!(
+                (c.position as usize) < mesh.positions.len(),
+                "a corner outside the mesh"
+            );
+            assert!(c.normal.is_none_or(|n| (n as usize) < mesh.normals.len()));
+        }
+    }
+    mesh.triangles.len()
 }

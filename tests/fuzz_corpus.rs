@@ -12,7 +12,10 @@ fn replay(dir: &Path) -> (usize, usize) {
     };
     let (mut n, mut built) = (0, 0);
     for e in entries.flatten() {
-        built += usize::from(glint::exercise(&std::fs::read(e.path()).unwrap()));
+        let bytes = std::fs::read(e.path()).unwrap();
+        built += usize::from(glint::exercise(&bytes));
+        // The same bytes as an OBJ file: the mesh parser must not panic either.
+        glint::exercise_obj(&bytes);
         n += 1;
     }
     (n, built)

@@ -134,6 +134,19 @@ impl Builder<'_> {
                 self.internal_triangle(loc, [corners[0], corners[1], corners[2]]);
                 self.internal_triangle(loc, [corners[0], corners[2], corners[3]]);
             }
+            K::Obj(_) => {
+                let i = self.meshes_used;
+                self.meshes_used += 1;
+                let Some(Some(mesh)) = self.desc.meshes.get(i) else {
+                    return;
+                };
+                for t in &mesh.triangles {
+                    let p = t.map(|c| mesh.positions[c.position as usize]);
+                    let n = (t.iter().all(|c| c.normal.is_some()))
+                        .then(|| t.map(|c| mesh.normals[c.normal.unwrap_or(0) as usize]));
+                    self.internal_smooth_triangle(loc, p, n);
+                }
+            }
             K::Lens { focus, aperture } => {
                 if !(focus > 0.0) {
                     self.error_at(loc, 1, format!("the focal distance must be positive, found {focus}"));

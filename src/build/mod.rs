@@ -109,8 +109,12 @@ struct Builder<'a> {
     attenuation: Vec3,
     vertices: Vec<Vec3>,
     vertex_normals: Vec<(Vec3, Vec3)>,
-    /// Corners of `quad` and `plane` triangles, object space.
+    /// Corners of `quad`, `plane` and OBJ triangles, object space, and their normals (zero
+    /// for flat ones).
     internal_vertices: Vec<Vec3>,
+    internal_normals: Vec<Vec3>,
+    /// How many `obj` lines have been replayed (their meshes are `desc.meshes` in order).
+    meshes_used: usize,
     max_verts: Option<(usize, bool)>,
     max_vert_norms: Option<(usize, bool)>,
     geo: Geometry,
@@ -150,6 +154,8 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         vertices: Vec::new(),
         vertex_normals: Vec::new(),
         internal_vertices: Vec::new(),
+        internal_normals: Vec::new(),
+        meshes_used: 0,
         max_verts: None,
         max_vert_norms: None,
         geo: Geometry::default(),

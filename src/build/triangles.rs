@@ -129,13 +129,26 @@ impl Builder<'_> {
     /// current transform and material; its vertices go to a pile of the builder's own, so the
     /// file's vertex numbering is untouched.
     pub(super) fn internal_triangle(&mut self, loc: Loc, corners: [Vec3; 3]) {
+        self.internal_smooth_triangle(loc, corners, None);
+    }
+
+    /// `internal_triangle` with object-space vertex normals (an OBJ face that gives them): a
+    /// smooth-shaded triangle.
+    pub(super) fn internal_smooth_triangle(
+        &mut self,
+        loc: Loc,
+        corners: [Vec3; 3],
+        normals: Option<[Vec3; 3]>,
+    ) {
         let base = self.internal_vertices.len() as u32;
         self.internal_vertices.extend(corners);
+        self.internal_normals
+            .extend(normals.unwrap_or([Vec3::ZERO; 3]));
         let transform = self.transform_index();
         let material = self.material_index();
         self.pending.push(PendingTri {
             v: [base, base + 1, base + 2],
-            smooth: false,
+            smooth: normals.is_some(),
             internal: true,
             transform,
             material,
@@ -186,8 +199,14 @@ impl Builder<'_> {
             }
             let normals = if p.smooth {
                 let nm = normal_matrices[p.transform as usize];
-                let ns =
-                    p.v.map(|v| (nm * self.vertex_normals[v as usize].1).normalize_or_zero());
+                let normal = |v: u32| {
+                    if p.internal {
+                        self.internal_normals[v as usize]
+                    } else {
+                        self.vertex_normals[v as usize].1
+                    }
+                };
+                let ns = p.v.map(|v| (nm * normal(v)).normalize_or_zero());
                 self.geo.shading_normals.push(ns);
                 (self.geo.shading_normals.len() - 1) as u32
             } else {

@@ -149,6 +149,8 @@ pub enum CommandKind {
         /// d.
         d: f32,
     },
+    /// `obj FILE` (also `model FILE`): a Wavefront OBJ mesh, relative to the scene's folder.
+    Obj(String),
     /// `lens focaldistance aperture`: a thin-lens camera.
     Lens {
         /// Distance from the eye to the plane in focus.
@@ -211,6 +213,9 @@ pub struct SceneDesc {
     /// The names of the commands some of whose lines failed to parse (so that the build does
     /// not also call them missing).
     pub failed: Vec<&'static str>,
+    /// The meshes of the `obj` commands, in their order (`None` where the file could not be
+    /// read).
+    pub meshes: Vec<Option<crate::import::ObjMesh>>,
 }
 
 impl CommandKind {
@@ -258,6 +263,7 @@ impl CommandKind {
             K::Quad { .. } => "quad",
             K::Plane { .. } => "plane",
             K::Lens { .. } => "lens",
+            K::Obj(_) => "obj",
         }
     }
 }

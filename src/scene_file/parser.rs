@@ -56,6 +56,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     ("quad", "ax ay az abx aby abz acx acy acz"),
     ("plane", "a b c d"),
     ("lens", "focaldistance aperture"),
+    ("obj", "filename"),
 ];
 
 /// The index in `COMMANDS` of a command name (a `match` compiles to a switch on the length
@@ -103,6 +104,7 @@ fn lookup(word: &[u8]) -> Option<usize> {
         b"quad" => 37,
         b"plane" => 38,
         b"lens" => 39,
+        b"obj" | b"model" => 40,
         _ => return None,
     })
 }
@@ -121,8 +123,6 @@ pub const FOREIGN: &[(&str, &str)] = &[
     ("refraction", "students' refraction extensions"),
     ("reflection", "students' reflection extensions"),
     ("mirror", "students' reflection extensions"),
-    ("obj", "students' mesh-loading extensions"),
-    ("model", "students' mesh-loading extensions"),
     ("area", "students' area-light extensions"),
     ("cylinder", "students' primitive extensions"),
     ("cone", "students' primitive extensions"),
@@ -159,6 +159,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             }],
             commands: Vec::new(),
             failed: Vec::new(),
+            meshes: Vec::new(),
         };
         return (desc, diags);
     }
@@ -201,6 +202,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             }],
             commands,
             failed: Vec::new(),
+            meshes: Vec::new(),
         };
         return (desc, diags);
     }
@@ -281,6 +283,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             }],
             commands,
             failed,
+            meshes: Vec::new(),
         },
         diags,
     )
@@ -744,6 +747,18 @@ impl<'a> LineParser<'a, '_> {
                 normal: self.vec3(),
                 d: self.float(),
             },
+            "obj" => {
+                let tok = self.arg();
+                match tok.map(std::str::from_utf8) {
+                    Some(Ok(s)) => K::Obj(s.to_string()),
+                    Some(Err(_)) => {
+                        let span = self.token_span_of(tok.unwrap_or_default());
+                        self.error(span, "the OBJ file name is not valid UTF-8".into());
+                        return None;
+                    }
+                    None => return None,
+                }
+            }
             "lens" => K::Lens {
                 focus: self.float(),
                 aperture: self.float(),
