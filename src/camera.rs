@@ -41,8 +41,6 @@ impl Camera {
     pub const MAX_COORDINATE: f32 = 1e18;
 
     /// The camera of `camera from at up fovy` (`fovy` in degrees); `up` is made perpendicular.
-    /// The frame is worked out in double precision, so that a far eye or a huge `up` is judged
-    /// by its direction alone.
     pub fn look_at(
         eye: Vec3,
         target: Vec3,
@@ -54,22 +52,23 @@ impl Camera {
         {
             return Err(CameraError::TooFar);
         }
-        let (e, t, up64) = (eye.as_dvec3(), target.as_dvec3(), up.as_dvec3());
-        let back = e - t;
-        if !(back.length_squared() > 0.0) || eye == target {
+        // Within MAX_COORDINATE every squared length below fits single precision.
+        let back = eye - target;
+        if !(back.length_squared() > 0.0) {
             return Err(CameraError::EyeAtTarget);
         }
-        let w64 = back.normalize();
-        let up_dir = up64.normalize_or_zero();
-        let side = up_dir.cross(w64);
-        if !(side.length_squared() > 1e-12) {
+        let w = back.normalize();
+        let side = up.cross(w);
+        if !(side.length_squared() > 1e-12 * up.length_squared().max(f32::MIN_POSITIVE))
+            || !(up.length_squared() > 0.0)
+            || !side.is_finite()
+        {
             return Err(CameraError::UpParallelToView);
         }
         if !(fovy_degrees > 0.0 && fovy_degrees < 180.0) {
             return Err(CameraError::FieldOfView);
         }
-        let w = w64.as_vec3();
-        let u = side.normalize().as_vec3();
+        let u = side.normalize();
         let v = w.cross(u);
         Ok(Camera {
             eye,

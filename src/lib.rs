@@ -33,6 +33,7 @@ pub mod scene;
 pub mod scene_file;
 pub mod settings;
 pub mod system;
+pub mod textures;
 
 pub use build::BuildOptions;
 pub use scene::Scene;
@@ -194,6 +195,36 @@ fn load_meshes(desc: &mut SceneDesc, file_name: &str, diags: &mut Diagnostics) {
             _ => None,
         })
         .collect();
+    let images: Vec<(String, scene_file::Loc)> = desc
+        .commands
+        .iter()
+        .filter_map(|c| match &c.kind {
+            scene_file::CommandKind::Texture(path) if path != "none" => Some((path.clone(), c.loc)),
+            _ => None,
+        })
+        .collect();
+    for (path, loc) in images {
+        let full = folder.join(&path);
+        match image::open(&full) {
+            Ok(img) => {
+                let rgb = img.to_rgb8();
+                let texels = rgb
+                    .pixels()
+                    .map(|p| math::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) / 255.0)
+                    .collect();
+                desc.images.push(Some(textures::Texture::Image {
+                    width: rgb.width(),
+                    height: rgb.height(),
+                    texels,
+                }));
+            }
+            Err(e) => {
+                let msg = format!("cannot read the texture '{}': {e}", full.display());
+                diags.push(Diagnostic::error(desc.token_span(loc, 1), msg));
+                desc.images.push(None);
+            }
+        }
+    }
     for (path, loc) in wanted {
         let full = folder.join(&path);
         match read_bounded(&full, "an OBJ file") {

@@ -428,3 +428,11 @@ fn glass_quad_plane_and_lens_commands_are_checked() {
         "bad.test:9:6: error: 'brdf' takes one of 'phong', 'ggx', 'dielectric', found 'glass'\n 9 | brdf glass\n   |      ^^^^^\nbad.test:3:5: error: ior must be positive, found 0\n 3 | ior 0\n   |     ^\nbad.test:4:1: error: transparency must not be negative\n 4 | transparency -1 0 0\n   | ^^^^^^^^^^^^^^^^^^^\nbad.test:5:1: error: this quad has no area: its edges ab and ac are parallel or zero\n 5 | quad 0 0 0 1 0 0 2 0 0\n   | ^^^^^^^^^^^^^^^^^^^^^^\nbad.test:6:7: error: a plane needs a non-zero normal (a, b, c)\n 6 | plane 0 0 0 1\n   |       ^\nbad.test:7:6: error: the focal distance must be positive, found 0\n 7 | lens 0 1\n   |      ^\nbad.test:8:8: error: the aperture must not be negative, found -1\n 8 | lens 3 -1\n   |        ^^\n=> refused\n",
     );
 }
+
+#[test]
+fn texture_commands_are_checked() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nchecker 0 1 1 1 0 0 0\ntexture nowhere.png\nvertextex 0 0 0 0 0\ntritex 0 1 2\n",
+        "bad.test:4:9: error: cannot read the texture 'nowhere.png': No such file or directory (os error 2)\n 4 | texture nowhere.png\n   |         ^^^^^^^^^^^\nbad.test:3:9: error: the checker's scale must be positive, found 0\n 3 | checker 0 1 1 1 0 0 0\n   |         ^\nbad.test:6:10: error: vertex index 1 is out of range for 'tritex': 1 'vertextex' entry so far\n 6 | tritex 0 1 2\n   |          ^\n=> refused\n",
+    );
+}

@@ -168,3 +168,63 @@ fn the_lens_focuses_on_its_focal_plane() {
         grey(&blurred)
     );
 }
+
+/// A textured quad that fills the view: each pixel's centre maps to a texel's centre, so each
+/// pixel is exactly its texel (times the diffuse colour and the light, both 1 here).
+#[test]
+fn a_textured_quad_shows_its_texels() {
+    let dir = common::scratch("texture-quad");
+    let mut img = image::RgbImage::new(4, 4);
+    for (x, y, p) in img.enumerate_pixels_mut() {
+        *p = image::Rgb([
+            (x * 60 + 10) as u8,
+            (y * 50 + 20) as u8,
+            ((x + y) * 30) as u8,
+        ]);
+    }
+    img.save(dir.join("t.png")).unwrap();
+    let text = format!(
+        "size 4 4\ncamera 0 0 1 0 0 0 0 1 0 90\nambient 0 0 0\ndirectional 0 0 1 1 1 1\n\
+         diffuse 1 1 1\ntexture {}\n\
+         vertextex -1 -1 0 0 0\nvertextex 1 -1 0 1 0\nvertextex 1 1 0 1 1\nvertextex -1 1 0 0 1\n\
+         tritex 0 1 2\ntritex 0 2 3\n",
+        dir.join("t.png").display()
+    );
+    let film = glint::render_str(&text).unwrap_or_else(|e| panic!("{e}"));
+    for y in 0..4u32 {
+        for x in 0..4u32 {
+            let t = img.get_pixel(x, y).0.map(|c| f32::from(c) / 255.0);
+            let p = film.get(x, y).to_array();
+            for c in 0..3 {
+                assert!(
+                    (p[c] - t[c]).abs() < 1e-5,
+                    "pixel ({x}, {y}): {p:?} vs texel {t:?}"
+                );
+            }
+        }
+    }
+}
+
+/// The checkerboard is solid, in object space: on a floor it alternates with the scale, and
+/// moving the object moves the pattern with it.
+#[test]
+fn checkerboard_cells_follow_the_object() {
+    let head = "size 16 16\ncamera 0 4 0.0001 0 0 0 0 1 0 90\nambient 0 0 0\ndirectional 0 1 0 1 1 1\ndiffuse 1 1 1\n\
+                checker 1 1 0 0 0 0 1\n";
+    let a = film(&format!("{head}quad -2 0 -2 0 0 4 4 0 0\n"));
+    let b = film(&format!(
+        "{head}translate 1 0 0\nquad -3 0 -2 0 0 4 4 0 0\n"
+    ));
+    let reds = a.iter().filter(|p| p[0] > 0.5 && p[2] < 0.5).count();
+    let blues = a.iter().filter(|p| p[2] > 0.5 && p[0] < 0.5).count();
+    // The quad covers the middle 8x8 pixels: four cells of 4x4, two of each colour.
+    assert!(reds == 32 && blues == 32, "{reds} red, {blues} blue");
+    // The translated quad covers the same world area with its pattern shifted by one cell:
+    // the colours swap.
+    let swapped = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| x[0] > 0.5 && y[2] > 0.5)
+        .count();
+    assert!(swapped * 10 > reds * 9, "{swapped} of {reds} cells swapped");
+}

@@ -16,6 +16,7 @@ use glint::Scene;
 const INFO: PrimInfo = PrimInfo {
     material: 0,
     normals: PrimInfo::FLAT,
+    tex: PrimInfo::FLAT,
 };
 
 fn key(h: Option<PrimHit>) -> Option<(u32, u32, u32, u32)> {

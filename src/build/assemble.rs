@@ -38,6 +38,7 @@ impl Interpreted {
             let info = PrimInfo {
                 material,
                 normals: PrimInfo::FLAT,
+                tex: PrimInfo::FLAT,
             };
             for t in [Triangle::new(c0, c3, c1), Triangle::new(c2, c1, c3)] {
                 geo.triangles.push(t);
@@ -72,6 +73,8 @@ impl Interpreted {
             materials: geo.materials,
             lights: geo.lights,
             quads: geo.quads,
+            textures: geo.textures,
+            tex_infos: geo.tex_infos,
             output: self.output,
             kernel: options.kernel,
         };

@@ -144,8 +144,48 @@ impl Builder<'_> {
                     let p = t.map(|c| mesh.positions[c.position as usize]);
                     let n = (t.iter().all(|c| c.normal.is_some()))
                         .then(|| t.map(|c| mesh.normals[c.normal.unwrap_or(0) as usize]));
-                    self.internal_smooth_triangle(loc, p, n);
+                    let uv = (t.iter().all(|c| c.texcoord.is_some()))
+                        .then(|| t.map(|c| mesh.texcoords[c.texcoord.unwrap_or(0) as usize]));
+                    self.internal_smooth_triangle(loc, p, n, uv);
                 }
+            }
+            K::Checker { scale, a, b } => {
+                if !(scale > 0.0) {
+                    self.error_at(loc, 1, format!("the checker's scale must be positive, found {scale}"));
+                    return;
+                }
+                self.geo.textures.push(crate::textures::Texture::Checker { scale, a, b });
+                let i = (self.geo.textures.len() - 1) as u32;
+                self.set_material(|m| m.texture = Some(i));
+            }
+            K::Texture(ref name) => {
+                if name == "none" {
+                    self.set_material(|m| m.texture = None);
+                    return;
+                }
+                let i = self.images_used;
+                self.images_used += 1;
+                let Some(Some(t)) = self.desc.images.get(i) else {
+                    return;
+                };
+                self.geo.textures.push(t.clone());
+                let i = (self.geo.textures.len() - 1) as u32;
+                self.set_material(|m| m.texture = Some(i));
+            }
+            K::VertexTex { position, uv } => self.tex_vertices.push((position, uv)),
+            K::TriTex(idx) => {
+                let len = self.tex_vertices.len();
+                let mut v = [0usize; 3];
+                for (k, &i) in idx.iter().enumerate() {
+                    if i < 0 || i as u64 >= len as u64 {
+                        self.error_at(loc, k + 1, format!("vertex index {i} is out of range for 'tritex': {len} 'vertextex' entr{} so far", if len == 1 { "y" } else { "ies" }));
+                        return;
+                    }
+                    v[k] = i as usize;
+                }
+                let p = v.map(|i| self.tex_vertices[i].0);
+                let uv = v.map(|i| self.tex_vertices[i].1);
+                self.internal_smooth_triangle(loc, p, None, Some(uv));
             }
             K::Lens { focus, aperture } => {
                 if !(focus > 0.0) {
@@ -189,7 +229,12 @@ impl Builder<'_> {
                 }
                 match Sphere::new(self.current, center, radius) {
                     Ok(s) => {
-                        let info = self.info(PrimInfo::FLAT);
+                        let mut info = self.info(PrimInfo::FLAT);
+                        if self.material.texture.is_some() {
+                            let m = glam::Affine3A::from_mat4(self.current.as_dmat4().inverse().as_mat4());
+                            self.geo.tex_infos.push(crate::scene::TexInfo { object_from_world: m, uv: None });
+                            info.tex = (self.geo.tex_infos.len() - 1) as u32;
+                        }
                         self.geo.spheres.push(s);
                         self.geo.sphere_infos.push(info);
                     }

@@ -97,6 +97,8 @@ struct Geometry {
     materials: Vec<Material>,
     lights: Vec<Light>,
     quads: Vec<crate::lights::QuadLight>,
+    textures: Vec<crate::textures::Texture>,
+    tex_infos: Vec<crate::scene::TexInfo>,
 }
 
 struct Builder<'a> {
@@ -113,6 +115,11 @@ struct Builder<'a> {
     /// for flat ones).
     internal_vertices: Vec<Vec3>,
     internal_normals: Vec<Vec3>,
+    internal_uvs: Vec<[f32; 2]>,
+    /// The `vertextex` pile: positions with texture coordinates.
+    tex_vertices: Vec<(Vec3, [f32; 2])>,
+    /// How many `texture FILE` lines have been replayed (their images are `desc.images`).
+    images_used: usize,
     /// How many `obj` lines have been replayed (their meshes are `desc.meshes` in order).
     meshes_used: usize,
     max_verts: Option<(usize, bool)>,
@@ -155,6 +162,9 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         vertex_normals: Vec::new(),
         internal_vertices: Vec::new(),
         internal_normals: Vec::new(),
+        internal_uvs: Vec::new(),
+        tex_vertices: Vec::new(),
+        images_used: 0,
         meshes_used: 0,
         max_verts: None,
         max_vert_norms: None,

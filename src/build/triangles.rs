@@ -16,6 +16,8 @@ pub(super) struct PendingTri {
     smooth: bool,
     /// The vertices are in the builder's own pile (`quad`, `plane`), not the file's.
     internal: bool,
+    /// Its internal vertices have texture coordinates (`tritex`, OBJ `vt`).
+    has_uv: bool,
     transform: u32,
     material: u32,
     loc: Loc,
@@ -76,6 +78,7 @@ impl Builder<'_> {
         PrimInfo {
             material: self.material_index(),
             normals,
+            tex: PrimInfo::FLAT,
         }
     }
 
@@ -107,6 +110,7 @@ impl Builder<'_> {
             v,
             smooth,
             internal: false,
+            has_uv: false,
             transform,
             material,
             loc,
@@ -129,7 +133,7 @@ impl Builder<'_> {
     /// current transform and material; its vertices go to a pile of the builder's own, so the
     /// file's vertex numbering is untouched.
     pub(super) fn internal_triangle(&mut self, loc: Loc, corners: [Vec3; 3]) {
-        self.internal_smooth_triangle(loc, corners, None);
+        self.internal_smooth_triangle(loc, corners, None, None);
     }
 
     /// `internal_triangle` with object-space vertex normals (an OBJ face that gives them): a
@@ -139,17 +143,20 @@ impl Builder<'_> {
         loc: Loc,
         corners: [Vec3; 3],
         normals: Option<[Vec3; 3]>,
+        uv: Option<[[f32; 2]; 3]>,
     ) {
         let base = self.internal_vertices.len() as u32;
         self.internal_vertices.extend(corners);
         self.internal_normals
             .extend(normals.unwrap_or([Vec3::ZERO; 3]));
+        self.internal_uvs.extend(uv.unwrap_or([[0.0; 2]; 3]));
         let transform = self.transform_index();
         let material = self.material_index();
         self.pending.push(PendingTri {
             v: [base, base + 1, base + 2],
             smooth: normals.is_some(),
             internal: true,
+            has_uv: uv.is_some(),
             transform,
             material,
             loc,
@@ -188,6 +195,11 @@ impl Builder<'_> {
             .iter()
             .map(|m| Mat3::from_mat4(*m).inverse().transpose())
             .collect();
+        let transforms_inv: Vec<glam::Affine3A> = self
+            .transforms
+            .iter()
+            .map(|m| glam::Affine3A::from_mat4(m.as_dmat4().inverse().as_mat4()))
+            .collect();
         let mut infos = Vec::with_capacity(tris.len());
         for (p, &ok) in pending.iter().zip(&keep) {
             if !ok {
@@ -212,9 +224,21 @@ impl Builder<'_> {
             } else {
                 PrimInfo::FLAT
             };
+            let tex = if self.geo.materials[p.material as usize].texture.is_some() {
+                let m = transforms_inv[p.transform as usize];
+                let uv = p.has_uv.then(|| p.v.map(|v| self.internal_uvs[v as usize]));
+                self.geo.tex_infos.push(crate::scene::TexInfo {
+                    object_from_world: m,
+                    uv,
+                });
+                (self.geo.tex_infos.len() - 1) as u32
+            } else {
+                PrimInfo::FLAT
+            };
             infos.push(PrimInfo {
                 material: p.material,
                 normals,
+                tex,
             });
         }
         let mut flags = keep.iter();

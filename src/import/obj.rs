@@ -18,6 +18,8 @@ pub struct Corner {
     pub position: u32,
     /// Index into `normals`, if the face gives one.
     pub normal: Option<u32>,
+    /// Index into `texcoords`, if the face gives one.
+    pub texcoord: Option<u32>,
 }
 
 /// A parsed OBJ file.
@@ -171,10 +173,10 @@ pub fn parse(file: FileId, bytes: &[u8]) -> (ObjMesh, Diagnostics) {
                         ok = false;
                         continue;
                     };
+                    let mut texcoord = None;
                     if let Some(vt) = vt.filter(|s| !s.is_empty()) {
-                        if r.index(t, vt, mesh.texcoords.len(), "texture coordinate")
-                            .is_none()
-                        {
+                        texcoord = r.index(t, vt, mesh.texcoords.len(), "texture coordinate");
+                        if texcoord.is_none() {
                             ok = false;
                         }
                     }
@@ -188,7 +190,11 @@ pub fn parse(file: FileId, bytes: &[u8]) -> (ObjMesh, Diagnostics) {
                         },
                         None => None,
                     };
-                    corners.push(Corner { position, normal });
+                    corners.push(Corner {
+                        position,
+                        normal,
+                        texcoord,
+                    });
                 }
                 if !ok {
                     continue;

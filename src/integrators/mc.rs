@@ -11,7 +11,7 @@ use crate::scene::{Hit, Scene};
 use crate::settings::Importance;
 
 /// A hit as the Monte Carlo integrators shade it.
-pub(super) struct Shading<'a> {
+pub(super) struct Shading {
     /// The point.
     pub p: Vec3,
     /// The unit shading normal, on the side the ray came from.
@@ -20,12 +20,12 @@ pub(super) struct Shading<'a> {
     pub wo: Vec3,
     /// Whether `wo` is on the surface's outward side (for dielectrics: entering, not leaving).
     pub outside: bool,
-    /// The material.
-    pub m: &'a Material,
+    /// The material, its texture applied.
+    pub m: Material,
 }
 
-impl<'a> Shading<'a> {
-    pub fn new(scene: &'a Scene, ray: &Ray, hit: &Hit) -> Shading<'a> {
+impl Shading {
+    pub fn new(scene: &Scene, ray: &Ray, hit: &Hit) -> Shading {
         let sp = scene.surface(ray, hit);
         let wo = -ray.dir;
         let outside = sp.n.dot(wo) >= 0.0;
@@ -35,12 +35,12 @@ impl<'a> Shading<'a> {
             n,
             wo,
             outside,
-            m: &scene.materials[sp.material as usize],
+            m: scene.material_at(hit, &sp),
         }
     }
 
-    pub fn bsdf(&self) -> Bsdf<'a> {
-        Bsdf::new(self.m, self.n)
+    pub fn bsdf(&self) -> Bsdf<'_> {
+        Bsdf::new(&self.m, self.n)
     }
 
     /// Radiance emitted toward `wo`: a quad light's from its front side only, a surface's

@@ -57,7 +57,8 @@ impl Whitted {
             return Vec3::ZERO;
         };
         let sp = scene.surface(ray, &hit);
-        let m = &scene.materials[sp.material as usize];
+        let material = scene.material_at(&hit, &sp);
+        let m = &material;
         let mut color = m.ambient + m.emission;
         for light in &scene.lights {
             let s = light.sample(sp.p);
@@ -264,8 +265,8 @@ impl Integrator for Whitted {
         hits: &[Option<Hit>; 16],
         counters: &mut RayCounters,
     ) -> [Vec3; 16] {
-        // Transparent surfaces are traced one ray at a time (their rays split).
-        if scene.materials.iter().any(|m| m.transparency != Vec3::ZERO) {
+        // Textured and transparent surfaces are shaded one ray at a time.
+        if scene.has_textures_or_glass() {
             return std::array::from_fn(|i| self.radiance_from(scene, &rays[i], hits[i], counters));
         }
         counters.camera += 16;

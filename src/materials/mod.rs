@@ -43,6 +43,8 @@ pub struct Material {
     pub ior: f32,
     /// Weight of the refracted ray under the ray tracer (as `specular` weighs the mirror).
     pub transparency: Vec3,
+    /// The texture that multiplies `diffuse` (an index into `Scene::textures`).
+    pub texture: Option<u32>,
     /// Set on the surfaces of quad light `i`: they emit its radiance from their front side
     /// only, and reflect nothing.
     pub light: Option<u32>,
@@ -61,6 +63,7 @@ impl Default for Material {
             roughness: 0.0,
             ior: 1.5,
             transparency: Vec3::ZERO,
+            texture: None,
             light: None,
         }
     }

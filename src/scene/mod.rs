@@ -23,6 +23,18 @@ pub struct PrimInfo {
     pub material: u32,
     /// Index into `Scene::vertex_normals`, or `FLAT` for a face-normal primitive.
     pub normals: u32,
+    /// Index into `Scene::tex_infos` for a textured primitive, else `FLAT`.
+    pub tex: u32,
+}
+
+/// What a textured primitive needs to look its texture up: the map back to the object space
+/// it was created in, and (for triangles that have them) its corners' texture coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TexInfo {
+    /// World space to the primitive's object space.
+    pub object_from_world: glam::Affine3A,
+    /// Texture coordinates of the triangle's three corners.
+    pub uv: Option<[[f32; 2]; 3]>,
 }
 
 impl PrimInfo {
@@ -85,6 +97,10 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The quad (area) lights, in file order; their surfaces are triangles of the scene.
     pub quads: Vec<crate::lights::QuadLight>,
+    /// The textures materials refer to.
+    pub textures: Vec<crate::textures::Texture>,
+    /// Texture lookup data of the textured primitives (`PrimInfo::tex`).
+    pub tex_infos: Vec<TexInfo>,
     /// The scene's own `output` file name, if it gave one.
     pub output: Option<String>,
     /// The packet kernel its sixteen-ray queries use (any gives the same answers).
@@ -200,6 +216,52 @@ impl Scene {
     #[inline]
     pub fn occluded(&self, ray: &Ray, range: Interval) -> bool {
         self.triangles.any(ray, range) || self.spheres.any(ray, range)
+    }
+
+    /// The material at a hit, with its texture (if any) applied to `diffuse`.
+    pub fn material_at(&self, hit: &Hit, sp: &SurfacePoint) -> crate::materials::Material {
+        let m = self.materials[sp.material as usize];
+        let Some(t) = m.texture else { return m };
+        let i = hit.index as usize;
+        let info = match hit.kind {
+            Kind::Triangle => self.triangles.infos[i],
+            Kind::Sphere => self.spheres.infos[i],
+        };
+        let Some(ti) = self.tex_infos.get(info.tex as usize) else {
+            return m;
+        };
+        // Just inside the surface, so that a surface lying on a checker cell's face (a floor at
+        // y = 0) gets one colour, not the noise of which side each hit rounds to.
+        let object = ti.object_from_world.transform_point3(sp.p - sp.n * 1e-4);
+        let uv = match (hit.kind, ti.uv) {
+            (Kind::Triangle, Some([a, b, c])) => {
+                let w = 1.0 - hit.u - hit.v;
+                [
+                    a[0] * w + b[0] * hit.u + c[0] * hit.v,
+                    a[1] * w + b[1] * hit.u + c[1] * hit.v,
+                ]
+            }
+            (Kind::Sphere, _) => {
+                let unit = self.spheres.shapes[i]
+                    .unit_from_world
+                    .transform_point3(sp.p);
+                crate::textures::spherical_uv(unit.normalize_or_zero())
+            }
+            _ => [0.0, 0.0],
+        };
+        let value = self.textures[t as usize].value(object, uv);
+        crate::materials::Material {
+            diffuse: m.diffuse * value,
+            ..m
+        }
+    }
+
+    /// Whether any material has a texture or is transparent (those are shaded one ray at a
+    /// time by the ray tracer).
+    pub fn has_textures_or_glass(&self) -> bool {
+        self.materials
+            .iter()
+            .any(|m| m.texture.is_some() || m.transparency != Vec3::ZERO)
     }
 
     /// The shading frame at a hit found by `closest_hit` for `ray`.

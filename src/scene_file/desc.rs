@@ -149,6 +149,26 @@ pub enum CommandKind {
         /// d.
         d: f32,
     },
+    /// `checker scale r1 g1 b1 r2 g2 b2` (material state): a solid checkerboard.
+    Checker {
+        /// Side of the cubes, object space.
+        scale: f32,
+        /// The colour of the even cubes.
+        a: Vec3,
+        /// The colour of the odd cubes.
+        b: Vec3,
+    },
+    /// `texture FILE` (material state; `texture none` clears it): an image texture.
+    Texture(String),
+    /// `vertextex x y z u v`: a vertex with texture coordinates, for `tritex`.
+    VertexTex {
+        /// Position, object space.
+        position: Vec3,
+        /// Texture coordinates.
+        uv: [f32; 2],
+    },
+    /// `tritex a b c`: a flat triangle of three `vertextex` entries (0-based).
+    TriTex([i64; 3]),
     /// `obj FILE` (also `model FILE`): a Wavefront OBJ mesh, relative to the scene's folder.
     Obj(String),
     /// `lens focaldistance aperture`: a thin-lens camera.
@@ -216,6 +236,8 @@ pub struct SceneDesc {
     /// The meshes of the `obj` commands, in their order (`None` where the file could not be
     /// read).
     pub meshes: Vec<Option<crate::import::ObjMesh>>,
+    /// The images of the `texture FILE` commands, in their order (`None` where unreadable).
+    pub images: Vec<Option<crate::textures::Texture>>,
 }
 
 impl CommandKind {
@@ -264,6 +286,10 @@ impl CommandKind {
             K::Plane { .. } => "plane",
             K::Lens { .. } => "lens",
             K::Obj(_) => "obj",
+            K::Checker { .. } => "checker",
+            K::Texture(_) => "texture",
+            K::VertexTex { .. } => "vertextex",
+            K::TriTex(_) => "tritex",
         }
     }
 }

@@ -57,6 +57,10 @@ pub const COMMANDS: &[(&str, &str)] = &[
     ("plane", "a b c d"),
     ("lens", "focaldistance aperture"),
     ("obj", "filename"),
+    ("checker", "scale r1 g1 b1 r2 g2 b2"),
+    ("texture", "filename"),
+    ("vertextex", "x y z u v"),
+    ("tritex", "v1 v2 v3"),
 ];
 
 /// The index in `COMMANDS` of a command name (a `match` compiles to a switch on the length
@@ -105,6 +109,10 @@ fn lookup(word: &[u8]) -> Option<usize> {
         b"plane" => 38,
         b"lens" => 39,
         b"obj" | b"model" => 40,
+        b"checker" => 41,
+        b"texture" => 42,
+        b"vertextex" => 43,
+        b"tritex" => 44,
         _ => return None,
     })
 }
@@ -132,10 +140,7 @@ pub const FOREIGN: &[(&str, &str)] = &[
     ("aadepth", "students' antialiasing extensions"),
     ("antialias", "students' antialiasing extensions"),
     ("bindTexture", "students' texture extensions"),
-    ("texture", "students' texture extensions"),
     ("texCoord", "students' texture extensions"),
-    ("vertextex", "students' texture extensions"),
-    ("tritex", "students' texture extensions"),
 ];
 
 /// Errors beyond this many are counted but not kept.
@@ -160,6 +165,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             commands: Vec::new(),
             failed: Vec::new(),
             meshes: Vec::new(),
+            images: Vec::new(),
         };
         return (desc, diags);
     }
@@ -203,6 +209,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             commands,
             failed: Vec::new(),
             meshes: Vec::new(),
+            images: Vec::new(),
         };
         return (desc, diags);
     }
@@ -284,6 +291,7 @@ pub fn parse(file_name: &str, source: Vec<u8>) -> (SceneDesc, Diagnostics) {
             commands,
             failed,
             meshes: Vec::new(),
+            images: Vec::new(),
         },
         diags,
     )
@@ -759,6 +767,28 @@ impl<'a> LineParser<'a, '_> {
                     None => return None,
                 }
             }
+            "checker" => K::Checker {
+                scale: self.float(),
+                a: self.vec3(),
+                b: self.vec3(),
+            },
+            "texture" => {
+                let tok = self.arg();
+                match tok.map(std::str::from_utf8) {
+                    Some(Ok(s)) => K::Texture(s.to_string()),
+                    Some(Err(_)) => {
+                        let span = self.token_span_of(tok.unwrap_or_default());
+                        self.error(span, "the texture file name is not valid UTF-8".into());
+                        return None;
+                    }
+                    None => return None,
+                }
+            }
+            "vertextex" => K::VertexTex {
+                position: self.vec3(),
+                uv: [self.float(), self.float()],
+            },
+            "tritex" => K::TriTex(self.int3()),
             "lens" => K::Lens {
                 focus: self.float(),
                 aperture: self.float(),
