@@ -144,6 +144,54 @@ fn whole_process(scene: &Path, runs: usize) -> f64 {
     t
 }
 
+/// The same terrain as a scene file and as an OBJ mesh that a one-line scene loads: median
+/// seconds of `glint::load` (read, parse, build) for each, on all cores.
+fn obj_against_scene_format(n: usize) {
+    let text = glint::generate::terrain(n);
+    let dir = std::env::temp_dir().join(format!("glint-bench-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (mut obj, mut rest) = (String::new(), String::new());
+    for line in text.lines() {
+        let mut w = line.split_whitespace();
+        match w.next() {
+            Some("vertex") => obj.push_str(&format!("v {}\n", w.collect::<Vec<_>>().join(" "))),
+            Some("tri") => {
+                let i: Vec<i64> = w.map(|x| x.parse::<i64>().unwrap() + 1).collect();
+                obj.push_str(&format!("f {} {} {}\n", i[0], i[1], i[2]));
+            }
+            Some("maxverts") => {}
+            _ => {
+                rest.push_str(line);
+                rest.push('\n');
+            }
+        }
+    }
+    std::fs::write(dir.join("t.obj"), obj).unwrap();
+    std::fs::write(dir.join("obj.test"), format!("{rest}obj t.obj\n")).unwrap();
+    std::fs::write(dir.join("scene.test"), &text).unwrap();
+    let load = |name: &str| {
+        let path = dir.join(name);
+        time(5, || {
+            let bytes = glint::read_scene_file(&path).unwrap();
+            let l = glint::load(
+                &path.display().to_string(),
+                bytes,
+                BuildOptions::default(),
+                |_, _| {},
+            );
+            assert!(l.scene.is_some());
+        })
+    };
+    let (t_scene, t_obj) = (load("scene.test"), load("obj.test"));
+    println!(
+        "\n== {n} triangles: load (read, parse, build) as the scene format {:.3} s, as an OBJ mesh {:.3} s (OBJ / scene {:.2})",
+        t_scene,
+        t_obj,
+        t_obj / t_scene
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 fn main() {
     // `cargo bench` passes `--bench`; nothing else is taken.
     if let Some(dir) = testscenes() {
@@ -161,6 +209,7 @@ fn main() {
         .ok()
         .map(|s| s.split(',').filter_map(|n| n.trim().parse().ok()).collect())
         .unwrap_or_else(|| vec![100_000, 1_000_000]);
+    obj_against_scene_format(1_000_000);
     for n in sizes {
         let text = glint::generate::terrain(n);
         bench_scene(

@@ -228,3 +228,47 @@ fn checkerboard_cells_follow_the_object() {
         .count();
     assert!(swapped * 10 > reds * 9, "{swapped} of {reds} cells swapped");
 }
+
+/// The spellings scenes in the wild use: `reflection` (and `mirror`) weigh the mirror ray apart
+/// from `specular`; `refraction` with one value is an index of refraction, with three a
+/// transmission colour; `area` is a quad light.
+#[test]
+fn other_dialects_spellings_mean_what_is_documented() {
+    let base = "size 24 16\ncamera 0 0 4 0 0 0 0 1 0 40\nambient 0.2 0.5 0.7\nquad -9 -9 -3 18 0 0 0 18 0\n";
+    let a = film(&format!(
+        "{base}ambient 0 0 0\nspecular 0.5 0.5 0.5\nsphere 0 0 0 1\n"
+    ));
+    let b = film(&format!(
+        "{base}ambient 0 0 0\nreflection 0.5 0.5 0.5\nsphere 0 0 0 1\n"
+    ));
+    let c = film(&format!(
+        "{base}ambient 0 0 0\nmirror 0.5 0.5 0.5\nsphere 0 0 0 1\n"
+    ));
+    assert_eq!(a, b, "without lights, a specular sphere only mirrors");
+    assert_eq!(b, c);
+    let ior = film(&format!(
+        "{base}ambient 0 0 0\ntransparency 1 1 1\nior 1.33\nsphere 0 0 0 1\n"
+    ));
+    let refraction = film(&format!(
+        "{base}ambient 0 0 0\ntransparency 1 1 1\nrefraction 1.33\nsphere 0 0 0 1\n"
+    ));
+    assert_eq!(ior, refraction);
+    let colour = common::diagnostics(
+        "r.test",
+        format!("{base}refraction 0.5 0.5 0.5\nsphere 0 0 0 1\n").as_bytes(),
+    );
+    assert!(
+        colour
+            .0
+            .contains("warning: 'refraction' with three values is read as a transmission colour"),
+        "{}",
+        colour.0
+    );
+    let area = film(&format!(
+        "{base}integrator direct\narea -1 1 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\n"
+    ));
+    let quad = film(&format!(
+        "{base}integrator direct\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\n"
+    ));
+    assert_eq!(area, quad);
+}

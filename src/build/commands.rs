@@ -173,6 +173,13 @@ impl Builder<'_> {
                 self.set_material(|m| m.texture = Some(i));
             }
             K::VertexTex { position, uv } => self.tex_vertices.push((position, uv)),
+            K::Reflection(c) => {
+                if c.min_element() < 0.0 {
+                    self.error_line(loc, "reflection must not be negative");
+                    return;
+                }
+                self.set_material(|m| m.reflection = Some(c));
+            }
             K::TriTex(idx) => {
                 let len = self.tex_vertices.len();
                 let mut v = [0usize; 3];

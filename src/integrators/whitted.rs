@@ -72,7 +72,7 @@ impl Whitted {
             }
             color += lit;
         }
-        if m.specular != Vec3::ZERO && bounce < scene.max_bounces {
+        if m.mirror_weight() != Vec3::ZERO && bounce < scene.max_bounces {
             counters.reflection += 1;
             let r = mirror_ray(&sp, ray);
             let seen = self.trace(
@@ -82,7 +82,7 @@ impl Whitted {
                 bounce + 1,
                 counters,
             );
-            color += self.reflected(m.specular, seen);
+            color += self.reflected(m.mirror_weight(), seen);
         }
         if m.transparency != Vec3::ZERO && bounce < scene.max_bounces {
             color += self.transmitted(scene, m, &sp, ray, bounce, counters);
@@ -187,7 +187,7 @@ impl Whitted {
             let mut shiny = 0u16;
             for i in 0..16 {
                 if let (Some(sp), Some(m)) = (&points[i], material(i)) {
-                    if m.specular != Vec3::ZERO {
+                    if m.mirror_weight() != Vec3::ZERO {
                         counters.reflection += 1;
                         mirror[i] = mirror_ray(sp, &rays[i]);
                         shiny |= 1 << i;
@@ -200,7 +200,7 @@ impl Whitted {
                 let seen = self.shade16(scene, &mirror, &next, shiny, bounce + 1, counters);
                 for i in 0..16 {
                     if let (true, Some(m)) = (shiny >> i & 1 == 1, material(i)) {
-                        color[i] += self.reflected(m.specular, seen[i]);
+                        color[i] += self.reflected(m.mirror_weight(), seen[i]);
                     }
                 }
             }

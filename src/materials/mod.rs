@@ -43,11 +43,20 @@ pub struct Material {
     pub ior: f32,
     /// Weight of the refracted ray under the ray tracer (as `specular` weighs the mirror).
     pub transparency: Vec3,
+    /// The ray tracer's mirror weight when given apart from `specular` (`reflection`).
+    pub reflection: Option<Vec3>,
     /// The texture that multiplies `diffuse` (an index into `Scene::textures`).
     pub texture: Option<u32>,
     /// Set on the surfaces of quad light `i`: they emit its radiance from their front side
     /// only, and reflect nothing.
     pub light: Option<u32>,
+}
+
+impl Material {
+    /// What weighs the ray tracer's mirror ray: `reflection` if given, else `specular`.
+    pub fn mirror_weight(&self) -> Vec3 {
+        self.reflection.unwrap_or(self.specular)
+    }
 }
 
 impl Default for Material {
@@ -64,6 +73,7 @@ impl Default for Material {
             ior: 1.5,
             transparency: Vec3::ZERO,
             texture: None,
+            reflection: None,
             light: None,
         }
     }

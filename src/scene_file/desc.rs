@@ -169,6 +169,9 @@ pub enum CommandKind {
     },
     /// `tritex a b c`: a flat triangle of three `vertextex` entries (0-based).
     TriTex([i64; 3]),
+    /// `reflection r g b` (also `mirror`; material state): the ray tracer's mirror weight, apart
+    /// from `specular`.
+    Reflection(Vec3),
     /// `obj FILE` (also `model FILE`): a Wavefront OBJ mesh, relative to the scene's folder.
     Obj(String),
     /// `lens focaldistance aperture`: a thin-lens camera.
@@ -290,6 +293,7 @@ impl CommandKind {
             K::Texture(_) => "texture",
             K::VertexTex { .. } => "vertextex",
             K::TriTex(_) => "tritex",
+            K::Reflection(_) => "reflection",
         }
     }
 }

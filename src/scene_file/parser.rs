@@ -61,6 +61,8 @@ pub const COMMANDS: &[(&str, &str)] = &[
     ("texture", "filename"),
     ("vertextex", "x y z u v"),
     ("tritex", "v1 v2 v3"),
+    ("refraction", "n"),
+    ("reflection", "r g b"),
 ];
 
 /// The index in `COMMANDS` of a command name (a `match` compiles to a switch on the length
@@ -113,6 +115,9 @@ fn lookup(word: &[u8]) -> Option<usize> {
         b"texture" => 42,
         b"vertextex" => 43,
         b"tritex" => 44,
+        b"refraction" => 45,
+        b"reflection" | b"mirror" => 46,
+        b"area" => 25,
         _ => return None,
     })
 }
@@ -128,10 +133,6 @@ pub const FOREIGN: &[(&str, &str)] = &[
         "importancesampling",
         "UCSD CSE 168's Monte Carlo extensions",
     ),
-    ("refraction", "students' refraction extensions"),
-    ("reflection", "students' reflection extensions"),
-    ("mirror", "students' reflection extensions"),
-    ("area", "students' area-light extensions"),
     ("cylinder", "students' primitive extensions"),
     ("cone", "students' primitive extensions"),
     ("box", "students' primitive extensions"),
@@ -789,6 +790,34 @@ impl<'a> LineParser<'a, '_> {
                 uv: [self.float(), self.float()],
             },
             "tritex" => K::TriTex(self.int3()),
+            "refraction" => {
+                // An index of refraction in most scenes that use it, a transmission colour in
+                // others: one value is the index (as `ior`), three a colour (as
+                // `transparency`, with a warning that says so).
+                let start = self.tokens.clone();
+                let n = start.count();
+                match n {
+                    1 => K::Ior(self.float()),
+                    3 => {
+                        let v = self.vec3();
+                        let span = self.span((0, self.line.len()));
+                        if !self.failed {
+                            self.diags.push(Diagnostic::warning(
+                                span,
+                                "'refraction' with three values is read as a transmission colour (as 'transparency'); with one value it is an index of refraction (as 'ior')",
+                            ));
+                        }
+                        K::Transparency(v)
+                    }
+                    _ => {
+                        let end = self.line.len();
+                        let span = self.span((end, end + 1));
+                        self.error(span, format!("'refraction' takes 1 value (an index of refraction) or 3 (a transmission colour), found {n}"));
+                        return None;
+                    }
+                }
+            }
+            "reflection" => K::Reflection(self.vec3()),
             "lens" => K::Lens {
                 focus: self.float(),
                 aperture: self.float(),
