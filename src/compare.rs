@@ -59,20 +59,99 @@ pub fn compare(a: &RgbImage, b: &RgbImage) -> Result<Comparison, String> {
     })
 }
 
-/// A picture of where two images differ: black where equal, grey for a difference up to
-/// `tolerance` levels, and red (brighter for larger differences) beyond it.
+/// A heat map of where two images differ, per pixel by the largest channel difference (see
+/// `heat`), with a legend strip of `LEGEND_HEIGHT` rows under it.
 pub fn difference_image(a: &RgbImage, b: &RgbImage, tolerance: u8) -> RgbImage {
-    RgbImage::from_fn(a.width(), a.height(), |x, y| {
-        let (p, q) = (a.get_pixel(x, y), b.get_pixel(x, y));
-        let d = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0);
-        if d == 0 {
-            image::Rgb([0, 0, 0])
-        } else if d <= tolerance {
-            image::Rgb([60, 60, 60])
-        } else {
-            image::Rgb([128u8.saturating_add(d / 2).max(128), 0, 0])
+    let (w, h) = (a.width(), a.height());
+    let mut out = RgbImage::new(w, h + LEGEND_HEIGHT);
+    for y in 0..h {
+        for x in 0..w {
+            let (p, q) = (a.get_pixel(x, y), b.get_pixel(x, y));
+            let d = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0);
+            out.put_pixel(x, y, heat(d, tolerance, q));
         }
-    })
+    }
+    draw_legend(&mut out, h, tolerance);
+    out
+}
+
+/// Height of the legend strip under a heat map.
+pub const LEGEND_HEIGHT: u32 = 14;
+
+/// The heat-map colour of a pixel `d` levels off: the reference dimmed where they agree (so the
+/// picture stays recognisable), blue for one or two levels, yellow up to `tolerance`, red
+/// beyond it, brighter the further off.
+pub fn heat(d: u8, tolerance: u8, reference: &image::Rgb<u8>) -> image::Rgb<u8> {
+    match d {
+        0 => {
+            let l =
+                (u16::from(reference[0]) + u16::from(reference[1]) + u16::from(reference[2])) / 12;
+            image::Rgb([l as u8; 3])
+        }
+        1..=2 => image::Rgb([40, 90, 230]),
+        _ if d <= tolerance => image::Rgb([235, 200, 40]),
+        _ => image::Rgb([200u8.saturating_add(d / 5), 20, 20]),
+    }
+}
+
+/// Four swatches with their labels ("0", "1-2", "3-8", ">8" for tolerance 8) along the bottom.
+fn draw_legend(img: &mut RgbImage, top: u32, tolerance: u8) {
+    let labels = [
+        ("0".to_string(), 0u8),
+        ("1-2".to_string(), 1),
+        (format!("3-{tolerance}"), 3.min(tolerance.max(3))),
+        (format!(">{tolerance}"), tolerance.saturating_add(1)),
+    ];
+    let grey = image::Rgb([128, 128, 128]);
+    let mut x = 2u32;
+    for (label, d) in labels {
+        let c = heat(d, tolerance, &grey);
+        for yy in top + 3..top + 11 {
+            for xx in x..x + 8 {
+                if xx < img.width() && yy < img.height() {
+                    img.put_pixel(xx, yy, c);
+                }
+            }
+        }
+        x += 10;
+        for ch in label.chars() {
+            draw_glyph(img, x, top + 4, ch);
+            x += 4;
+        }
+        x += 6;
+    }
+}
+
+/// A 3x5 glyph of the legend's characters, white.
+fn draw_glyph(img: &mut RgbImage, x: u32, y: u32, ch: char) {
+    const GLYPHS: [(char, [u8; 5]); 13] = [
+        ('0', [7, 5, 5, 5, 7]),
+        ('1', [2, 6, 2, 2, 7]),
+        ('2', [7, 1, 7, 4, 7]),
+        ('3', [7, 1, 7, 1, 7]),
+        ('4', [5, 5, 7, 1, 1]),
+        ('5', [7, 4, 7, 1, 7]),
+        ('6', [7, 4, 7, 5, 7]),
+        ('7', [7, 1, 1, 1, 1]),
+        ('8', [7, 5, 7, 5, 7]),
+        ('9', [7, 5, 7, 1, 7]),
+        ('-', [0, 0, 7, 0, 0]),
+        ('>', [4, 2, 1, 2, 4]),
+        (' ', [0, 0, 0, 0, 0]),
+    ];
+    let Some((_, rows)) = GLYPHS.iter().find(|(c, _)| *c == ch) else {
+        return;
+    };
+    for (r, bits) in rows.iter().enumerate() {
+        for col in 0..3 {
+            if bits >> (2 - col) & 1 == 1 {
+                let (px, py) = (x + col, y + r as u32);
+                if px < img.width() && py < img.height() {
+                    img.put_pixel(px, py, image::Rgb([255, 255, 255]));
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

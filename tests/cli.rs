@@ -209,8 +209,17 @@ fn compare_subcommand_reports_grader_figures() {
     );
     assert!(out.contains("failed"), "{out}");
     let d = image::open(dir.join("d.png")).unwrap().to_rgb8();
-    assert_eq!(d.get_pixel(0, 0).0, [60, 60, 60], "within 8 levels: grey");
-    assert_eq!(d.get_pixel(1, 0)[0], 132, "beyond 8 levels: red");
+    assert_eq!(
+        d.height(),
+        1 + glint::compare::LEGEND_HEIGHT,
+        "with a legend strip"
+    );
+    assert_eq!(
+        d.get_pixel(0, 0).0,
+        [235, 200, 40],
+        "within 8 levels: yellow"
+    );
+    assert_eq!(d.get_pixel(1, 0).0, [201, 20, 20], "beyond 8 levels: red");
     let o = run_in(&dir, &["compare", "a.png", "a.png"]);
     assert_eq!(o.status.code(), Some(0), "identical images meet the bar");
     let o = run_in(&dir, &["compare", "a.png", "missing.png"]);
