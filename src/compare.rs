@@ -99,7 +99,7 @@ fn draw_legend(img: &mut RgbImage, top: u32, tolerance: u8) {
     let labels = [
         ("0".to_string(), 0u8),
         ("1-2".to_string(), 1),
-        (format!("3-{tolerance}"), 3.min(tolerance.max(3))),
+        (format!("3-{tolerance}"), 3),
         (format!(">{tolerance}"), tolerance.saturating_add(1)),
     ];
     let grey = image::Rgb([128, 128, 128]);
