@@ -33,5 +33,6 @@ fn main() -> ExitCode {
         Command::Check(args) => cli::render::check(args),
         Command::Compare(args) => cli::compare::run(args),
         Command::Merge(args) => cli::render::merge(args),
+        Command::Site(args) => cli::site::site(args),
     }
 }

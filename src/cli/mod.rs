@@ -4,6 +4,7 @@
 pub mod compare;
 pub mod console;
 pub mod render;
+pub mod site;
 
 use clap::{Args, Parser, Subcommand};
 use glint::accel::packet16::Kernel;
@@ -37,6 +38,9 @@ pub enum Command {
     /// Put partial renders (`--crop`, `--samples`, written as .gpart) together into one image,
     /// exactly the image one process would have rendered.
     Merge(MergeArgs),
+    /// Write the write-up website: every scene of `scenes/` and the official course scenes,
+    /// rendered, with the course's references, heat maps, figures, timings and downloads.
+    Site(site::SiteArgs),
 }
 
 /// `merge`'s arguments.
@@ -177,6 +181,7 @@ pub fn with_default_command(mut args: Vec<OsString>) -> Vec<OsString> {
         "check",
         "compare",
         "merge",
+        "site",
         "help",
         "-h",
         "--help",
