@@ -27,6 +27,7 @@ pub mod materials;
 pub mod math;
 pub mod output;
 pub mod partial;
+pub mod preview;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -34,5 +34,6 @@ fn main() -> ExitCode {
         Command::Compare(args) => cli::compare::run(args),
         Command::Merge(args) => cli::render::merge(args),
         Command::Site(args) => cli::site::site(args),
+        Command::View(args) => cli::view::view(args),
     }
 }

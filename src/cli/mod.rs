@@ -5,6 +5,7 @@ pub mod compare;
 pub mod console;
 pub mod render;
 pub mod site;
+pub mod view;
 
 use clap::{Args, Parser, Subcommand};
 use glint::accel::packet16::Kernel;
@@ -41,6 +42,9 @@ pub enum Command {
     /// Write the write-up website: every scene of `scenes/` and the official course scenes,
     /// rendered, with the course's references, heat maps, figures, timings and downloads.
     Site(site::SiteArgs),
+    /// A live preview window: the image refines as it renders; orbit, pan and zoom with the
+    /// mouse; S saves, C prints the camera line, L low resolution, I the integrator, Q closes.
+    View(view::ViewArgs),
 }
 
 /// `merge`'s arguments.
@@ -182,6 +186,7 @@ pub fn with_default_command(mut args: Vec<OsString>) -> Vec<OsString> {
         "compare",
         "merge",
         "site",
+        "view",
         "help",
         "-h",
         "--help",

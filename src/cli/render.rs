@@ -52,8 +52,8 @@ fn secs(d: Duration) -> f64 {
 }
 
 /// A loaded scene with what the summary and `--stats` want to know.
-struct Loaded {
-    scene: Scene,
+pub(crate) struct Loaded {
+    pub(crate) scene: Scene,
     file_name: String,
     bytes: usize,
     skipped: usize,
@@ -62,7 +62,7 @@ struct Loaded {
 
 /// Reads, parses and builds, printing every diagnostic; `Err` with the exit status when the
 /// scene cannot be rendered.
-fn load(
+pub(crate) fn load(
     args: &SceneArgs,
     kernel: Option<glint::accel::packet16::Kernel>,
     verbose: bool,

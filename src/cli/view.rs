@@ -1,0 +1,359 @@
+//! `glint view SCENE`: a live preview window. The image refines while it renders (coarse
+//! frames, then the full image, then more samples a pixel for the Monte Carlo integrators),
+//! with the samples a pixel, rays a second and the time left in the title.
+//!
+//! Mouse: left drag orbits about the point looked at, right drag pans, the wheel zooms; while
+//! the camera moves only coarse frames are rendered, and the view refines once it is still.
+//! Keys: `S` saves the current image (the scene's `output`, or SCENE.png), `C` prints the
+//! `camera` line of the current view, `L` toggles the low-resolution mode, `I` cycles the
+//! integrator, `R` returns to the scene's camera, `Q` or Escape closes. The scene is reloaded
+//! when its file changes; a scene with errors prints them and the last good image stays.
+//!
+//! The rendering runs on a worker thread that owns the scene; the window's thread only draws
+//! frames and turns input into views. The logic is in `glint::preview`, tested without a window.
+
+use super::console::{errln, outln};
+use super::render::load;
+use super::SceneArgs;
+use glint::preview::{next_integrator, title, to_window, Frame, Refiner, View};
+use glint::Scene;
+use minifb::{Key, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::time::{Duration, Instant, SystemTime};
+
+/// `view`'s arguments.
+#[derive(clap::Args, Debug)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Worker threads for rendering (default: all cores but one, so the window stays smooth).
+    #[arg(short, long)]
+    pub threads: Option<std::num::NonZeroUsize>,
+}
+
+/// What the window asks of the worker.
+enum Job {
+    /// Render this view (coarse only when `low_res`).
+    View(View, bool),
+    /// A new scene (reloaded from disk), from its own camera.
+    Scene(Box<Scene>, bool),
+    /// Render with another integrator.
+    Integrator(glint::settings::IntegratorKind, bool),
+    /// Stop.
+    Quit,
+}
+
+/// What the worker sends back: a frame and the seconds its stage took.
+struct Shown {
+    frame: Frame,
+    seconds: f64,
+    target_spp: u32,
+    stage_eta: Option<f64>,
+}
+
+fn worker(
+    mut scene: Scene,
+    threads: usize,
+    jobs: mpsc::Receiver<Job>,
+    frames: mpsc::Sender<Shown>,
+    cancel: Arc<AtomicBool>,
+) {
+    let mut refiner = Refiner::new(&scene, false);
+    let started = Instant::now();
+    let mut view_started = started;
+    loop {
+        // Take every waiting job (the newest view wins); wait for one when there is nothing to do.
+        let mut next = if refiner.done() {
+            match jobs.recv() {
+                Ok(j) => Some(j),
+                Err(_) => return,
+            }
+        } else {
+            None
+        };
+        loop {
+            if let Some(job) = next.take() {
+                match job {
+                    Job::Quit => return,
+                    Job::View(v, low) => {
+                        scene.camera = v.camera;
+                        refiner = Refiner::new(&scene, low);
+                    }
+                    Job::Scene(s, low) => {
+                        scene = *s;
+                        refiner = Refiner::new(&scene, low);
+                    }
+                    Job::Integrator(k, low) => {
+                        scene.settings.integrator = k;
+                        refiner = Refiner::new(&scene, low);
+                    }
+                }
+                view_started = Instant::now();
+            }
+            match jobs.try_recv() {
+                Ok(j) => next = Some(j),
+                Err(mpsc::TryRecvError::Empty) => break,
+                Err(mpsc::TryRecvError::Disconnected) => return,
+            }
+        }
+        cancel.store(false, Ordering::SeqCst);
+        let t = Instant::now();
+        let Some(result) = refiner.step(&scene, threads, Some(&cancel)) else {
+            continue;
+        };
+        match result {
+            Ok(frame) if !frame.interrupted => {
+                let seconds = t.elapsed().as_secs_f64();
+                // Passes double, so what is left takes about as long as what was done.
+                let stage_eta =
+                    (!frame.last && frame.spp > 1).then(|| view_started.elapsed().as_secs_f64());
+                let shown = Shown {
+                    frame,
+                    seconds,
+                    target_spp: scene.settings.spp.max(1),
+                    stage_eta,
+                };
+                if frames.send(shown).is_err() {
+                    return;
+                }
+            }
+            Ok(_) => {}
+            Err(e) => {
+                errln!("glint: error: {e}");
+                return;
+            }
+        }
+    }
+}
+
+fn modified(path: &std::path::Path) -> Option<SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+/// Runs the preview; exits 2 when no window can be opened.
+pub fn view(args: &ViewArgs) -> ExitCode {
+    let threads = args.threads.map_or_else(
+        || {
+            std::thread::available_parallelism()
+                .map_or(1, |n| n.get().saturating_sub(1))
+                .max(1)
+        },
+        |n| n.get(),
+    );
+    let l = match load(&args.scene, None, false) {
+        Ok(l) => l,
+        Err(code) => return code,
+    };
+    let scene = l.scene;
+    let path = args.scene.scene.clone();
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let out_path = match &scene.output {
+        Some(o) => PathBuf::from(o),
+        None => PathBuf::from(format!(
+            "{}.png",
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "glint".into())
+        )),
+    };
+    // The window: the image's size, shrunk to fit a laptop screen or grown by a whole factor
+    // to at least 480 pixels on its longer side (a tiny image is shown in big pixels).
+    let (w, h) = (scene.width as usize, scene.height as usize);
+    let shrink = (w.div_ceil(1600)).max(h.div_ceil(1000)).max(1);
+    let grow = if shrink == 1 {
+        (480 / w.max(h)).max(1)
+    } else {
+        1
+    };
+    let (ww, wh) = ((w * grow / shrink).max(1), (h * grow / shrink).max(1));
+    let options = WindowOptions {
+        resize: true,
+        ..WindowOptions::default()
+    };
+    let mut window = match std::panic::catch_unwind(|| {
+        Window::new(&format!("glint: {name}"), ww, wh, options)
+    }) {
+        Ok(Ok(win)) => win,
+        Ok(Err(e)) => {
+            errln!("glint: error: cannot open a window ({e}); is there a display? (DISPLAY or WAYLAND_DISPLAY). `glint render` needs none");
+            return ExitCode::from(2);
+        }
+        Err(_) => {
+            errln!("glint: error: cannot open a window: there is no display. `glint render` needs none");
+            return ExitCode::from(2);
+        }
+    };
+    window.set_target_fps(60);
+
+    let home = View::new(scene.camera, scene.camera.focus.max(1.0));
+    let home = guess_target(&scene, home);
+    let mut view = home;
+    let mut integrator = scene.settings.integrator;
+    let mut low_res = false;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let (job_tx, job_rx) = mpsc::channel::<Job>();
+    let (frame_tx, frame_rx) = mpsc::channel::<Shown>();
+    let worker_cancel = cancel.clone();
+    let handle =
+        std::thread::spawn(move || worker(scene, threads, job_rx, frame_tx, worker_cancel));
+    let send = |job: Job| {
+        cancel.store(true, Ordering::SeqCst);
+        let _ = job_tx.send(job);
+    };
+
+    let mut buffer = vec![0u32; ww * wh];
+    let mut current: Option<Frame> = None;
+    let mut last_drag: Option<(f32, f32, MouseButton)> = None;
+    let mut moved = false;
+    let mut stamp = modified(&path);
+    let mut last_poll = Instant::now();
+    let mut size = (ww, wh);
+    while window.is_open() && !window.is_key_down(Key::Escape) && !window.is_key_down(Key::Q) {
+        // Frames from the worker: the newest is shown.
+        let mut fresh = false;
+        while let Ok(shown) = frame_rx.try_recv() {
+            window.set_title(&title(
+                &name,
+                &shown.frame,
+                shown.target_spp,
+                shown.seconds,
+                shown.stage_eta,
+            ));
+            if shown.frame.last {
+                outln!(
+                    "view complete: {}x{}, {} samples a pixel",
+                    shown.frame.film.width,
+                    shown.frame.film.height,
+                    shown.frame.spp
+                );
+            }
+            current = Some(shown.frame);
+            fresh = true;
+        }
+        let now_size = window.get_size();
+        if now_size != size && now_size.0 > 0 && now_size.1 > 0 {
+            size = now_size;
+            fresh = true;
+        }
+        if fresh {
+            if let Some(f) = &current {
+                buffer = to_window(&f.film, size.0, size.1);
+            }
+        }
+        if window.update_with_buffer(&buffer, size.0, size.1).is_err() {
+            break;
+        }
+
+        // The mouse moves the camera; coarse frames while it moves.
+        let pos = window.get_mouse_pos(MouseMode::Pass);
+        let button = if window.get_mouse_down(MouseButton::Left) {
+            Some(MouseButton::Left)
+        } else if window.get_mouse_down(MouseButton::Right) {
+            Some(MouseButton::Right)
+        } else {
+            None
+        };
+        match (pos, button, last_drag) {
+            (Some((x, y)), Some(b), Some((px, py, pb))) if b == pb => {
+                let (dx, dy) = ((x - px) / size.0 as f32, (y - py) / size.1 as f32);
+                if dx != 0.0 || dy != 0.0 {
+                    view = if b == MouseButton::Left {
+                        view.orbit(dx * std::f32::consts::PI, dy * std::f32::consts::PI)
+                    } else {
+                        view.pan(-dx, dy)
+                    };
+                    send(Job::View(view, true));
+                    moved = true;
+                }
+                last_drag = Some((x, y, b));
+            }
+            (Some((x, y)), Some(b), _) => last_drag = Some((x, y, b)),
+            _ => {
+                last_drag = None;
+                if moved {
+                    moved = false;
+                    send(Job::View(view, low_res));
+                }
+            }
+        }
+        if let Some((_, wheel)) = window.get_scroll_wheel() {
+            if wheel != 0.0 {
+                view = view.zoom((wheel * 0.05).clamp(-0.5, 0.5));
+                send(Job::View(view, true));
+                moved = true;
+            }
+        }
+
+        // Keys.
+        for key in window.get_keys_pressed(KeyRepeat::No) {
+            match key {
+                Key::S => {
+                    if let Some(f) = &current {
+                        match glint::output::write_image(&f.film, &out_path) {
+                            Ok(()) => outln!("saved {}", out_path.display()),
+                            Err(e) => errln!("glint: error: {e}"),
+                        }
+                    }
+                }
+                Key::C => outln!("{}", view.camera_line()),
+                Key::L => {
+                    low_res = !low_res;
+                    send(Job::View(view, low_res));
+                }
+                Key::I => {
+                    integrator = next_integrator(integrator);
+                    outln!("integrator: {}", integrator.name());
+                    send(Job::Integrator(integrator, low_res));
+                }
+                Key::R => {
+                    view = home;
+                    send(Job::View(view, low_res));
+                }
+                _ => {}
+            }
+        }
+
+        // Reload when the file changes.
+        if last_poll.elapsed() > Duration::from_millis(500) {
+            last_poll = Instant::now();
+            let m = modified(&path);
+            if m != stamp {
+                stamp = m;
+                if let Ok(l) = load(&args.scene, None, false) {
+                    outln!("reloaded {}", path.display());
+                    let s = l.scene;
+                    view = guess_target(&s, View::new(s.camera, s.camera.focus.max(1.0)));
+                    integrator = s.settings.integrator;
+                    send(Job::Scene(Box::new(s), low_res));
+                } else {
+                    errln!("glint: keeping the last good image");
+                }
+            }
+        }
+    }
+    send(Job::Quit);
+    drop(job_tx);
+    let _ = handle.join();
+    ExitCode::SUCCESS
+}
+
+/// The point to orbit about: what the centre pixel sees, else the camera's own distance.
+fn guess_target(scene: &Scene, view: View) -> View {
+    let ray = scene.camera.ray(
+        scene.width as f32 / 2.0,
+        scene.height as f32 / 2.0,
+        scene.width,
+        scene.height,
+    );
+    match scene.closest_hit(&ray, glint::math::Interval::POSITIVE) {
+        // The ray's direction is a unit vector, so t is the distance.
+        Some(hit) if hit.t.is_finite() && hit.t > 0.0 => View::new(scene.camera, hit.t),
+        _ => view,
+    }
+}

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Runs `glint view SCENE` in a virtual X display (called through `xvfb-run -a` by
+# tests/view.rs): waits for the first complete frame, takes a screenshot of the window with
+# xwd, closes the window with the Escape key and prints glint's exit status.
+# Usage: view_under_xvfb.sh GLINT SCENE SHOT.xwd LOG
+set -u
+glint=$1 scene=$2 shot=$3 log=$4
+"$glint" view "$scene" >"$log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+    grep -q "view complete" "$log" && break
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.1
+done
+if ! grep -q "view complete" "$log"; then
+    echo "no complete frame"; cat "$log"; kill "$pid" 2>/dev/null; exit 1
+fi
+wid=$(xdotool search --name '^glint: ' | head -1)
+[ -n "$wid" ] || { echo "no window"; kill "$pid"; exit 1; }
+xwd -id "$wid" -silent >"$shot"
+# Focus the window (there is no window manager), then C prints the camera line and Escape closes.
+xdotool windowfocus "$wid" 2>/dev/null
+# Held for a moment: the window reads the keyboard once a frame.
+press() { xdotool keydown --window "$wid" "$1"; sleep 0.3; xdotool keyup --window "$wid" "$1" 2>/dev/null; }
+press c
+for _ in $(seq 1 50); do grep -q "^camera " "$log" && break; sleep 0.1; done
+press Escape
+for _ in $(seq 1 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$pid" 2>/dev/null; then echo "still open after Escape"; kill "$pid"; exit 1; fi
+wait "$pid"
+echo "exit $?"
