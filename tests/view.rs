@@ -1,7 +1,8 @@
 //! The live preview (`glint view`): its logic headless (the stages a view refines in end in
 //! exactly the file render; the camera moves; the camera line reads back as the same camera),
 //! and the window itself under Xvfb: it opens, shows the scene pixel for pixel as the file
-//! render, prints the camera line on `C`, and closes on Escape with status 0. The window test is
+//! render, prints the camera line on `C`, keeps its image through an edit with an error and
+//! reloads after a good one, and closes on Escape with status 0. The window test is
 //! skipped loudly without Xvfb, xdotool and xwd, and required where the course scenes are
 //! (`.ci/run` installs them).
 
@@ -210,13 +211,16 @@ fn the_window_shows_the_scene_and_closes_on_escape() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = common::scratch("view");
     let (shot, log) = (dir.join("window.xwd"), dir.join("view.log"));
+    // A copy, which the script edits to check reloading.
+    let copy = dir.join("cornell-small.test");
+    std::fs::copy(root.join("scenes/cornell-small.test"), &copy).unwrap();
     let o = Command::new("timeout")
         .arg("120")
         .arg("xvfb-run")
         .args(["-a", "-s", "-screen 0 1024x768x24"])
         .arg(root.join("tests/scripts/view_under_xvfb.sh"))
         .arg(env!("CARGO_BIN_EXE_glint"))
-        .arg(root.join("scenes/cornell-small.test"))
+        .arg(&copy)
         .arg(&shot)
         .arg(&log)
         .output()
@@ -229,6 +233,15 @@ fn the_window_shows_the_scene_and_closes_on_escape() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(printed.contains("view complete: 48x32, 8 samples a pixel"));
+    // The broken edit was reported with its line and the image kept; the good one reloaded.
+    assert!(
+        printed.contains("keeping the last good image") && printed.contains(":16:"),
+        "{printed}"
+    );
+    assert!(
+        printed.lines().any(|l| l.starts_with("reloaded ")),
+        "{printed}"
+    );
     assert!(
         printed.lines().any(|l| l.starts_with("camera 0 1 3 ")),
         "{printed}"

@@ -24,6 +24,15 @@ xdotool windowfocus "$wid" 2>/dev/null
 press() { xdotool keydown --window "$wid" "$1"; sleep 0.3; xdotool keyup --window "$wid" "$1" 2>/dev/null; }
 press c
 for _ in $(seq 1 50); do grep -q "^camera " "$log" && break; sleep 0.1; done
+# An edit with an error keeps the last image; a good edit reloads.
+cp "$scene" "$scene.orig"
+sleep 1.1  # a new modification time, even on coarse clocks
+echo "sphere 0 0.5" >>"$scene"
+for _ in $(seq 1 50); do grep -q "keeping the last good image" "$log" && break; sleep 0.1; done
+sleep 1.1
+cp "$scene.orig" "$scene"
+echo "sphere 0 0.3 0 0.2" >>"$scene"
+for _ in $(seq 1 50); do grep -q "^reloaded " "$log" && break; sleep 0.1; done
 press Escape
 for _ in $(seq 1 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
 if kill -0 "$pid" 2>/dev/null; then echo "still open after Escape"; kill "$pid"; exit 1; fi
