@@ -273,6 +273,7 @@ pub fn render_str(text: &str) -> Result<film::Film, String> {
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     let out = render::render_scene(&scene, integrators::Whitted::default(), &opts)
         .map_err(|e| Diagnostic::file_error(e.to_string()).message)?;
@@ -305,6 +306,7 @@ pub fn exercise(data: &[u8]) -> bool {
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     let mut first: Option<Vec<math::Vec3>> = None;
     for kernel in accel::packet16::Kernel::available() {

@@ -12,8 +12,8 @@ use crate::camera::Camera;
 use crate::film::Film;
 use crate::integrators::{for_scene, RayCounters, Whitted};
 use crate::math::Vec3;
-use crate::render::SampleRange;
 use crate::render::{render_samples, render_scene, Accumulator, RenderError, RenderOptions};
+use crate::render::{BandFn, SampleRange};
 use crate::scene::Scene;
 use crate::settings::IntegratorKind;
 use std::sync::atomic::AtomicBool;
@@ -105,17 +105,19 @@ impl Refiner {
     }
 
     /// Renders the next stage and returns the frame it gives (`None` when every stage is done).
-    /// A stage stopped by `cancel` is not counted as done.
+    /// A stage stopped by `cancel` is not counted as done. The ray tracer's full-size stage
+    /// hands each band of rows to `bands` as it finishes, so a window can show tiles landing.
     pub fn step(
         &mut self,
         scene: &Scene,
         threads: usize,
         cancel: Option<&AtomicBool>,
+        bands: Option<BandFn>,
     ) -> Option<Result<Frame, RenderError>> {
         let stage = *self.stages.get(self.next)?;
         let last = self.next + 1 == self.stages.len();
         Some(
-            self.render_stage(scene, stage, threads, cancel)
+            self.render_stage(scene, stage, threads, cancel, bands)
                 .map(|mut f| {
                     if !f.interrupted {
                         self.next += 1;
@@ -132,6 +134,7 @@ impl Refiner {
         stage: Stage,
         threads: usize,
         cancel: Option<&AtomicBool>,
+        bands: Option<BandFn>,
     ) -> Result<Frame, RenderError> {
         let mut opts = RenderOptions {
             width: scene.width,
@@ -140,12 +143,14 @@ impl Refiner {
             progress: false,
             cancel,
             report: None,
+            bands: None,
         };
         match stage {
             Stage::Coarse(n) => {
                 opts.width = (scene.width / n).max(1);
                 opts.height = (scene.height / n).max(1);
                 let out = if n == 1 {
+                    opts.bands = bands;
                     render_scene(scene, Whitted::default(), &opts)?
                 } else {
                     // One sample a pixel, through the pixel's centre where the integrator is

@@ -19,6 +19,10 @@ pub const TILE: u32 = 16;
 /// worker thread, in any order).
 pub type ProgressFn<'a> = &'a (dyn Fn(u64, u64) + Sync);
 
+/// Called as each band of `TILE` rows of the ray tracer's image is finished, with its first row
+/// and its pixels (from any worker thread, in any order): the preview shows tiles as they land.
+pub type BandFn<'a> = &'a (dyn Fn(u32, &[Vec3]) + Sync);
+
 /// What to render and how.
 #[derive(Clone, Copy)]
 pub struct RenderOptions<'a> {
@@ -34,6 +38,8 @@ pub struct RenderOptions<'a> {
     pub cancel: Option<&'a AtomicBool>,
     /// Told of progress as bands finish (the command line's `--verbose` prints it).
     pub report: Option<ProgressFn<'a>>,
+    /// Given each finished band of rows (`render` only; the sampled loop ignores it).
+    pub bands: Option<BandFn<'a>>,
 }
 
 /// What a render gives back.
@@ -151,6 +157,9 @@ fn render_in_pool(
                 }
             }
             bar.inc(1);
+            if let Some(band) = opts.bands {
+                band(y0, pixels);
+            }
             if let Some(report) = opts.report {
                 let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
                 report(done, count);

@@ -58,6 +58,7 @@ fn render_mean(text: &str, spp: u32, seed: u64) -> (f64, f64) {
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     let out = render_samples(
         &scene,

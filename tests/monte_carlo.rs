@@ -34,6 +34,7 @@ fn render(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     let range = SampleRange::all(spp, seed);
     render_samples(scene, integrator.as_ref(), &opts, range)
@@ -382,6 +383,7 @@ fn sampled_renders_are_the_same_bytes_on_any_thread_count_and_the_seed_only_move
             progress: false,
             cancel: None,
             report: None,
+            bands: None,
         };
         let range = SampleRange::all(4, seed);
         render_samples(&scene, integrator.as_ref(), &opts, range)

@@ -501,6 +501,7 @@ fn every_kernel_renders_the_same_image() {
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     let kernels = kernels();
     let images: Vec<Vec<u32>> = kernels

@@ -28,6 +28,7 @@ fn file_render(scene: &glint::Scene) -> Vec<u8> {
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     render_scene(scene, Whitted::default(), &opts)
         .unwrap()
@@ -38,7 +39,7 @@ fn file_render(scene: &glint::Scene) -> Vec<u8> {
 fn refine(scene: &glint::Scene) -> Vec<glint::preview::Frame> {
     let mut r = Refiner::new(scene, false);
     let mut frames = Vec::new();
-    while let Some(f) = r.step(scene, 2, None) {
+    while let Some(f) = r.step(scene, 2, None, None) {
         frames.push(f.unwrap());
     }
     frames
@@ -281,4 +282,27 @@ fn without_a_display_it_says_so_and_exits_with_a_usage_error() {
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn the_ray_tracers_full_stage_hands_over_every_band_of_tiles_once() {
+    let scene = common::scene(WHITTED);
+    let got = std::sync::Mutex::new(Vec::new());
+    let collect = |y0: u32, px: &[Vec3]| got.lock().unwrap().push((y0, px.to_vec()));
+    let mut r = Refiner::new(&scene, false);
+    let mut last = None;
+    while let Some(f) = r.step(&scene, 2, None, Some(&collect)) {
+        last = Some(f.unwrap());
+    }
+    let last = last.unwrap();
+    let mut bands = got.into_inner().unwrap();
+    bands.sort_by_key(|b| b.0);
+    // Only the full-size stage reports bands: rows 0-15 and 16-29 of the 40x30 image.
+    let starts: Vec<u32> = bands.iter().map(|b| b.0).collect();
+    assert_eq!(starts, [0, 16]);
+    let joined: Vec<Vec3> = bands.into_iter().flat_map(|b| b.1).collect();
+    assert_eq!(
+        joined, last.film.pixels,
+        "the bands make up the final frame"
+    );
 }

@@ -219,6 +219,7 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
         progress: !args.scene.quiet && console::progress_bar(),
         cancel: Some(&INTERRUPTED),
         report: args.verbose.then_some(&tell as _),
+        bands: None,
     };
     if args.verbose {
         errln!(

@@ -71,6 +71,7 @@ fn render_one(
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     let t = Instant::now();
     let out = render_scene(&scene, Whitted::default(), &opts).map_err(|e| e.to_string())?;

@@ -1,6 +1,6 @@
 //! `glint view SCENE`: a live preview window. The image refines while it renders (coarse
-//! frames, then the full image, then more samples a pixel for the Monte Carlo integrators),
-//! with the samples a pixel, rays a second and the time left in the title.
+//! frames, then the ray tracer's tiles as they finish, or more samples a pixel for the Monte
+//! Carlo integrators), with the samples a pixel, rays a second and the time left in the title.
 //!
 //! Mouse: left drag orbits about the point looked at, right drag pans, the wheel zooms; while
 //! the camera moves only coarse frames are rendered, and the view refines once it is still.
@@ -15,6 +15,7 @@
 use super::console::{errln, outln};
 use super::render::load;
 use super::SceneArgs;
+use glint::film::Film;
 use glint::preview::{next_integrator, title, to_window, Frame, Refiner, View};
 use glint::Scene;
 use minifb::{Key, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
@@ -46,7 +47,16 @@ enum Job {
     Quit,
 }
 
-/// What the worker sends back: a frame and the seconds its stage took.
+/// What the worker sends back, in order: finished bands of rows of the ray tracer's full-size
+/// stage, and whole frames.
+enum Update {
+    /// The first row of a band and its pixels (the image's full width).
+    Band(u32, Vec<glint::math::Vec3>),
+    /// A stage's frame.
+    Frame(Shown),
+}
+
+/// A frame and the seconds its stage took.
 struct Shown {
     frame: Frame,
     seconds: f64,
@@ -58,7 +68,7 @@ fn worker(
     mut scene: Scene,
     threads: usize,
     jobs: mpsc::Receiver<Job>,
-    frames: mpsc::Sender<Shown>,
+    frames: mpsc::Sender<Update>,
     cancel: Arc<AtomicBool>,
 ) {
     let mut refiner = Refiner::new(&scene, false);
@@ -101,7 +111,11 @@ fn worker(
         }
         cancel.store(false, Ordering::SeqCst);
         let t = Instant::now();
-        let Some(result) = refiner.step(&scene, threads, Some(&cancel)) else {
+        let band_tx = frames.clone();
+        let band = move |y0: u32, px: &[glint::math::Vec3]| {
+            let _ = band_tx.send(Update::Band(y0, px.to_vec()));
+        };
+        let Some(result) = refiner.step(&scene, threads, Some(&cancel), Some(&band)) else {
             continue;
         };
         match result {
@@ -116,7 +130,7 @@ fn worker(
                     target_spp: scene.settings.spp.max(1),
                     stage_eta,
                 };
-                if frames.send(shown).is_err() {
+                if frames.send(Update::Frame(shown)).is_err() {
                     return;
                 }
             }
@@ -198,7 +212,7 @@ pub fn view(args: &ViewArgs) -> ExitCode {
     let mut low_res = false;
     let cancel = Arc::new(AtomicBool::new(false));
     let (job_tx, job_rx) = mpsc::channel::<Job>();
-    let (frame_tx, frame_rx) = mpsc::channel::<Shown>();
+    let (frame_tx, frame_rx) = mpsc::channel::<Update>();
     let worker_cancel = cancel.clone();
     let handle =
         std::thread::spawn(move || worker(scene, threads, job_rx, frame_tx, worker_cancel));
@@ -209,6 +223,10 @@ pub fn view(args: &ViewArgs) -> ExitCode {
 
     let mut buffer = vec![0u32; ww * wh];
     let mut current: Option<Frame> = None;
+    let mut tiles: Option<Film> = None;
+    let mut band_clock: Option<Instant> = None;
+    let mut rows_done = 0usize;
+    let full = (w as u32, h as u32);
     let mut last_drag: Option<(f32, f32, MouseButton)> = None;
     let mut moved = false;
     let mut stamp = modified(&path);
@@ -217,7 +235,33 @@ pub fn view(args: &ViewArgs) -> ExitCode {
     while window.is_open() && !window.is_key_down(Key::Escape) && !window.is_key_down(Key::Q) {
         // Frames from the worker: the newest is shown.
         let mut fresh = false;
-        while let Ok(shown) = frame_rx.try_recv() {
+        while let Ok(update) = frame_rx.try_recv() {
+            let shown = match update {
+                Update::Frame(shown) => shown,
+                Update::Band(y0, pixels) => {
+                    // Tiles land on the coarse frame, scaled up to the full size.
+                    let tiles = tiles.get_or_insert_with(|| upscaled(current.as_ref(), full));
+                    let start = (y0 as usize * full.0 as usize).min(tiles.pixels.len());
+                    let end = (start + pixels.len()).min(tiles.pixels.len());
+                    tiles.pixels[start..end].copy_from_slice(&pixels[..end - start]);
+                    fresh = true;
+                    // Progress of the tiles, and the time left at their pace so far.
+                    let since = *band_clock.get_or_insert_with(Instant::now);
+                    rows_done += pixels.len() / full.0.max(1) as usize;
+                    let frac = rows_done as f64 / f64::from(full.1.max(1));
+                    let eta = since.elapsed().as_secs_f64() * (1.0 - frac) / frac.max(1e-9);
+                    window.set_title(&format!(
+                        "glint: {name} · {}x{} · tiles {:.0}% · ETA {eta:.1} s",
+                        full.0,
+                        full.1,
+                        100.0 * frac
+                    ));
+                    continue;
+                }
+            };
+            tiles = None;
+            band_clock = None;
+            rows_done = 0;
             window.set_title(&title(
                 &name,
                 &shown.frame,
@@ -242,7 +286,9 @@ pub fn view(args: &ViewArgs) -> ExitCode {
             fresh = true;
         }
         if fresh {
-            if let Some(f) = &current {
+            if let Some(t) = &tiles {
+                buffer = to_window(t, size.0, size.1);
+            } else if let Some(f) = &current {
                 buffer = to_window(&f.film, size.0, size.1);
             }
         }
@@ -356,4 +402,20 @@ fn guess_target(scene: &Scene, view: View) -> View {
         Some(hit) if hit.t.is_finite() && hit.t > 0.0 => View::new(scene.camera, hit.t),
         _ => view,
     }
+}
+
+/// A full-size film showing `frame` (a coarse one scaled up by nearest pixel), black without one.
+fn upscaled(frame: Option<&Frame>, (w, h): (u32, u32)) -> Film {
+    let mut film = Film::new(w, h);
+    if let Some(f) = frame {
+        let (fw, fh) = (f.film.width.max(1), f.film.height.max(1));
+        film.gamma = f.film.gamma;
+        for y in 0..h {
+            for x in 0..w {
+                film.pixels[(y * w + x) as usize] =
+                    f.film.get(x * fw / w.max(1), y * fh / h.max(1));
+            }
+        }
+    }
+    film
 }

@@ -87,6 +87,7 @@ pub fn render_file(path: &Path, threads: usize) -> Film {
         progress: false,
         cancel: None,
         report: None,
+        bands: None,
     };
     render_scene(&scene, Whitted::default(), &opts)
         .expect("thread pool")
