@@ -266,15 +266,7 @@ pub fn render_str(text: &str) -> Result<film::Film, String> {
     };
     let (scene, messages) = load_text("<string>", text.as_bytes(), options);
     let scene = scene.ok_or(messages)?;
-    let opts = render::RenderOptions {
-        width: scene.width,
-        height: scene.height,
-        threads: 0,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = render::RenderOptions::new(scene.width, scene.height, 0);
     let out = render::render_scene(&scene, integrators::Whitted::default(), &opts)
         .map_err(|e| Diagnostic::file_error(e.to_string()).message)?;
     Ok(out.film)
@@ -299,15 +291,7 @@ pub fn exercise(data: &[u8]) -> bool {
         !loaded.diagnostics.has_errors(),
         "a scene with errors was built"
     );
-    let opts = render::RenderOptions {
-        width: 5,
-        height: 4,
-        threads: 1,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = render::RenderOptions::new(5, 4, 1);
     let mut first: Option<Vec<math::Vec3>> = None;
     for kernel in accel::packet16::Kernel::available() {
         scene.kernel = kernel;

@@ -146,24 +146,12 @@ pub fn merge(parts: &[(String, PartInfo, Accumulator)]) -> Result<(Film, usize),
     let (w, h) = (first.width, first.height);
     let mut whole = Accumulator::try_new(w, h).ok_or("not enough memory for the merged image")?;
     for (_, p, a) in parts {
-        let [x0, y0, x1, _] = p.rect;
-        let pw = x1 - x0;
-        for (k, (s, &n)) in a.sums.iter().zip(&a.counts).enumerate() {
-            let (x, y) = (x0 + k as u32 % pw.max(1), y0 + k as u32 / pw.max(1));
-            let i = (y * w + x) as usize;
-            for (w, v) in whole.sums[i].iter_mut().zip(s) {
-                *w += v;
-            }
-            whole.counts[i] += n;
-        }
+        whole.add(a, p.rect[0], p.rect[1]);
     }
-    let mut film = Film::try_new(w, h).ok_or("not enough memory for the merged image")?;
-    let mut uncovered = 0;
-    for i in 0..film.pixels.len() {
-        film.pixels[i] = whole.mean(i);
-        uncovered += usize::from(whole.counts[i] == 0);
-    }
-    film.gamma = first.gamma;
+    let film = whole
+        .to_film(first.gamma)
+        .ok_or("not enough memory for the merged image")?;
+    let uncovered = whole.counts.iter().filter(|&&n| n == 0).count();
     Ok((film, uncovered))
 }
 

@@ -137,13 +137,8 @@ impl Refiner {
         bands: Option<BandFn>,
     ) -> Result<Frame, RenderError> {
         let mut opts = RenderOptions {
-            width: scene.width,
-            height: scene.height,
-            threads,
-            progress: false,
             cancel,
-            report: None,
-            bands: None,
+            ..RenderOptions::new(scene.width, scene.height, threads)
         };
         match stage {
             Stage::Coarse(n) => {
@@ -189,23 +184,13 @@ impl Refiner {
                 let accum = match self.accum.take() {
                     None => part.accum,
                     Some(mut a) => {
-                        for (s, p) in a.sums.iter_mut().zip(&part.accum.sums) {
-                            for c in 0..3 {
-                                s[c] += p[c];
-                            }
-                        }
-                        for (n, p) in a.counts.iter_mut().zip(&part.accum.counts) {
-                            *n += p;
-                        }
+                        a.add(&part.accum, 0, 0);
                         a
                     }
                 };
-                let mut film = Film::try_new(scene.width, scene.height)
+                let film = accum
+                    .to_film(scene.settings.gamma)
                     .ok_or(RenderError::Memory(scene.width, scene.height))?;
-                for (i, p) in film.pixels.iter_mut().enumerate() {
-                    *p = accum.mean(i);
-                }
-                film.gamma = scene.settings.gamma;
                 self.accum = Some(accum);
                 Ok(Frame {
                     film,

@@ -42,6 +42,22 @@ pub struct RenderOptions<'a> {
     pub bands: Option<BandFn<'a>>,
 }
 
+impl<'a> RenderOptions<'a> {
+    /// A `width` x `height` render on `threads` workers (0: the current pool), with no progress
+    /// bar, cancel flag or callbacks.
+    pub fn new(width: u32, height: u32, threads: usize) -> Self {
+        RenderOptions {
+            width,
+            height,
+            threads,
+            progress: false,
+            cancel: None,
+            report: None,
+            bands: None,
+        }
+    }
+}
+
 /// What a render gives back.
 #[derive(Clone, Debug)]
 pub struct RenderOutput {
@@ -254,6 +270,30 @@ impl Accumulator {
         let v = if v.is_finite() { v } else { Vec3::ZERO };
         v.to_array()
             .map(|c| (f64::from(c) * FIXED_SCALE).round().clamp(-1e36, 1e36) as i128)
+    }
+
+    /// Adds the sums of `part`, a rectangle whose top-left pixel is (`x0`, `y0`) here; it
+    /// must lie inside.
+    pub fn add(&mut self, part: &Accumulator, x0: u32, y0: u32) {
+        let pw = part.width.max(1);
+        for (k, (s, &n)) in part.sums.iter().zip(&part.counts).enumerate() {
+            let (x, y) = (x0 + k as u32 % pw, y0 + k as u32 / pw);
+            let i = (y * self.width + x) as usize;
+            for (w, v) in self.sums[i].iter_mut().zip(s) {
+                *w += v;
+            }
+            self.counts[i] += n;
+        }
+    }
+
+    /// The image of the means, or `None` without the memory for it.
+    pub fn to_film(&self, gamma: f32) -> Option<Film> {
+        let mut film = Film::try_new(self.width, self.height)?;
+        for (i, p) in film.pixels.iter_mut().enumerate() {
+            *p = self.mean(i);
+        }
+        film.gamma = gamma;
+        Some(film)
     }
 
     /// The mean of pixel `i`'s samples (black without any).

@@ -51,15 +51,7 @@ fn glass_reflects_the_fresnel_share_at_normal_incidence() {
 fn render_mean(text: &str, spp: u32, seed: u64) -> (f64, f64) {
     let scene = common::scene(text);
     let integrator = for_scene(&scene, Whitted::default());
-    let opts = RenderOptions {
-        width: scene.width,
-        height: scene.height,
-        threads: 0,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = RenderOptions::new(scene.width, scene.height, 0);
     let out = render_samples(
         &scene,
         integrator.as_ref(),
@@ -85,24 +77,7 @@ fn render_mean(text: &str, spp: u32, seed: u64) -> (f64, f64) {
 /// creates nor loses energy (the (η_o/η_i)² of entering and leaving cancel).
 #[test]
 fn glass_in_a_furnace_neither_creates_nor_loses_energy() {
-    let mut walls = String::from("maxverts 8\n");
-    for z in [-1, 1] {
-        for y in [-1, 1] {
-            for x in [-1, 1] {
-                walls.push_str(&format!("vertex {x} {y} {z}\n"));
-            }
-        }
-    }
-    for [a, b, c, d] in [
-        [0, 1, 3, 2],
-        [4, 6, 7, 5],
-        [0, 4, 5, 1],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 5, 7, 3],
-    ] {
-        walls.push_str(&format!("tri {a} {b} {c}\ntri {a} {c} {d}\n"));
-    }
+    let walls = common::inward_cube();
     for nee in ["off", "on"] {
         let text = format!(
             "size 16 16\ncamera 0 0 0.9 0 0 0 0 1 0 70\nintegrator pathtracer\nmaxdepth 64\nnexteventestimation {nee}\n\

@@ -27,15 +27,7 @@ struct Estimate {
 
 fn render(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
     let integrator = for_scene(scene, Whitted::default());
-    let opts = RenderOptions {
-        width: scene.width,
-        height: scene.height,
-        threads: 0,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = RenderOptions::new(scene.width, scene.height, 0);
     let range = SampleRange::all(spp, seed);
     render_samples(scene, integrator.as_ref(), &opts, range)
         .expect("renders")
@@ -233,25 +225,7 @@ fn monte_carlo_direct_lighting_converges_to_the_analytic_solution() {
 fn white_furnace() {
     let (albedo, emission) = (0.5, 0.25);
     let expected = emission / (1.0 - albedo);
-    let mut walls = String::from("maxverts 8\n");
-    for z in [-1, 1] {
-        for y in [-1, 1] {
-            for x in [-1, 1] {
-                walls.push_str(&format!("vertex {x} {y} {z}\n"));
-            }
-        }
-    }
-    // The cube's six faces, two triangles each, wound to face inward.
-    for [a, b, c, d] in [
-        [0, 1, 3, 2],
-        [4, 6, 7, 5],
-        [0, 4, 5, 1],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 5, 7, 3],
-    ] {
-        walls.push_str(&format!("tri {a} {b} {c}\ntri {a} {c} {d}\n"));
-    }
+    let walls = common::inward_cube();
     for (mode, spp) in [
         ("nexteventestimation off\nimportancesampling cosine", 8),
         ("nexteventestimation on\nimportancesampling hemisphere", 8),
@@ -376,15 +350,7 @@ fn sampled_renders_are_the_same_bytes_on_any_thread_count_and_the_seed_only_move
     let scene = common::scene(text);
     let integrator = for_scene(&scene, Whitted::default());
     let go = |threads: usize, seed: u64| {
-        let opts = RenderOptions {
-            width: scene.width,
-            height: scene.height,
-            threads,
-            progress: false,
-            cancel: None,
-            report: None,
-            bands: None,
-        };
+        let opts = RenderOptions::new(scene.width, scene.height, threads);
         let range = SampleRange::all(4, seed);
         render_samples(&scene, integrator.as_ref(), &opts, range)
             .unwrap()

@@ -494,15 +494,7 @@ fn whitted_blocks_shade_as_single_pixels_do() {
 fn every_kernel_renders_the_same_image() {
     use glint::render::{render, RenderOptions};
     let mut s = shading_scene("specular 0.7 0.7 0.7\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n");
-    let opts = RenderOptions {
-        width: 64,
-        height: 48,
-        threads: 2,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = RenderOptions::new(64, 48, 2);
     let kernels = kernels();
     let images: Vec<Vec<u32>> = kernels
         .iter()

@@ -21,15 +21,7 @@ const WHITTED: &str = "size 40 30\ncamera 0 0 4 0 0 0 0 1 0 40\npoint 2 3 4 1 1 
     diffuse 0.4 0.4 0.4\ntri 0 2 1\ntri 0 3 2\n";
 
 fn file_render(scene: &glint::Scene) -> Vec<u8> {
-    let opts = RenderOptions {
-        width: scene.width,
-        height: scene.height,
-        threads: 2,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = RenderOptions::new(scene.width, scene.height, 2);
     render_scene(scene, Whitted::default(), &opts)
         .unwrap()
         .film

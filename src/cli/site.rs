@@ -64,15 +64,7 @@ fn render_one(
         scene.height = (scene.height / 4).max(1);
         scene.settings.spp = scene.settings.spp.min(4);
     }
-    let opts = RenderOptions {
-        width: scene.width,
-        height: scene.height,
-        threads: 0,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = RenderOptions::new(scene.width, scene.height, 0);
     let t = Instant::now();
     let out = render_scene(&scene, Whitted::default(), &opts).map_err(|e| e.to_string())?;
     let seconds = t.elapsed().as_secs_f64();

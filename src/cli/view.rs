@@ -72,8 +72,7 @@ fn worker(
     cancel: Arc<AtomicBool>,
 ) {
     let mut refiner = Refiner::new(&scene, false);
-    let started = Instant::now();
-    let mut view_started = started;
+    let mut view_started = Instant::now();
     loop {
         // Take every waiting job (the newest view wins); wait for one when there is nothing to do.
         let mut next = if refiner.done() {

@@ -80,15 +80,7 @@ pub fn skipped(why: &str) {
 pub fn render_file(path: &Path, threads: usize) -> Film {
     let source = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let scene = scene_named(&path.display().to_string(), &source);
-    let opts = RenderOptions {
-        width: scene.width,
-        height: scene.height,
-        threads,
-        progress: false,
-        cancel: None,
-        report: None,
-        bands: None,
-    };
+    let opts = RenderOptions::new(scene.width, scene.height, threads);
     render_scene(&scene, Whitted::default(), &opts)
         .expect("thread pool")
         .film
@@ -113,4 +105,29 @@ pub fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// The walls of the cube [-1, 1]³ as scene text: eight vertices and twelve triangles wound to
+/// face inward (a closed room, for furnace tests). Material commands go before it.
+pub fn inward_cube() -> String {
+    let mut walls = String::from("maxverts 8\n");
+    for z in [-1, 1] {
+        for y in [-1, 1] {
+            for x in [-1, 1] {
+                walls.push_str(&format!("vertex {x} {y} {z}\n"));
+            }
+        }
+    }
+    // The cube's six faces, two triangles each, wound to face inward.
+    for [a, b, c, d] in [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ] {
+        walls.push_str(&format!("tri {a} {b} {c}\ntri {a} {c} {d}\n"));
+    }
+    walls
 }

@@ -10,7 +10,8 @@ use crate::accel::bvh4::{Bvh4, Node4, CULL_SLACK, STACK};
 use crate::accel::PrimHit;
 use std::mem::MaybeUninit;
 
-/// The nearest hits of the rays in `lanes` at distances in `(t_min, t_max[i])`.
+/// The nearest hits of the rays in `lanes` at distances in `(t_min, t_max[i])`. The entry
+/// points in `mod.rs` have already answered an empty tree or an empty `lanes`.
 #[inline(always)]
 pub(super) fn closest16<L: Lanes>(
     cpu: L::Cpu,
@@ -23,20 +24,18 @@ pub(super) fn closest16<L: Lanes>(
 ) -> [Option<PrimHit>; 16] {
     let p = Packet::<L>::new(cpu, rows);
     let mut best = Best::<L>::none(cpu, t_max);
-    if !bvh.nodes.is_empty() && lanes != 0 {
-        match (prims, rows.mixed) {
-            (Prims::Triangles(t), true) => {
-                walk::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
-            }
-            (Prims::Triangles(t), false) => {
-                walk::<L, _, false>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
-            }
-            (Prims::Spheres(s), true) => {
-                walk::<L, _, true>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
-            }
-            (Prims::Spheres(s), false) => {
-                walk::<L, _, false>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
-            }
+    match (prims, rows.mixed) {
+        (Prims::Triangles(t), true) => {
+            walk::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
+        }
+        (Prims::Triangles(t), false) => {
+            walk::<L, _, false>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
+        }
+        (Prims::Spheres(s), true) => {
+            walk::<L, _, true>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
+        }
+        (Prims::Spheres(s), false) => {
+            walk::<L, _, false>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
         }
     }
     let (mut t, mut u, mut v) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
@@ -56,7 +55,8 @@ pub(super) fn closest16<L: Lanes>(
     })
 }
 
-/// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])`.
+/// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])` (the tree
+/// and `lanes` are not empty: see `closest16`).
 #[inline(always)]
 pub(super) fn occluded16<L: Lanes>(
     cpu: L::Cpu,
@@ -67,9 +67,6 @@ pub(super) fn occluded16<L: Lanes>(
     t_min: f32,
     t_max: &[f32; 16],
 ) -> u16 {
-    if bvh.nodes.is_empty() || lanes == 0 {
-        return 0;
-    }
     let p = Packet::<L>::new(cpu, rows);
     match (prims, rows.mixed) {
         (Prims::Triangles(t), true) => {
