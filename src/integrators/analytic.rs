@@ -22,12 +22,12 @@ impl SampleIntegrator for AnalyticDirect {
         };
         let s = Shading::new(scene, ray, &hit);
         let mut color = s.emitted(scene);
-        if s.m.light.is_some() {
+        if s.light.is_some() {
             return color;
         }
         for q in &scene.quads {
             let e = q.irradiance_vector(s.p).dot(s.n).max(0.0);
-            color += s.m.diffuse / PI * q.radiance * e;
+            color += s.bsdf.diffuse() / PI * q.radiance * e;
         }
         color
     }

@@ -48,15 +48,22 @@ impl SampleIntegrator for Direct {
         c.camera += u64::from(lanes.count_ones());
         let hits = scene.closest_hits16(rays, lanes, Interval::POSITIVE);
         let mut color = [Vec3::ZERO; 16];
-        let shading: [Option<Shading>; 16] = std::array::from_fn(|i| {
-            let s = Shading::new(scene, &rays[i], hits[i].as_ref()?);
-            color[i] = s.emitted(scene);
-            (!s.bsdf().is_black()).then_some(s)
-        });
+        let mut shading = [Shading::NONE; 16];
+        let mut lit = 0u16;
+        for i in 0..16 {
+            let Some(hit) = &hits[i] else { continue };
+            let s = Shading::new(scene, &rays[i], hit);
+            color[i] = s.emitted;
+            if !s.bsdf.is_black() {
+                shading[i] = s;
+                lit |= 1 << i;
+            }
+        }
         let st = &scene.settings;
         let d = direct_light16(
             scene,
             &shading,
+            lit,
             st.light_samples,
             st.light_stratify,
             None,
@@ -65,7 +72,7 @@ impl SampleIntegrator for Direct {
             c,
         );
         for i in 0..16 {
-            if shading[i].is_some() {
+            if lit >> i & 1 == 1 {
                 color[i] += d[i];
             }
         }

@@ -4,13 +4,15 @@
 
 use super::RayCounters;
 use crate::lights::Light;
-use crate::materials::{Bsdf, Material};
+use crate::materials::Bsdf;
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
 use crate::scene::{Hit, Scene};
 use crate::settings::Importance;
 
-/// A hit as the Monte Carlo integrators shade it.
+/// A hit as the Monte Carlo integrators shade it: small and `Copy`, the BRDF's parameters
+/// copied out of the material, so that sixteen of them live in one array.
+#[derive(Clone, Copy, Debug)]
 pub(super) struct Shading {
     /// The point.
     pub p: Vec3,
@@ -20,43 +22,70 @@ pub(super) struct Shading {
     pub wo: Vec3,
     /// Whether `wo` is on the surface's outward side (for dielectrics: entering, not leaving).
     pub outside: bool,
-    /// The material, its texture applied.
-    pub m: Material,
+    /// The quad light whose surface this is, if any.
+    pub light: Option<u32>,
+    /// Radiance emitted toward `wo`: a quad light's from its front side only, a surface's
+    /// `emission` from both.
+    pub emitted: Vec3,
+    /// The BRDF, its texture applied, around `n`.
+    pub bsdf: Bsdf,
 }
 
 impl Shading {
+    /// A placeholder for array slots no hit fills (black, never read).
+    pub const NONE: Shading = Shading {
+        p: Vec3::ZERO,
+        n: Vec3::Z,
+        wo: Vec3::Z,
+        outside: true,
+        light: None,
+        emitted: Vec3::ZERO,
+        bsdf: Bsdf::BLACK,
+    };
+
+    #[inline]
     pub fn new(scene: &Scene, ray: &Ray, hit: &Hit) -> Shading {
         let sp = scene.surface(ray, hit);
         let wo = -ray.dir;
         let outside = sp.n.dot(wo) >= 0.0;
         let n = if outside { sp.n } else { -sp.n };
-        Shading {
-            p: sp.p,
-            n,
-            wo,
-            outside,
-            m: scene.material_at(hit, &sp),
-        }
-    }
-
-    pub fn bsdf(&self) -> Bsdf<'_> {
-        Bsdf::new(&self.m, self.n)
-    }
-
-    /// Radiance emitted toward `wo`: a quad light's from its front side only, a surface's
-    /// `emission` from both.
-    pub fn emitted(&self, scene: &Scene) -> Vec3 {
-        match self.m.light {
+        let m = &scene.materials[sp.material as usize];
+        let bsdf = if m.texture.is_some() {
+            Bsdf::new(&scene.material_at(hit, &sp), n)
+        } else {
+            Bsdf::new(m, n)
+        };
+        let emitted = match m.light {
             Some(i) => {
                 let q = &scene.quads[i as usize];
-                if q.normal.dot(self.wo) > 0.0 {
+                if q.normal.dot(wo) > 0.0 {
                     q.radiance
                 } else {
                     Vec3::ZERO
                 }
             }
-            None => self.m.emission,
+            None => m.emission,
+        };
+        Shading {
+            p: sp.p,
+            n,
+            wo,
+            outside,
+            light: m.light,
+            emitted,
+            bsdf,
         }
+    }
+
+    #[inline]
+    pub fn bsdf(&self) -> &Bsdf {
+        &self.bsdf
+    }
+
+    /// Radiance emitted toward `wo`.
+    #[inline]
+    pub fn emitted(&self, _scene: &Scene) -> Vec3 {
+        self.emitted
     }
 }
 
@@ -208,14 +237,15 @@ impl ShadowPacket {
     }
 }
 
-/// `direct_light` for up to sixteen shading points at once (lanes without one are left out),
+/// `direct_light` for up to sixteen shading points at once (the lanes in `lanes`),
 /// the shadow rays of each light sample traced as one packet. Per lane exactly what
 /// `direct_light` gives, bit for bit: the same random numbers in the same order, the same
 /// arithmetic, sums in the same order. `coherent`: the points are a pixel block's camera hits.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn direct_light16(
     scene: &Scene,
-    s: &[Option<Shading>; 16],
+    s: &[Shading; 16],
+    lanes: u16,
     samples: u32,
     stratify: bool,
     mis: Option<Importance>,
@@ -227,7 +257,9 @@ pub(super) fn direct_light16(
     for light in &scene.lights {
         let mut packet = ShadowPacket::new();
         for (i, s) in s.iter().enumerate() {
-            let Some(s) = s else { continue };
+            if lanes >> i & 1 == 0 {
+                continue;
+            }
             let ls = light.sample(s.p);
             let cos = s.n.dot(ls.dir);
             if cos <= 0.0 || ls.intensity == Vec3::ZERO {
@@ -255,7 +287,9 @@ pub(super) fn direct_light16(
         for k in 0..samples {
             let mut packet = ShadowPacket::new();
             for (i, s) in s.iter().enumerate() {
-                let Some(s) = s else { continue };
+                if lanes >> i & 1 == 0 {
+                    continue;
+                }
                 let u = light_point(k, samples, stratify, &mut samplers[i]);
                 let ls = q.sample(s.p, u);
                 let cos = s.n.dot(ls.dir);
@@ -289,7 +323,7 @@ pub(super) fn direct_light16(
             }
         }
         for (i, v) in sum.iter_mut().enumerate() {
-            if s[i].is_some() {
+            if lanes >> i & 1 == 1 {
                 *v += light[i] / samples as f32;
             }
         }

@@ -54,7 +54,7 @@ impl SampleIntegrator for PathTracer {
             if le != Vec3::ZERO {
                 // A light reached through a mirror-like (delta) bounce no light sample could
                 // have found: it counts in full.
-                let weight = match (depth, st.nee, s.m.light, prev_delta) {
+                let weight = match (depth, st.nee, s.light, prev_delta) {
                     (0, ..) | (_, Nee::Off, ..) | (_, _, None, _) | (.., true) => 1.0,
                     (_, Nee::On, Some(_), _) => 0.0,
                     (_, Nee::Mis, Some(i), _) => {
@@ -135,6 +135,7 @@ impl SampleIntegrator for PathTracer {
         let mut prev_delta = [false; 16];
         let mut alive = lanes;
         let small = scene.primitive_count() <= SMALL_SCENE;
+        let mut shading = [Shading::NONE; 16];
         for depth in 0..=scene.path_bounces {
             if alive == 0 {
                 break;
@@ -157,19 +158,19 @@ impl SampleIntegrator for PathTracer {
                         .flatten()
                 })
             };
-            let mut shading: [Option<Shading>; 16] = std::array::from_fn(|_| None);
+            // The lanes whose path goes on from a shading point in `shading`.
+            let mut have = 0u16;
             for i in 0..16 {
                 if alive >> i & 1 == 0 {
                     continue;
                 }
-                let Some(hit) = hits[i] else {
+                let Some(hit) = &hits[i] else {
                     alive &= !(1 << i);
                     continue;
                 };
-                let s = Shading::new(scene, &rays[i], &hit);
-                let le = s.emitted(scene);
-                if le != Vec3::ZERO {
-                    let weight = match (depth, st.nee, s.m.light, prev_delta[i]) {
+                let s = Shading::new(scene, &rays[i], hit);
+                if s.emitted != Vec3::ZERO {
+                    let weight = match (depth, st.nee, s.light, prev_delta[i]) {
                         (0, ..) | (_, Nee::Off, ..) | (_, _, None, _) | (.., true) => 1.0,
                         (_, Nee::On, Some(_), _) => 0.0,
                         (_, Nee::Mis, Some(l), _) => {
@@ -177,13 +178,14 @@ impl SampleIntegrator for PathTracer {
                             power_heuristic(1.0, prev_pdf[i], n_light, pl)
                         }
                     };
-                    radiance[i] += beta[i] * le * weight;
+                    radiance[i] += beta[i] * s.emitted * weight;
                 }
-                if s.bsdf().is_black() {
+                if s.bsdf.is_black() {
                     alive &= !(1 << i);
                     continue;
                 }
-                shading[i] = Some(s);
+                shading[i] = s;
+                have |= 1 << i;
             }
             if depth == scene.path_bounces {
                 break;
@@ -191,15 +193,16 @@ impl SampleIntegrator for PathTracer {
             if st.nee != Nee::Off {
                 let mis = (st.nee == Nee::Mis).then_some(st.importance);
                 // No light sample can pass through a delta (glass) vertex.
-                let lit: [Option<Shading>; 16] = std::array::from_fn(|i| {
-                    shading[i]
-                        .as_ref()
-                        .filter(|s| !s.bsdf().is_delta())
-                        .map(|s| Shading { m: s.m, ..*s })
-                });
+                let mut lit = have;
+                for (i, s) in shading.iter().enumerate() {
+                    if s.bsdf.is_delta() {
+                        lit &= !(1 << i);
+                    }
+                }
                 let d = direct_light16(
                     scene,
-                    &lit,
+                    &shading,
+                    lit,
                     st.light_samples,
                     st.light_stratify,
                     mis,
@@ -208,13 +211,16 @@ impl SampleIntegrator for PathTracer {
                     c,
                 );
                 for i in 0..16 {
-                    if lit[i].is_some() {
+                    if lit >> i & 1 == 1 {
                         radiance[i] += beta[i] * d[i];
                     }
                 }
             }
             for i in 0..16 {
-                let Some(s) = &shading[i] else { continue };
+                if have >> i & 1 == 0 {
+                    continue;
+                }
+                let s = &shading[i];
                 let sampler = &mut samplers[i];
                 let bsdf = s.bsdf();
                 let u_lobe = sampler.next_1d();

@@ -22,10 +22,17 @@ use std::f32::consts::PI;
 /// is a delta, which these densities cannot represent.
 const MIN_ALPHA: f32 = 1e-3;
 
-/// A material's BRDF at a shading point.
+/// A material's BRDF at a shading point: the few parameters it reads, copied out of the
+/// material (so that a shading point is small to keep and pass around), and the normal.
 #[derive(Clone, Copy, Debug)]
-pub struct Bsdf<'a> {
-    m: &'a Material,
+pub struct Bsdf {
+    diffuse: Vec3,
+    specular: Vec3,
+    shininess: f32,
+    roughness: f32,
+    ior: f32,
+    brdf: BrdfKind,
+    light: bool,
     n: Vec3,
 }
 
@@ -33,21 +40,55 @@ fn avg(v: Vec3) -> f32 {
     (v.x + v.y + v.z) / 3.0
 }
 
-impl<'a> Bsdf<'a> {
+impl Bsdf {
+    /// Reflects nothing (a placeholder).
+    pub const BLACK: Bsdf = Bsdf {
+        diffuse: Vec3::ZERO,
+        specular: Vec3::ZERO,
+        shininess: 0.0,
+        roughness: 0.0,
+        ior: 1.0,
+        brdf: BrdfKind::Phong,
+        light: false,
+        n: Vec3::Z,
+    };
+
+    /// The Lambertian colour k_d.
+    #[inline]
+    pub fn diffuse(&self) -> Vec3 {
+        self.diffuse
+    }
+
     /// The BRDF of `m` around unit normal `n`.
-    pub fn new(m: &'a Material, n: Vec3) -> Self {
-        Bsdf { m, n }
+    #[inline]
+    pub fn new(m: &Material, n: Vec3) -> Self {
+        Bsdf {
+            diffuse: m.diffuse,
+            specular: m.specular,
+            shininess: m.shininess,
+            roughness: m.roughness,
+            ior: m.ior,
+            brdf: m.brdf,
+            light: m.light.is_some(),
+            n,
+        }
+    }
+
+    /// The unit normal it is around.
+    #[inline]
+    pub fn normal(&self) -> Vec3 {
+        self.n
     }
 
     fn alpha(&self) -> f32 {
-        self.m.roughness.max(MIN_ALPHA)
+        self.roughness.max(MIN_ALPHA)
     }
 
     /// The probability of sampling the specular lobe under `Importance::Brdf`.
     fn specular_share(&self) -> f32 {
-        let (s, d) = (avg(self.m.specular), avg(self.m.diffuse));
+        let (s, d) = (avg(self.specular), avg(self.diffuse));
         let t = if s + d > 0.0 { s / (s + d) } else { 0.0 };
-        match self.m.brdf {
+        match self.brdf {
             BrdfKind::Phong | BrdfKind::Dielectric => t,
             BrdfKind::Ggx => t.max(0.25),
         }
@@ -55,16 +96,16 @@ impl<'a> Bsdf<'a> {
 
     /// Whether the BRDF is zero everywhere (a light's surface, or a black material).
     pub fn is_black(&self) -> bool {
-        self.m.light.is_some()
-            || (self.m.brdf != BrdfKind::Dielectric
-                && self.m.diffuse == Vec3::ZERO
-                && self.m.specular == Vec3::ZERO)
+        self.light
+            || (self.brdf != BrdfKind::Dielectric
+                && self.diffuse == Vec3::ZERO
+                && self.specular == Vec3::ZERO)
     }
 
     /// Whether the BSDF is a delta distribution (a smooth dielectric): it scatters into single
     /// directions that only `sample_delta` gives, and is zero for every other direction.
     pub fn is_delta(&self) -> bool {
-        self.m.brdf == BrdfKind::Dielectric
+        self.brdf == BrdfKind::Dielectric
     }
 
     /// A smooth dielectric's scattering of light arriving toward `wo`: the mirror direction
@@ -74,9 +115,9 @@ impl<'a> Bsdf<'a> {
     pub fn sample_delta(&self, wo: Vec3, outside: bool, u: f32) -> (Vec3, Vec3) {
         let n = self.n;
         let (eta_o, eta_i) = if outside {
-            (1.0, self.m.ior)
+            (1.0, self.ior)
         } else {
-            (self.m.ior, 1.0)
+            (self.ior, 1.0)
         };
         let cos = n.dot(wo);
         let f = super::optics::fresnel(cos, eta_o, eta_i);
@@ -93,27 +134,27 @@ impl<'a> Bsdf<'a> {
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         let n = self.n;
         let (co, ci) = (n.dot(wo), n.dot(wi));
-        if co <= 0.0 || ci <= 0.0 || self.m.light.is_some() || self.is_delta() {
+        if co <= 0.0 || ci <= 0.0 || self.light || self.is_delta() {
             return Vec3::ZERO;
         }
-        let diffuse = self.m.diffuse / PI;
-        if self.m.specular == Vec3::ZERO {
+        let diffuse = self.diffuse / PI;
+        if self.specular == Vec3::ZERO {
             return diffuse;
         }
-        match self.m.brdf {
+        match self.brdf {
             BrdfKind::Phong | BrdfKind::Dielectric => {
-                let s = self.m.shininess;
+                let s = self.shininess;
                 let r = reflect(-wo, n);
                 let lobe = r.dot(wi).max(0.0).powf(s);
-                diffuse + self.m.specular * ((s + 2.0) / (2.0 * PI) * lobe)
+                diffuse + self.specular * ((s + 2.0) / (2.0 * PI) * lobe)
             }
             BrdfKind::Ggx => {
                 let alpha = self.alpha();
                 let h = (wi + wo).normalize_or_zero();
                 let d = warp::ggx_d(n.dot(h), alpha);
                 let g = smith_g1(ci, alpha) * smith_g1(co, alpha);
-                let f = self.m.specular
-                    + (Vec3::ONE - self.m.specular) * (1.0 - wi.dot(h).max(0.0)).powi(5);
+                let f = self.specular
+                    + (Vec3::ONE - self.specular) * (1.0 - wi.dot(h).max(0.0)).powi(5);
                 diffuse + f * (g * d / (4.0 * ci * co))
             }
         }
@@ -134,9 +175,9 @@ impl<'a> Bsdf<'a> {
             Importance::Cosine => warp::cosine_hemisphere(n, u),
             Importance::Brdf => {
                 if u_lobe < self.specular_share() {
-                    match self.m.brdf {
+                    match self.brdf {
                         BrdfKind::Phong | BrdfKind::Dielectric => {
-                            warp::phong_lobe(reflect(-wo, n), self.m.shininess, u)
+                            warp::phong_lobe(reflect(-wo, n), self.shininess, u)
                         }
                         BrdfKind::Ggx => {
                             let h = warp::ggx_half_vector(n, self.alpha(), u);
@@ -164,9 +205,9 @@ impl<'a> Bsdf<'a> {
             Importance::Cosine => warp::cosine_hemisphere_pdf(ci),
             Importance::Brdf => {
                 let t = self.specular_share();
-                let spec = match self.m.brdf {
+                let spec = match self.brdf {
                     BrdfKind::Phong | BrdfKind::Dielectric => {
-                        warp::phong_lobe_pdf(reflect(-wo, n).dot(wi), self.m.shininess)
+                        warp::phong_lobe_pdf(reflect(-wo, n).dot(wi), self.shininess)
                     }
                     BrdfKind::Ggx => {
                         let h = (wi + wo).normalize_or_zero();

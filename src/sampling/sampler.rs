@@ -36,10 +36,19 @@ impl Sampler {
         (bits >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
 
-    /// The next two numbers.
+    /// The next two numbers: one dimension's 64 hashed bits give both (the top 24 and the 24
+    /// below them), so a pair costs one hash.
     #[inline]
     pub fn next_2d(&mut self) -> [f32; 2] {
-        [self.next_1d(), self.next_1d()]
+        self.dim += 1;
+        let bits = mix(self
+            .key
+            .wrapping_add(self.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+        let scale = 1.0 / (1u64 << 24) as f32;
+        [
+            (bits >> 40) as f32 * scale,
+            ((bits >> 16) & 0xFF_FFFF) as f32 * scale,
+        ]
     }
 }
 
@@ -73,6 +82,31 @@ mod tests {
         assert_eq!(a, b);
         let mut other = Sampler::new(8, 12345, 3);
         assert_ne!(a[0], other.next_1d(), "the seed changes the numbers");
+    }
+
+    /// Pairs from one hash fill the unit square evenly and their halves are uncorrelated:
+    /// a chi-square over 8x8 cells (63 degrees of freedom: mean 63, standard deviation
+    /// √126 ≈ 11.2, so below 63 + 5·11.2 = 119 unless the pairs are uneven) and a correlation
+    /// within five standard errors (1/√n) of zero.
+    #[test]
+    fn pairs_are_uniform_and_independent() {
+        let n = 100_000usize;
+        let mut cells = [0usize; 64];
+        let (mut sx, mut sy, mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for k in 0..n {
+            let [x, y] = Sampler::new(3, k as u64 / 7, k as u64 % 7).next_2d();
+            assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+            cells[(x * 8.0) as usize + 8 * (y * 8.0) as usize] += 1;
+            let (x, y) = (f64::from(x), f64::from(y));
+            (sx, sy, sxy, sxx, syy) = (sx + x, sy + y, sxy + x * y, sxx + x * x, syy + y * y);
+        }
+        let e = n as f64 / 64.0;
+        let chi2: f64 = cells.iter().map(|&c| (c as f64 - e).powi(2) / e).sum();
+        assert!(chi2 < 119.0, "chi-square {chi2}");
+        let nf = n as f64;
+        let cov = sxy / nf - (sx / nf) * (sy / nf);
+        let r = cov / ((sxx / nf - (sx / nf).powi(2)) * (syy / nf - (sy / nf).powi(2))).sqrt();
+        assert!(r.abs() < 5.0 / nf.sqrt(), "correlation {r}");
     }
 
     #[test]

@@ -5,13 +5,42 @@
 use crate::math::{Frame, Vec3};
 use std::f32::consts::PI;
 
+/// cos 2πu and sin 2πu for u in [0, 1]: the quarter turn by the two high bits of 4u, the rest
+/// by Taylor polynomials on [0, π/2] (error below 4e-7, a few units in the last place). Several times faster than the
+/// library's `sin_cos`, and plain arithmetic, so the same bits on every machine.
+#[inline]
+pub fn cos_sin_turns(u: f32) -> (f32, f32) {
+    let x = u * 4.0;
+    let q = x as u32; // x >= 0: truncation is floor
+    let a = (x - q as f32) * std::f32::consts::FRAC_PI_2;
+    let a2 = a * a;
+    // Horner forms of the Taylor series, the coefficients 1/k! written out (a division by
+    // a constant is not turned into a multiplication: it would round differently).
+    let s = a
+        * (1.0
+            + a2 * (-1.666_666_7e-1
+                + a2 * (8.333_333e-3
+                    + a2 * (-1.984_127e-4 + a2 * (2.755_732e-6 + a2 * -2.505_211e-8)))));
+    let c = 1.0
+        + a2 * (-0.5
+            + a2 * (4.166_666_8e-2
+                + a2 * (-1.388_888_9e-3
+                    + a2 * (2.480_158_7e-5 + a2 * (-2.755_732e-7 + a2 * 2.087_676e-9)))));
+    match q & 3 {
+        0 => (c, s),
+        1 => (-s, c),
+        2 => (-c, -s),
+        _ => (s, -c),
+    }
+}
+
 /// A direction uniform over the hemisphere around `n`.
 #[inline]
 pub fn uniform_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
     let z = u[0];
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = 2.0 * PI * u[1];
-    Frame::new(n).to_world(Vec3::new(r * phi.cos(), r * phi.sin(), z))
+    let (cos, sin) = cos_sin_turns(u[1]);
+    Frame::new(n).to_world(Vec3::new(r * cos, r * sin, z))
 }
 
 /// The density of `uniform_hemisphere`: 1/2π above the surface.
@@ -28,9 +57,9 @@ pub fn uniform_hemisphere_pdf(cos: f32) -> f32 {
 #[inline]
 pub fn cosine_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
     let r = u[0].sqrt();
-    let phi = 2.0 * PI * u[1];
+    let (cos, sin) = cos_sin_turns(u[1]);
     let z = (1.0 - u[0]).max(0.0).sqrt();
-    Frame::new(n).to_world(Vec3::new(r * phi.cos(), r * phi.sin(), z))
+    Frame::new(n).to_world(Vec3::new(r * cos, r * sin, z))
 }
 
 /// The density of `cosine_hemisphere`.
@@ -45,8 +74,8 @@ pub fn cosine_hemisphere_pdf(cos: f32) -> f32 {
 pub fn phong_lobe(r: Vec3, s: f32, u: [f32; 2]) -> Vec3 {
     let cos = u[0].powf(1.0 / (s + 1.0));
     let sin = (1.0 - cos * cos).max(0.0).sqrt();
-    let phi = 2.0 * PI * u[1];
-    Frame::new(r).to_world(Vec3::new(sin * phi.cos(), sin * phi.sin(), cos))
+    let (cp, sp) = cos_sin_turns(u[1]);
+    Frame::new(r).to_world(Vec3::new(sin * cp, sin * sp, cos))
 }
 
 /// The density of `phong_lobe` for a direction at cos α = `cos` from its axis.
@@ -63,10 +92,11 @@ pub fn phong_lobe_pdf(cos: f32, s: f32) -> f32 {
 /// density D(h) cos θ_h per unit solid angle of half vectors.
 #[inline]
 pub fn ggx_half_vector(n: Vec3, alpha: f32, u: [f32; 2]) -> Vec3 {
-    let theta = (alpha * u[0].sqrt() / (1.0 - u[0]).max(1e-12).sqrt()).atan();
-    let phi = 2.0 * PI * u[1];
-    let (sin, cos) = theta.sin_cos();
-    Frame::new(n).to_world(Vec3::new(sin * phi.cos(), sin * phi.sin(), cos))
+    let tan = alpha * u[0].sqrt() / (1.0 - u[0]).max(1e-12).sqrt();
+    let cos = 1.0 / (1.0 + tan * tan).sqrt();
+    let sin = tan * cos;
+    let (cp, sp) = cos_sin_turns(u[1]);
+    Frame::new(n).to_world(Vec3::new(sin * cp, sin * sp, cos))
 }
 
 /// The GGX normal distribution D(h) at cos θ_h = `cos` (zero below the surface).
@@ -110,6 +140,26 @@ mod tests {
             }
         }
         sum * (std::f64::consts::PI / nt as f64) * (2.0 * std::f64::consts::PI / np as f64)
+    }
+
+    /// Against f64's sin and cos on a fine grid over the whole turn, within a few f32 units in
+    /// the last place (6e-8 near 1), and exact at the quarter points.
+    #[test]
+    fn cos_sin_turns_is_accurate() {
+        let n = 1 << 20;
+        for k in 0..=n {
+            let u = k as f32 / n as f32;
+            let (c, s) = cos_sin_turns(u);
+            let phi = f64::from(u) * 2.0 * std::f64::consts::PI;
+            assert!((f64::from(c) - phi.cos()).abs() < 4e-7, "cos at {u}: {c}");
+            assert!(
+                (f64::from(s) - phi.sin()).abs() < 4e-7,
+                "sin at {u}: {s} vs {}",
+                phi.sin()
+            );
+        }
+        assert_eq!(cos_sin_turns(0.0), (1.0, 0.0));
+        assert_eq!(cos_sin_turns(0.25), (-0.0, 1.0));
     }
 
     #[test]
