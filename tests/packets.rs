@@ -521,3 +521,49 @@ fn every_kernel_renders_the_same_image() {
         );
     }
 }
+
+/// The Monte Carlo integrators shade sixteen path vertices at once in the kernel's SIMD lanes:
+/// every kernel gives the same bits, for each sampling strategy and estimator, with Phong
+/// surfaces (the SIMD lanes), GGX and glass (the general code) in one scene.
+#[test]
+fn every_kernel_renders_the_same_monte_carlo_image() {
+    use glint::render::{render_scene, RenderOptions};
+    let base = "size 24 16\ncamera 0 2 6 0 1 0 0 1 0 45\nspp 3\n\
+        quadLight -3 3.5 -3 0 0 6 6 0 0 3 3 3\npoint 2 3 2 2 2 2\n\
+        diffuse 0.6 0.6 0.6\nmaxverts 4\nvertex -5 0 -5\nvertex 5 0 -5\nvertex 5 0 5\nvertex -5 0 5\n\
+        tri 0 2 1\ntri 0 3 2\n\
+        diffuse 0.3 0.2 0.1\nspecular 0.5 0.5 0.5\nshininess 40\nsphere -1.2 1 0 0.8\n\
+        brdf ggx\nroughness 0.3\nsphere 1.2 1 0 0.8\nbrdf phong\n\
+        specular 0 0 0\nshininess 1\nsphere 0 0.4 1.6 0.4\n";
+    let modes = [
+        "integrator direct\nlightsamples 4\nlightstratify on",
+        "integrator pathtracer\nnexteventestimation off\nimportancesampling hemisphere",
+        "integrator pathtracer\nnexteventestimation on\nimportancesampling cosine",
+        "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\nrussianroulette on",
+    ];
+    for mode in modes {
+        let mut s = common::scene(&format!("{mode}\n{base}"));
+        let opts = RenderOptions::new(24, 16, 2);
+        let images: Vec<Vec<u32>> = kernels()
+            .iter()
+            .map(|&k| {
+                s.kernel = k;
+                render_scene(&s, glint::integrators::Whitted::default(), &opts)
+                    .expect("a pool")
+                    .film
+                    .pixels
+                    .iter()
+                    .flat_map(|p| p.to_array().map(f32::to_bits))
+                    .collect()
+            })
+            .collect();
+        let lit = images[0]
+            .iter()
+            .filter(|&&v| f32::from_bits(v) > 0.0)
+            .count();
+        assert!(lit > 100, "{mode}: {lit} lit channels test little");
+        for (k, img) in kernels().iter().zip(&images).skip(1) {
+            assert!(img == &images[0], "{mode}: {k:?} renders differently");
+        }
+    }
+}

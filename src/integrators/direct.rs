@@ -3,7 +3,7 @@
 //! with a shadow ray: L = Σ_lights (A/N) Σ_k L f V max(0, n·ω) max(0, n_l·(−ω)) / R², f the
 //! material's BRDF; plus what the hit emits. No indirect light.
 
-use super::mc::{direct_light, direct_light16, Shading};
+use super::mc::{direct_light16, Shading};
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
 use crate::sampling::Sampler;
@@ -14,27 +14,12 @@ use crate::scene::Scene;
 pub struct Direct;
 
 impl SampleIntegrator for Direct {
+    /// One lane of `sample16`, so that a sample is the same alone or in a block.
     fn sample(&self, scene: &Scene, ray: &Ray, sampler: &mut Sampler, c: &mut RayCounters) -> Vec3 {
-        c.camera += 1;
-        let Some(hit) = scene.closest_hit(ray, Interval::POSITIVE) else {
-            return Vec3::ZERO;
-        };
-        let s = Shading::new(scene, ray, &hit);
-        let mut color = s.emitted(scene);
-        if s.bsdf().is_black() {
-            return color;
-        }
-        let st = &scene.settings;
-        color += direct_light(
-            scene,
-            &s,
-            st.light_samples,
-            st.light_stratify,
-            None,
-            sampler,
-            c,
-        );
-        color
+        let mut samplers: [Sampler; 16] = std::array::from_fn(|_| sampler.clone());
+        let v = self.sample16(scene, &[*ray; 16], 1, &mut samplers, c);
+        *sampler = samplers[0].clone();
+        v[0]
     }
 
     fn sample16(

@@ -3,7 +3,7 @@
 //! (every light sampled from a point, with shadow rays).
 
 use super::RayCounters;
-use crate::lights::Light;
+use crate::lights::{Light, QuadLight};
 use crate::materials::Bsdf;
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
@@ -89,20 +89,6 @@ impl Shading {
     }
 }
 
-/// Whether anything blocks the segment from `p` along `dir` before `distance`.
-#[inline]
-pub(super) fn blocked(
-    scene: &Scene,
-    p: Vec3,
-    dir: Vec3,
-    distance: f32,
-    c: &mut RayCounters,
-) -> bool {
-    c.shadow += 1;
-    let t_max = shadow_t_max(distance);
-    scene.occluded(&Ray::new(p, dir), Interval::new(RAY_EPSILON, t_max))
-}
-
 /// Where on the unit square light sample `k` of `n` falls: stratified over an m x m grid
 /// (m = ⌊√n⌋) for the first m² samples when `stratify`, uniform otherwise.
 #[inline]
@@ -119,73 +105,61 @@ pub(super) fn light_point(k: u32, n: u32, stratify: bool, sampler: &mut Sampler)
     [(cx + u[0]) / m as f32, (cy + u[1]) / m as f32]
 }
 
-/// Direct light at a shading point: every point and directional light (delta lights, sampled
-/// by next-event estimation only), and `samples` points on each quad light. With `mis`, each
-/// quad-light sample is weighted by the power heuristic against the BSDF strategy `mis`
-/// (taken once), which the caller counts when its bounce ray hits the light.
-pub(super) fn direct_light(
-    scene: &Scene,
-    s: &Shading,
-    samples: u32,
-    stratify: bool,
-    mis: Option<Importance>,
-    sampler: &mut Sampler,
-    c: &mut RayCounters,
-) -> Vec3 {
-    let bsdf = s.bsdf();
-    let mut sum = Vec3::ZERO;
-    for light in &scene.lights {
-        let ls = light.sample(s.p);
-        let cos = s.n.dot(ls.dir);
-        if cos <= 0.0 || ls.intensity == Vec3::ZERO {
-            continue;
-        }
-        let f = bsdf.eval(s.wo, ls.dir);
-        if f == Vec3::ZERO {
-            continue;
-        }
-        let distance = match light {
-            Light::Point { .. } => ls.distance,
-            Light::Directional { .. } => f32::INFINITY,
-        };
-        if !blocked(scene, s.p, ls.dir, distance, c) {
-            sum += f * ls.intensity * cos;
-        }
-    }
-    for q in &scene.quads {
-        let mut light = Vec3::ZERO;
-        for k in 0..samples {
-            let u = light_point(k, samples, stratify, sampler);
-            let ls = q.sample(s.p, u);
-            let cos = s.n.dot(ls.dir);
-            if cos <= 0.0 || ls.radiance == Vec3::ZERO || !ls.pdf.is_finite() {
-                continue;
-            }
-            let f = bsdf.eval(s.wo, ls.dir);
-            if f == Vec3::ZERO {
-                continue;
-            }
-            if blocked(scene, s.p, ls.dir, ls.distance, c) {
-                continue;
-            }
-            let w = match mis {
-                Some(mode) => {
-                    power_heuristic(samples as f32, ls.pdf, 1.0, bsdf.pdf(s.wo, ls.dir, mode))
-                }
-                None => 1.0,
-            };
-            light += f * ls.radiance * (cos * w / ls.pdf);
-        }
-        sum += light / samples as f32;
-    }
-    sum
-}
-
 /// How far a shadow ray toward something `distance` away looks: stopping short of the far end,
 /// because a point sampled on a light lies on the light's own triangles.
 #[inline]
 fn shadow_t_max(distance: f32) -> f32 {
     distance * (1.0 - 1e-5) - RAY_EPSILON
+}
+
+/// One light sample's share at a shading point, before its shadow ray.
+#[derive(Clone, Copy)]
+struct QuadTerm {
+    dir: Vec3,
+    distance: f32,
+    value: Vec3,
+    /// Whether it can add anything (the light faces the point, the BRDF is not zero).
+    ok: bool,
+}
+
+impl QuadTerm {
+    const NONE: QuadTerm = QuadTerm {
+        dir: Vec3::Z,
+        distance: 0.0,
+        value: Vec3::ZERO,
+        ok: false,
+    };
+}
+
+/// The sample at `u` of quad light `q` from shading point `s`: any BRDF.
+#[inline]
+fn quad_term(
+    q: &QuadLight,
+    s: &Shading,
+    u: [f32; 2],
+    samples: u32,
+    mis: Option<Importance>,
+) -> QuadTerm {
+    let ls = q.sample(s.p, u);
+    let cos = s.n.dot(ls.dir);
+    if cos <= 0.0 || ls.radiance == Vec3::ZERO || !ls.pdf.is_finite() {
+        return QuadTerm::NONE;
+    }
+    let bsdf = s.bsdf();
+    let f = bsdf.eval(s.wo, ls.dir);
+    if f == Vec3::ZERO {
+        return QuadTerm::NONE;
+    }
+    let w = match mis {
+        Some(mode) => power_heuristic(samples as f32, ls.pdf, 1.0, bsdf.pdf(s.wo, ls.dir, mode)),
+        None => 1.0,
+    };
+    QuadTerm {
+        dir: ls.dir,
+        distance: ls.distance,
+        value: f * ls.radiance * (cos * w / ls.pdf),
+        ok: true,
+    }
 }
 
 /// Shadow rays of up to sixteen shading points, traced as one packet.
@@ -237,10 +211,14 @@ impl ShadowPacket {
     }
 }
 
-/// `direct_light` for up to sixteen shading points at once (the lanes in `lanes`),
-/// the shadow rays of each light sample traced as one packet. Per lane exactly what
-/// `direct_light` gives, bit for bit: the same random numbers in the same order, the same
-/// arithmetic, sums in the same order. `coherent`: the points are a pixel block's camera hits.
+/// Direct light at up to sixteen shading points (the lanes in `lanes`): every point and
+/// directional light (delta lights, sampled by next-event estimation only), and `samples`
+/// points on each quad light. With `mis`, each quad-light sample is weighted by the power
+/// heuristic against the BSDF strategy `mis` (taken once), which the caller counts when its
+/// bounce ray hits the light. The Phong lanes' light samples are computed together in SIMD
+/// lanes (`wide.rs`), the others one by one; the shadow rays of each light sample are traced
+/// as one packet. A lane's value depends on its own shading point and numbers only.
+/// `coherent`: the points are a pixel block's camera hits.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn direct_light16(
     scene: &Scene,
@@ -285,35 +263,29 @@ pub(super) fn direct_light16(
     for q in &scene.quads {
         let mut light = [Vec3::ZERO; 16];
         for k in 0..samples {
+            let mut us = [[0.0f32; 2]; 16];
+            for (i, u) in us.iter_mut().enumerate() {
+                if lanes >> i & 1 == 1 {
+                    *u = light_point(k, samples, stratify, &mut samplers[i]);
+                }
+            }
+            // The Phong lanes together in SIMD lanes, the others one by one.
+            let wide = super::wide::phong_quad_terms(scene, q, s, lanes, &us, samples, mis);
             let mut packet = ShadowPacket::new();
-            for (i, s) in s.iter().enumerate() {
+            for i in 0..16 {
                 if lanes >> i & 1 == 0 {
                     continue;
                 }
-                let u = light_point(k, samples, stratify, &mut samplers[i]);
-                let ls = q.sample(s.p, u);
-                let cos = s.n.dot(ls.dir);
-                if cos <= 0.0 || ls.radiance == Vec3::ZERO || !ls.pdf.is_finite() {
-                    continue;
-                }
-                let bsdf = s.bsdf();
-                let f = bsdf.eval(s.wo, ls.dir);
-                if f == Vec3::ZERO {
-                    continue;
-                }
-                let w = match mis {
-                    Some(mode) => {
-                        power_heuristic(samples as f32, ls.pdf, 1.0, bsdf.pdf(s.wo, ls.dir, mode))
+                if s[i].bsdf.is_phong() {
+                    if wide.ok >> i & 1 == 1 {
+                        packet.push(i, s[i].p, wide.dir[i], wide.distance[i], wide.value[i]);
                     }
-                    None => 1.0,
-                };
-                packet.push(
-                    i,
-                    s.p,
-                    ls.dir,
-                    ls.distance,
-                    f * ls.radiance * (cos * w / ls.pdf),
-                );
+                } else {
+                    let t = quad_term(q, &s[i], us[i], samples, mis);
+                    if t.ok {
+                        packet.push(i, s[i].p, t.dir, t.distance, t.value);
+                    }
+                }
             }
             let open = packet.open(scene, coherent, c);
             for (i, l) in light.iter_mut().enumerate() {

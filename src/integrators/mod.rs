@@ -8,6 +8,7 @@ mod direct;
 mod mc;
 mod path;
 mod whitted;
+mod wide;
 
 pub use analytic::AnalyticDirect;
 pub use direct::Direct;

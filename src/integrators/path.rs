@@ -11,7 +11,7 @@
 //! `russianroulette on` a path continues with probability min(1, max channel of its
 //! throughput) and is divided by it, and `maxdepth -1` leaves the length to the roulette.
 
-use super::mc::{direct_light, direct_light16, Shading};
+use super::mc::{direct_light16, Shading};
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
@@ -24,96 +24,30 @@ use crate::settings::Nee;
 /// single rays on the second).
 const SMALL_SCENE: usize = 4096;
 
+/// Whether a path's last bounce ray (from the vertex at depth `maxdepth - 1`) can add
+/// anything. With `nexteventestimation on` the light it could reach has been counted by the
+/// light sample and weighs zero, so it is not traced, unless some surface has an `emission`
+/// of its own (which no light sample reaches) or the vertex is a delta one (glass, where no
+/// light sample is taken). Leaving it out changes no pixel, bit for bit.
+fn last_bounce_counts(scene: &Scene) -> bool {
+    scene.settings.nee != Nee::On
+        || scene
+            .materials
+            .iter()
+            .any(|m| m.light.is_none() && m.emission != Vec3::ZERO)
+}
+
 /// The path tracer.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PathTracer;
 
 impl SampleIntegrator for PathTracer {
+    /// One lane of `sample16`, so that a sample is the same alone or in a block.
     fn sample(&self, scene: &Scene, ray: &Ray, sampler: &mut Sampler, c: &mut RayCounters) -> Vec3 {
-        let st = &scene.settings;
-        let n_light = st.light_samples as f32;
-        let mut radiance = Vec3::ZERO;
-        let mut beta = Vec3::ONE;
-        let mut ray = *ray;
-        let mut range = Interval::POSITIVE;
-        // The density of the BSDF sample that made `ray` (for MIS), and where it left from.
-        let mut prev_pdf = 0.0f32;
-        let mut prev_p = ray.origin;
-        let mut prev_delta = false;
-        for depth in 0..=scene.path_bounces {
-            if depth == 0 {
-                c.camera += 1;
-            } else {
-                c.bounce += 1;
-            }
-            let Some(hit) = scene.closest_hit(&ray, range) else {
-                break;
-            };
-            let s = Shading::new(scene, &ray, &hit);
-            let le = s.emitted(scene);
-            if le != Vec3::ZERO {
-                // A light reached through a mirror-like (delta) bounce no light sample could
-                // have found: it counts in full.
-                let weight = match (depth, st.nee, s.light, prev_delta) {
-                    (0, ..) | (_, Nee::Off, ..) | (_, _, None, _) | (.., true) => 1.0,
-                    (_, Nee::On, Some(_), _) => 0.0,
-                    (_, Nee::Mis, Some(i), _) => {
-                        let pl = scene.quads[i as usize].pdf(prev_p, ray.dir, hit.t);
-                        power_heuristic(1.0, prev_pdf, n_light, pl)
-                    }
-                };
-                radiance += beta * le * weight;
-            }
-            if depth == scene.path_bounces {
-                break;
-            }
-            let bsdf = s.bsdf();
-            if bsdf.is_black() {
-                break;
-            }
-            if st.nee != Nee::Off && !bsdf.is_delta() {
-                let mis = (st.nee == Nee::Mis).then_some(st.importance);
-                radiance += beta
-                    * direct_light(
-                        scene,
-                        &s,
-                        st.light_samples,
-                        st.light_stratify,
-                        mis,
-                        sampler,
-                        c,
-                    );
-            }
-            let u_lobe = sampler.next_1d();
-            let u = sampler.next_2d();
-            let (wi, pdf) = if bsdf.is_delta() {
-                let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe);
-                beta *= weight;
-                (wi, f32::INFINITY)
-            } else {
-                let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
-                    break;
-                };
-                beta *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
-                (wi, pdf)
-            };
-            prev_delta = bsdf.is_delta();
-            if beta == Vec3::ZERO || !beta.is_finite() {
-                break;
-            }
-            if st.russian_roulette {
-                let q = beta.max_element().min(1.0);
-                if sampler.next_1d() >= q {
-                    break;
-                }
-                beta /= q;
-            }
-            prev_pdf = pdf;
-            prev_p = s.p;
-            ray = Ray::new(s.p, wi);
-            range = Interval::new(RAY_EPSILON, f32::INFINITY);
-        }
-        radiance
+        let mut samplers: [Sampler; 16] = std::array::from_fn(|_| sampler.clone());
+        let v = self.sample16(scene, &[*ray; 16], 1, &mut samplers, c);
+        *sampler = samplers[0].clone();
+        v[0]
     }
 
     fn sample16(
@@ -135,6 +69,7 @@ impl SampleIntegrator for PathTracer {
         let mut prev_delta = [false; 16];
         let mut alive = lanes;
         let small = scene.primitive_count() <= SMALL_SCENE;
+        let last_bounce_counts = last_bounce_counts(scene);
         let mut shading = [Shading::NONE; 16];
         for depth in 0..=scene.path_bounces {
             if alive == 0 {
@@ -216,21 +151,44 @@ impl SampleIntegrator for PathTracer {
                     }
                 }
             }
+            // Each lane's numbers for its bounce, then the Phong lanes' bounces together.
+            let (mut u_lobe, mut u) = ([0.0f32; 16], [[0.0f32; 2]; 16]);
+            let mut go = 0u16;
             for i in 0..16 {
                 if have >> i & 1 == 0 {
                     continue;
                 }
+                if depth + 1 == scene.path_bounces
+                    && !last_bounce_counts
+                    && !shading[i].bsdf.is_delta()
+                {
+                    alive &= !(1 << i);
+                    continue;
+                }
+                u_lobe[i] = samplers[i].next_1d();
+                u[i] = samplers[i].next_2d();
+                go |= 1 << i;
+            }
+            let wide = super::wide::phong_bounces(scene, &shading, go, &u_lobe, &u, st.importance);
+            for i in 0..16 {
+                if go >> i & 1 == 0 {
+                    continue;
+                }
                 let s = &shading[i];
-                let sampler = &mut samplers[i];
                 let bsdf = s.bsdf();
-                let u_lobe = sampler.next_1d();
-                let u = sampler.next_2d();
-                let (wi, pdf) = if bsdf.is_delta() {
-                    let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe);
+                let (wi, pdf) = if bsdf.is_phong() {
+                    if wide.ok >> i & 1 == 0 {
+                        alive &= !(1 << i);
+                        continue;
+                    }
+                    beta[i] *= wide.weight[i];
+                    (wide.wi[i], wide.pdf[i])
+                } else if bsdf.is_delta() {
+                    let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe[i]);
                     beta[i] *= weight;
                     (wi, f32::INFINITY)
                 } else {
-                    let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe, u) else {
+                    let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe[i], u[i]) else {
                         alive &= !(1 << i);
                         continue;
                     };
@@ -244,7 +202,7 @@ impl SampleIntegrator for PathTracer {
                 }
                 if st.russian_roulette {
                     let q = beta[i].max_element().min(1.0);
-                    if sampler.next_1d() >= q {
+                    if samplers[i].next_1d() >= q {
                         alive &= !(1 << i);
                         continue;
                     }

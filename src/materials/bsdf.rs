@@ -13,6 +13,7 @@
 //! 1/4), else the cosine lobe, the density always the mixture of both.
 
 use super::{BrdfKind, Material};
+use crate::math::fast::pow;
 use crate::math::{reflect, Vec3};
 use crate::sampling::warp;
 use crate::settings::Importance;
@@ -59,6 +60,18 @@ impl Bsdf {
         self.diffuse
     }
 
+    /// The specular colour k_s.
+    #[inline]
+    pub fn specular(&self) -> Vec3 {
+        self.specular
+    }
+
+    /// The Phong exponent s.
+    #[inline]
+    pub fn shininess(&self) -> f32 {
+        self.shininess
+    }
+
     /// The BRDF of `m` around unit normal `n`.
     #[inline]
     pub fn new(m: &Material, n: Vec3) -> Self {
@@ -85,7 +98,8 @@ impl Bsdf {
     }
 
     /// The probability of sampling the specular lobe under `Importance::Brdf`.
-    fn specular_share(&self) -> f32 {
+    #[inline(always)]
+    pub fn specular_share(&self) -> f32 {
         let (s, d) = (avg(self.specular), avg(self.diffuse));
         let t = if s + d > 0.0 { s / (s + d) } else { 0.0 };
         match self.brdf {
@@ -145,7 +159,7 @@ impl Bsdf {
             BrdfKind::Phong | BrdfKind::Dielectric => {
                 let s = self.shininess;
                 let r = reflect(-wo, n);
-                let lobe = r.dot(wi).max(0.0).powf(s);
+                let lobe = pow(r.dot(wi).max(0.0), s);
                 diffuse + self.specular * ((s + 2.0) / (2.0 * PI) * lobe)
             }
             BrdfKind::Ggx => {
@@ -157,6 +171,59 @@ impl Bsdf {
                     + (Vec3::ONE - self.specular) * (1.0 - wi.dot(h).max(0.0)).powi(5);
                 diffuse + f * (g * d / (4.0 * ci * co))
             }
+        }
+    }
+
+    /// Whether this is the Phong BRDF (which `phong_eval` and `phong_pdf` compute).
+    #[inline(always)]
+    pub fn is_phong(&self) -> bool {
+        self.brdf == BrdfKind::Phong && !self.light
+    }
+
+    /// `eval` for a Phong BRDF, without branches (so that a loop over sixteen shading points
+    /// vectorises): the same value, bit for bit.
+    #[inline(always)]
+    pub fn phong_eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        let n = self.n;
+        let (co, ci) = (n.dot(wo), n.dot(wi));
+        let diffuse = self.diffuse / PI;
+        let s = self.shininess;
+        let r = reflect(-wo, n);
+        let lobe = pow(r.dot(wi).max(0.0), s);
+        let glossy = diffuse + self.specular * ((s + 2.0) / (2.0 * PI) * lobe);
+        let v = if self.specular == Vec3::ZERO {
+            diffuse
+        } else {
+            glossy
+        };
+        if co > 0.0 && ci > 0.0 {
+            v
+        } else {
+            Vec3::ZERO
+        }
+    }
+
+    /// `pdf` for a Phong BRDF, without branches: the same value, bit for bit.
+    #[inline(always)]
+    pub fn phong_pdf(&self, wo: Vec3, wi: Vec3, mode: Importance) -> f32 {
+        let n = self.n;
+        let ci = n.dot(wi);
+        let p = match mode {
+            Importance::Hemisphere => 1.0 / (2.0 * PI),
+            Importance::Cosine => ci.max(0.0) / PI,
+            Importance::Brdf => {
+                let t = self.specular_share();
+                let s = self.shininess;
+                let cos = reflect(-wo, n).dot(wi);
+                let lobe = (s + 1.0) / (2.0 * PI) * pow(cos.max(0.0), s);
+                let spec = if cos > 0.0 { lobe } else { 0.0 };
+                (1.0 - t) * (ci.max(0.0) / PI) + t * spec
+            }
+        };
+        if ci > 0.0 {
+            p
+        } else {
+            0.0
         }
     }
 

@@ -2,6 +2,7 @@
 //! ray, the parameter interval used by ray queries, the axis-aligned box and the transform.
 
 mod aabb;
+pub mod fast;
 mod frame;
 mod ray;
 pub mod transform;

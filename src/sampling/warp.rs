@@ -2,6 +2,7 @@
 //! angle). Each sampler below is paired with the density it draws from; tests integrate each
 //! density over the sphere and check that sampled means match quadrature.
 
+use crate::math::fast::pow;
 use crate::math::{Frame, Vec3};
 use std::f32::consts::PI;
 
@@ -72,7 +73,7 @@ pub fn cosine_hemisphere_pdf(cos: f32) -> f32 {
 /// the lobe of the normalised Phong BRDF.
 #[inline]
 pub fn phong_lobe(r: Vec3, s: f32, u: [f32; 2]) -> Vec3 {
-    let cos = u[0].powf(1.0 / (s + 1.0));
+    let cos = pow(u[0], 1.0 / (s + 1.0));
     let sin = (1.0 - cos * cos).max(0.0).sqrt();
     let (cp, sp) = cos_sin_turns(u[1]);
     Frame::new(r).to_world(Vec3::new(sin * cp, sin * sp, cos))
@@ -82,7 +83,7 @@ pub fn phong_lobe(r: Vec3, s: f32, u: [f32; 2]) -> Vec3 {
 #[inline]
 pub fn phong_lobe_pdf(cos: f32, s: f32) -> f32 {
     if cos > 0.0 {
-        (s + 1.0) / (2.0 * PI) * cos.powf(s)
+        (s + 1.0) / (2.0 * PI) * pow(cos, s)
     } else {
         0.0
     }

@@ -11,7 +11,7 @@
 /// Sixteen `f32` lanes. Arithmetic and comparisons are IEEE single precision lane by lane,
 /// exactly as scalar Rust computes them (no fused multiply-add), so a lane gives bit for bit
 /// what a single ray's code gives.
-pub(super) trait Lanes: Copy {
+pub(crate) trait Lanes: Copy {
     /// Proof that this CPU runs the lane type's instructions (zero-sized).
     type Cpu: Copy;
     /// A mask of lanes.

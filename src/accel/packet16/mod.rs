@@ -275,6 +275,44 @@ entry_points!(
 );
 entry_points!("avx2", x86::Avx2, x86::Avx2Cpu, closest_avx2, occluded_avx2);
 
+pub(crate) use lanes::Lanes;
+
+/// Code written once over `Lanes` (the shading of sixteen path vertices, say), to be run with
+/// a kernel's instruction set. `call` must be `#[inline(always)]`, and so everything it calls
+/// on lanes, so that it is compiled into the entry point that enables the instructions.
+pub(crate) trait LaneFn {
+    /// What it gives.
+    type Out;
+    /// Runs it on lanes of type `L`, which `cpu` proves this CPU runs.
+    fn call<L: Lanes>(self, cpu: L::Cpu) -> Self::Out;
+}
+
+/// Runs `f` with `kernel`'s lanes (or, where this CPU does not run it, the portable ones).
+#[inline]
+pub(crate) fn run_lanes<F: LaneFn>(kernel: Kernel, f: F) -> F::Out {
+    match Isa::of(kernel) {
+        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512(cpu) => unsafe { run_avx512(cpu, f) },
+        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2(cpu) => unsafe { run_avx2(cpu, f) },
+        Isa::Portable(cpu) => f.call::<Portable>(cpu),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn run_avx512<F: LaneFn>(cpu: x86::Avx512Cpu, f: F) -> F::Out {
+    f.call::<x86::Avx512>(cpu)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_avx2<F: LaneFn>(cpu: x86::Avx2Cpu, f: F) -> F::Out {
+    f.call::<x86::Avx2>(cpu)
+}
+
 /// The rays with those outside `lanes` replaced by the first one inside.
 fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
     if lanes == 0xFFFF || lanes == 0 {

@@ -6,11 +6,11 @@ use super::lanes::Lanes;
 
 /// The portable kernel's token: every CPU runs it.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Anywhere;
+pub(crate) struct Anywhere;
 
 /// Sixteen lanes in an array.
 #[derive(Clone, Copy)]
-pub(super) struct Portable([f32; 16]);
+pub(crate) struct Portable([f32; 16]);
 
 #[inline(always)]
 fn map2(a: [f32; 16], b: [f32; 16], f: impl Fn(f32, f32) -> f32) -> Portable {
@@ -20,7 +20,7 @@ fn map2(a: [f32; 16], b: [f32; 16], f: impl Fn(f32, f32) -> f32) -> Portable {
 /// A lane mask: all ones (`-1`) in a lane that is set, zero elsewhere, as SIMD compares make
 /// them, so that the loops over masks vectorise.
 #[derive(Clone, Copy)]
-pub(super) struct Mask([i32; 16]);
+pub(crate) struct Mask([i32; 16]);
 
 #[inline(always)]
 fn cmp(a: [f32; 16], b: [f32; 16], f: impl Fn(f32, f32) -> bool) -> Mask {

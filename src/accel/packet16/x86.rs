@@ -8,7 +8,7 @@ use std::arch::x86_64::*;
 
 /// Proof that this CPU runs AVX-512F.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Avx512Cpu(());
+pub(crate) struct Avx512Cpu(());
 
 impl Avx512Cpu {
     /// The token, where the CPU has AVX-512F.
@@ -19,7 +19,7 @@ impl Avx512Cpu {
 
 /// Proof that this CPU runs AVX2.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Avx2Cpu(());
+pub(crate) struct Avx2Cpu(());
 
 impl Avx2Cpu {
     /// The token, where the CPU has AVX2.
@@ -30,11 +30,11 @@ impl Avx2Cpu {
 
 /// Sixteen lanes in one AVX-512 register.
 #[derive(Clone, Copy)]
-pub(super) struct Avx512(__m512);
+pub(crate) struct Avx512(__m512);
 
 /// Sixteen `u32` lanes in one AVX-512 register.
 #[derive(Clone, Copy)]
-pub(super) struct Avx512Int(__m512i);
+pub(crate) struct Avx512Int(__m512i);
 
 /// Lane-wise methods that are one intrinsic each.
 macro_rules! lanewise {
@@ -178,15 +178,15 @@ impl Lanes for Avx512 {
 
 /// Sixteen lanes as two AVX registers.
 #[derive(Clone, Copy)]
-pub(super) struct Avx2([__m256; 2]);
+pub(crate) struct Avx2([__m256; 2]);
 
 /// An AVX2 lane mask: all-ones or zero lanes, in two registers.
 #[derive(Clone, Copy)]
-pub(super) struct Avx2Mask([__m256; 2]);
+pub(crate) struct Avx2Mask([__m256; 2]);
 
 /// Sixteen `u32` lanes in two AVX registers.
 #[derive(Clone, Copy)]
-pub(super) struct Avx2Int([__m256i; 2]);
+pub(crate) struct Avx2Int([__m256i; 2]);
 
 /// One intrinsic applied to both halves. Used only where an operand proves AVX2.
 macro_rules! halves {
