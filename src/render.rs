@@ -6,7 +6,7 @@
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
-use crate::sampling::{pixel_offset, Sampler};
+use crate::sampling::{PixelOffsets, Sampler};
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -268,8 +268,16 @@ impl Accumulator {
     #[inline]
     pub fn fixed(v: Vec3) -> [i128; 3] {
         let v = if v.is_finite() { v } else { Vec3::ZERO };
-        v.to_array()
-            .map(|c| (f64::from(c) * FIXED_SCALE).round().clamp(-1e36, 1e36) as i128)
+        v.to_array().map(|c| {
+            let x = (f64::from(c) * FIXED_SCALE).round();
+            // The same integer either way; through i64 where it fits, which is a CPU
+            // instruction rather than a library call.
+            if x.abs() < 9.0e18 {
+                x as i64 as i128
+            } else {
+                x.clamp(-1e36, 1e36) as i128
+            }
+        })
     }
 
     /// Adds the sums of `part`, a rectangle whose top-left pixel is (`x0`, `y0`) here; it
@@ -414,6 +422,8 @@ fn sample_passes(
                 if cancelled() {
                     return (c, false);
                 }
+                let (mut rays, mut samplers, mut target, mut values) =
+                    (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 // 4x4 pixel blocks, each sample index traced for the sixteen pixels together
                 // (lanes past the rectangle's edge left out).
                 for by in (0..rows).step_by(4) {
@@ -427,17 +437,25 @@ fn sample_passes(
                                 lanes |= 1 << l;
                             }
                         }
+                        let offsets: [PixelOffsets; 16] = std::array::from_fn(|l| {
+                            let (x, y) = (x0 + at[l].0, by0 + at[l].1);
+                            let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+                            PixelOffsets::new(range.seed, pixel)
+                        });
+                        // Every sample of the pass for the block's pixels, sample by
+                        // sample (so each run of sixteen is one camera packet), traced as
+                        // one batch.
+                        rays.clear();
+                        samplers.clear();
+                        target.clear();
                         for i in first..end {
-                            let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); 16];
-                            let mut samplers: [Sampler; 16] =
-                                std::array::from_fn(|_| Sampler::new(0, 0, 0));
                             for l in 0..16 {
                                 if lanes >> l & 1 == 0 {
                                     continue;
                                 }
                                 let (x, y) = (x0 + at[l].0, by0 + at[l].1);
                                 let pixel = u64::from(y) * u64::from(width) + u64::from(x);
-                                let [ox, oy] = pixel_offset(range.seed, pixel, u64::from(i));
+                                let [ox, oy] = offsets[l].at(u64::from(i));
                                 // The lens has its own numbers, apart from the integrator's.
                                 let lens = if scene.camera.aperture > 0.0 {
                                     Sampler::new(range.seed ^ LENS_STREAM, pixel, u64::from(i))
@@ -445,28 +463,26 @@ fn sample_passes(
                                 } else {
                                     [0.0; 2]
                                 };
-                                rays[l] = scene.camera.ray_lens(
+                                rays.push(scene.camera.ray_lens(
                                     x as f32 + ox,
                                     y as f32 + oy,
                                     width,
                                     height,
                                     lens,
-                                );
-                                samplers[l] = Sampler::new(range.seed, pixel, u64::from(i));
+                                ));
+                                samplers.push(Sampler::new(range.seed, pixel, u64::from(i)));
+                                target.push((at[l].1 * cw + at[l].0) as usize);
                             }
-                            let v = integrator.sample16(scene, &rays, lanes, &mut samplers, &mut c);
-                            for l in 0..16 {
-                                if lanes >> l & 1 == 0 {
-                                    continue;
-                                }
-                                let (x, y) = at[l];
-                                let k = (y * cw + x) as usize;
-                                let f = Accumulator::fixed(v[l]);
-                                for (s, v) in sum[k].iter_mut().zip(f) {
-                                    *s += v;
-                                }
-                                count[k] += 1;
+                        }
+                        values.clear();
+                        values.resize(rays.len(), Vec3::ZERO);
+                        integrator.sample_many(scene, &rays, &mut samplers, &mut values, &mut c);
+                        for (&k, v) in target.iter().zip(&values) {
+                            let f = Accumulator::fixed(*v);
+                            for (s, v) in sum[k].iter_mut().zip(f) {
+                                *s += v;
                             }
+                            count[k] += 1;
                         }
                     }
                 }

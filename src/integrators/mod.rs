@@ -111,6 +111,34 @@ pub trait SampleIntegrator: Sync {
             }
         })
     }
+
+    /// The colours seen along many camera rays, `rays[k]` with `samplers[k]` into `out[k]`,
+    /// each exactly what `sample` gives it; runs of sixteen are best a pixel block's rays
+    /// (they trace as one camera packet). By default sixteen at a time through `sample16`.
+    fn sample_many(
+        &self,
+        scene: &Scene,
+        rays: &[Ray],
+        samplers: &mut [Sampler],
+        out: &mut [Vec3],
+        counters: &mut RayCounters,
+    ) {
+        for ((r, s), o) in rays
+            .chunks(16)
+            .zip(samplers.chunks_mut(16))
+            .zip(out.chunks_mut(16))
+        {
+            let n = r.len();
+            let rays16: [Ray; 16] = std::array::from_fn(|i| r[i.min(n - 1)]);
+            let mut s16: [Sampler; 16] = std::array::from_fn(|i| s[i.min(n - 1)].clone());
+            let lanes = if n >= 16 { 0xFFFF } else { (1u16 << n) - 1 };
+            let v = self.sample16(scene, &rays16, lanes, &mut s16, counters);
+            o.copy_from_slice(&v[..n]);
+            for (a, b) in s.iter_mut().zip(s16) {
+                *a = b;
+            }
+        }
+    }
 }
 
 impl SampleIntegrator for Whitted {

@@ -37,9 +37,259 @@ fn last_bounce_counts(scene: &Scene) -> bool {
             .any(|m| m.light.is_none() && m.emission != Vec3::ZERO)
 }
 
+/// A path in flight: where it goes next and what it has gathered.
+#[derive(Clone, Debug)]
+struct Path {
+    ray: Ray,
+    sampler: Sampler,
+    radiance: Vec3,
+    beta: Vec3,
+    /// The density of the BSDF sample that made `ray` (for MIS), and where it left from.
+    prev_pdf: f32,
+    prev_p: Vec3,
+    prev_delta: bool,
+}
+
+impl Path {
+    fn new(ray: Ray, sampler: Sampler) -> Path {
+        Path {
+            ray,
+            sampler,
+            radiance: Vec3::ZERO,
+            beta: Vec3::ONE,
+            prev_pdf: 0.0,
+            prev_p: ray.origin,
+            prev_delta: false,
+        }
+    }
+}
+
+/// What every step of a render's paths reads.
+struct Ctx {
+    /// Bounce rays as packets too (see `SMALL_SCENE`).
+    small: bool,
+    last_bounce_counts: bool,
+}
+
 /// The path tracer.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PathTracer;
+
+impl PathTracer {
+    /// Traces `paths` to their ends. Depth by depth, the paths still going are taken sixteen
+    /// at a time in their order, so that a packet stays full as paths end (a path's value does
+    /// not depend on which others share its packet: every lane computes alone).
+    fn trace(&self, scene: &Scene, paths: &mut [Path], c: &mut RayCounters) {
+        let ctx = Ctx {
+            small: scene.primitive_count() <= SMALL_SCENE,
+            last_bounce_counts: last_bounce_counts(scene),
+        };
+        let mut live: Vec<u32> = (0..paths.len() as u32).collect();
+        let mut next = Vec::with_capacity(live.len());
+        for depth in 0..=scene.path_bounces {
+            if live.is_empty() {
+                break;
+            }
+            next.clear();
+            for chunk in live.chunks(16) {
+                self.step(scene, &ctx, depth, chunk, paths, &mut next, c);
+            }
+            std::mem::swap(&mut live, &mut next);
+        }
+    }
+
+    /// One depth of up to sixteen paths (`chunk`, indices into `paths`): their rays traced,
+    /// what they hit shaded, the lights sampled, and the next rays chosen; the paths that go
+    /// on are pushed to `next`, in order.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &self,
+        scene: &Scene,
+        ctx: &Ctx,
+        depth: u32,
+        chunk: &[u32],
+        paths: &mut [Path],
+        next: &mut Vec<u32>,
+        c: &mut RayCounters,
+    ) {
+        let st = &scene.settings;
+        let n_light = st.light_samples as f32;
+        let m = chunk.len();
+        let of = |i: usize| chunk[i.min(m - 1)] as usize;
+        let mut rays: [Ray; 16] = std::array::from_fn(|i| paths[of(i)].ray);
+        let mut samplers: [Sampler; 16] = std::array::from_fn(|i| paths[of(i)].sampler.clone());
+        let mut radiance: [Vec3; 16] = std::array::from_fn(|i| paths[of(i)].radiance);
+        let mut beta: [Vec3; 16] = std::array::from_fn(|i| paths[of(i)].beta);
+        let mut prev_pdf: [f32; 16] = std::array::from_fn(|i| paths[of(i)].prev_pdf);
+        let mut prev_p: [Vec3; 16] = std::array::from_fn(|i| paths[of(i)].prev_p);
+        let mut prev_delta: [bool; 16] = std::array::from_fn(|i| paths[of(i)].prev_delta);
+        let mut alive: u16 = if m >= 16 { 0xFFFF } else { (1u16 << m) - 1 };
+        let range = if depth == 0 {
+            Interval::POSITIVE
+        } else {
+            Interval::new(RAY_EPSILON, f32::INFINITY)
+        };
+        let n = u64::from(alive.count_ones());
+        if depth == 0 {
+            c.camera += n;
+        } else {
+            c.bounce += n;
+        }
+        // Camera rays as one packet; bounce rays, which scatter, one by one unless the scene
+        // is small enough for all of them to walk the same few nodes anyway.
+        let coherent = depth == 0 || ctx.small;
+        let hits: [Option<crate::scene::Hit>; 16] = if coherent {
+            scene.closest_hits16(&rays, alive, range)
+        } else {
+            std::array::from_fn(|i| {
+                (alive >> i & 1 == 1)
+                    .then(|| scene.closest_hit(&rays[i], range))
+                    .flatten()
+            })
+        };
+        // The lanes whose path goes on from a shading point in `shading`.
+        let mut shading = [Shading::NONE; 16];
+        let mut have = 0u16;
+        for i in 0..16 {
+            if alive >> i & 1 == 0 {
+                continue;
+            }
+            let Some(hit) = &hits[i] else {
+                alive &= !(1 << i);
+                continue;
+            };
+            let s = Shading::new(scene, &rays[i], hit);
+            if s.emitted != Vec3::ZERO {
+                // A light reached through a mirror-like (delta) bounce no light sample could
+                // have found counts in full.
+                let weight = match (depth, st.nee, s.light, prev_delta[i]) {
+                    (0, ..) | (_, Nee::Off, ..) | (_, _, None, _) | (.., true) => 1.0,
+                    (_, Nee::On, Some(_), _) => 0.0,
+                    (_, Nee::Mis, Some(l), _) => {
+                        let pl = scene.quads[l as usize].pdf(prev_p[i], rays[i].dir, hit.t);
+                        power_heuristic(1.0, prev_pdf[i], n_light, pl)
+                    }
+                };
+                radiance[i] += beta[i] * s.emitted * weight;
+            }
+            if s.bsdf.is_black() {
+                alive &= !(1 << i);
+                continue;
+            }
+            shading[i] = s;
+            have |= 1 << i;
+        }
+        if depth == scene.path_bounces {
+            alive = 0;
+            have = 0;
+        }
+        if st.nee != Nee::Off && have != 0 {
+            let mis = (st.nee == Nee::Mis).then_some(st.importance);
+            // No light sample can pass through a delta (glass) vertex.
+            let mut lit = have;
+            for (i, s) in shading.iter().enumerate() {
+                if s.bsdf.is_delta() {
+                    lit &= !(1 << i);
+                }
+            }
+            let d = direct_light16(
+                scene,
+                &shading,
+                lit,
+                st.light_samples,
+                st.light_stratify,
+                mis,
+                &mut samplers,
+                coherent,
+                c,
+            );
+            for i in 0..16 {
+                if lit >> i & 1 == 1 {
+                    radiance[i] += beta[i] * d[i];
+                }
+            }
+        }
+        // Each lane's numbers for its bounce, then the Phong lanes' bounces together.
+        let (mut u_lobe, mut u) = ([0.0f32; 16], [[0.0f32; 2]; 16]);
+        let mut go = 0u16;
+        for i in 0..16 {
+            if have >> i & 1 == 0 {
+                continue;
+            }
+            if depth + 1 == scene.path_bounces
+                && !ctx.last_bounce_counts
+                && !shading[i].bsdf.is_delta()
+            {
+                alive &= !(1 << i);
+                continue;
+            }
+            u_lobe[i] = samplers[i].next_1d();
+            u[i] = samplers[i].next_2d();
+            go |= 1 << i;
+        }
+        let wide = if go != 0 {
+            super::wide::phong_bounces(scene, &shading, go, &u_lobe, &u, st.importance)
+        } else {
+            super::wide::Bounces::NONE
+        };
+        for i in 0..16 {
+            if go >> i & 1 == 0 {
+                continue;
+            }
+            let s = &shading[i];
+            let bsdf = s.bsdf();
+            let (wi, pdf) = if bsdf.is_phong() {
+                if wide.ok >> i & 1 == 0 {
+                    alive &= !(1 << i);
+                    continue;
+                }
+                beta[i] *= wide.weight[i];
+                (wide.wi[i], wide.pdf[i])
+            } else if bsdf.is_delta() {
+                let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe[i]);
+                beta[i] *= weight;
+                (wi, f32::INFINITY)
+            } else {
+                let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe[i], u[i]) else {
+                    alive &= !(1 << i);
+                    continue;
+                };
+                beta[i] *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+                (wi, pdf)
+            };
+            prev_delta[i] = bsdf.is_delta();
+            if beta[i] == Vec3::ZERO || !beta[i].is_finite() {
+                alive &= !(1 << i);
+                continue;
+            }
+            if st.russian_roulette {
+                let q = beta[i].max_element().min(1.0);
+                if samplers[i].next_1d() >= q {
+                    alive &= !(1 << i);
+                    continue;
+                }
+                beta[i] /= q;
+            }
+            prev_pdf[i] = pdf;
+            prev_p[i] = s.p;
+            rays[i] = Ray::new(s.p, wi);
+        }
+        for (i, &k) in chunk.iter().enumerate() {
+            paths[k as usize] = Path {
+                ray: rays[i],
+                sampler: samplers[i].clone(),
+                radiance: radiance[i],
+                beta: beta[i],
+                prev_pdf: prev_pdf[i],
+                prev_p: prev_p[i],
+                prev_delta: prev_delta[i],
+            };
+            if alive >> i & 1 == 1 {
+                next.push(k);
+            }
+        }
+    }
+}
 
 impl SampleIntegrator for PathTracer {
     /// One lane of `sample16`, so that a sample is the same alone or in a block.
@@ -58,162 +308,37 @@ impl SampleIntegrator for PathTracer {
         samplers: &mut [Sampler; 16],
         c: &mut RayCounters,
     ) -> [Vec3; 16] {
-        let st = &scene.settings;
-        let n_light = st.light_samples as f32;
-        let mut radiance = [Vec3::ZERO; 16];
-        let mut beta = [Vec3::ONE; 16];
-        let mut rays = *rays;
-        let mut range = Interval::POSITIVE;
-        let mut prev_pdf = [0.0f32; 16];
-        let mut prev_p: [Vec3; 16] = std::array::from_fn(|i| rays[i].origin);
-        let mut prev_delta = [false; 16];
-        let mut alive = lanes;
-        let small = scene.primitive_count() <= SMALL_SCENE;
-        let last_bounce_counts = last_bounce_counts(scene);
-        let mut shading = [Shading::NONE; 16];
-        for depth in 0..=scene.path_bounces {
-            if alive == 0 {
-                break;
-            }
-            let n = u64::from(alive.count_ones());
-            if depth == 0 {
-                c.camera += n;
-            } else {
-                c.bounce += n;
-            }
-            // Camera rays as one packet; bounce rays, which scatter, one by one unless the
-            // scene is small enough for all of them to walk the same few nodes anyway.
-            let coherent = depth == 0 || small;
-            let hits: [Option<crate::scene::Hit>; 16] = if coherent {
-                scene.closest_hits16(&rays, alive, range)
-            } else {
-                std::array::from_fn(|i| {
-                    (alive >> i & 1 == 1)
-                        .then(|| scene.closest_hit(&rays[i], range))
-                        .flatten()
-                })
-            };
-            // The lanes whose path goes on from a shading point in `shading`.
-            let mut have = 0u16;
-            for i in 0..16 {
-                if alive >> i & 1 == 0 {
-                    continue;
-                }
-                let Some(hit) = &hits[i] else {
-                    alive &= !(1 << i);
-                    continue;
-                };
-                let s = Shading::new(scene, &rays[i], hit);
-                if s.emitted != Vec3::ZERO {
-                    let weight = match (depth, st.nee, s.light, prev_delta[i]) {
-                        (0, ..) | (_, Nee::Off, ..) | (_, _, None, _) | (.., true) => 1.0,
-                        (_, Nee::On, Some(_), _) => 0.0,
-                        (_, Nee::Mis, Some(l), _) => {
-                            let pl = scene.quads[l as usize].pdf(prev_p[i], rays[i].dir, hit.t);
-                            power_heuristic(1.0, prev_pdf[i], n_light, pl)
-                        }
-                    };
-                    radiance[i] += beta[i] * s.emitted * weight;
-                }
-                if s.bsdf.is_black() {
-                    alive &= !(1 << i);
-                    continue;
-                }
-                shading[i] = s;
-                have |= 1 << i;
-            }
-            if depth == scene.path_bounces {
-                break;
-            }
-            if st.nee != Nee::Off {
-                let mis = (st.nee == Nee::Mis).then_some(st.importance);
-                // No light sample can pass through a delta (glass) vertex.
-                let mut lit = have;
-                for (i, s) in shading.iter().enumerate() {
-                    if s.bsdf.is_delta() {
-                        lit &= !(1 << i);
-                    }
-                }
-                let d = direct_light16(
-                    scene,
-                    &shading,
-                    lit,
-                    st.light_samples,
-                    st.light_stratify,
-                    mis,
-                    samplers,
-                    coherent,
-                    c,
-                );
-                for i in 0..16 {
-                    if lit >> i & 1 == 1 {
-                        radiance[i] += beta[i] * d[i];
-                    }
-                }
-            }
-            // Each lane's numbers for its bounce, then the Phong lanes' bounces together.
-            let (mut u_lobe, mut u) = ([0.0f32; 16], [[0.0f32; 2]; 16]);
-            let mut go = 0u16;
-            for i in 0..16 {
-                if have >> i & 1 == 0 {
-                    continue;
-                }
-                if depth + 1 == scene.path_bounces
-                    && !last_bounce_counts
-                    && !shading[i].bsdf.is_delta()
-                {
-                    alive &= !(1 << i);
-                    continue;
-                }
-                u_lobe[i] = samplers[i].next_1d();
-                u[i] = samplers[i].next_2d();
-                go |= 1 << i;
-            }
-            let wide = super::wide::phong_bounces(scene, &shading, go, &u_lobe, &u, st.importance);
-            for i in 0..16 {
-                if go >> i & 1 == 0 {
-                    continue;
-                }
-                let s = &shading[i];
-                let bsdf = s.bsdf();
-                let (wi, pdf) = if bsdf.is_phong() {
-                    if wide.ok >> i & 1 == 0 {
-                        alive &= !(1 << i);
-                        continue;
-                    }
-                    beta[i] *= wide.weight[i];
-                    (wide.wi[i], wide.pdf[i])
-                } else if bsdf.is_delta() {
-                    let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe[i]);
-                    beta[i] *= weight;
-                    (wi, f32::INFINITY)
-                } else {
-                    let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe[i], u[i]) else {
-                        alive &= !(1 << i);
-                        continue;
-                    };
-                    beta[i] *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
-                    (wi, pdf)
-                };
-                prev_delta[i] = bsdf.is_delta();
-                if beta[i] == Vec3::ZERO || !beta[i].is_finite() {
-                    alive &= !(1 << i);
-                    continue;
-                }
-                if st.russian_roulette {
-                    let q = beta[i].max_element().min(1.0);
-                    if samplers[i].next_1d() >= q {
-                        alive &= !(1 << i);
-                        continue;
-                    }
-                    beta[i] /= q;
-                }
-                prev_pdf[i] = pdf;
-                prev_p[i] = s.p;
-                rays[i] = Ray::new(s.p, wi);
-            }
-            range = Interval::new(RAY_EPSILON, f32::INFINITY);
+        let index: Vec<usize> = (0..16).filter(|i| lanes >> i & 1 == 1).collect();
+        let mut paths: Vec<Path> = index
+            .iter()
+            .map(|&i| Path::new(rays[i], samplers[i].clone()))
+            .collect();
+        self.trace(scene, &mut paths, c);
+        let mut out = [Vec3::ZERO; 16];
+        for (p, &i) in paths.iter().zip(&index) {
+            out[i] = p.radiance;
+            samplers[i] = p.sampler.clone();
         }
-        radiance
+        out
+    }
+
+    fn sample_many(
+        &self,
+        scene: &Scene,
+        rays: &[Ray],
+        samplers: &mut [Sampler],
+        out: &mut [Vec3],
+        c: &mut RayCounters,
+    ) {
+        let mut paths: Vec<Path> = rays
+            .iter()
+            .zip(samplers.iter())
+            .map(|(r, s)| Path::new(*r, s.clone()))
+            .collect();
+        self.trace(scene, &mut paths, c);
+        for ((p, s), o) in paths.iter().zip(samplers.iter_mut()).zip(out.iter_mut()) {
+            *o = p.radiance;
+            *s = p.sampler.clone();
+        }
     }
 }

@@ -281,6 +281,16 @@ pub(super) struct Bounces {
     pub ok: u16,
 }
 
+impl Bounces {
+    /// No lane has one.
+    pub const NONE: Bounces = Bounces {
+        wi: [Vec3::Z; 16],
+        pdf: [0.0; 16],
+        weight: [Vec3::ZERO; 16],
+        ok: 0,
+    };
+}
+
 /// `Bsdf::sample` and the throughput factor at the Phong lanes of `lanes`, from the numbers
 /// `u_lobe[i]` and `u[i]` (lanes outside, or of other BRDFs, answer not ok).
 pub(super) fn phong_bounces(

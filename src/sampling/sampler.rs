@@ -56,15 +56,33 @@ impl Sampler {
 /// sample (so one sample per pixel gives the pinhole image), then the R2 sequence (Roberts'
 /// generalised golden ratio, well spread for any count) rotated by a per-pixel offset.
 pub fn pixel_offset(seed: u64, pixel: u64, index: u64) -> [f32; 2] {
-    if index == 0 {
-        return [0.5, 0.5];
+    PixelOffsets::new(seed, pixel).at(index)
+}
+
+/// `pixel_offset` for one pixel, its per-pixel rotation drawn once for all its samples.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelOffsets([f64; 2]);
+
+impl PixelOffsets {
+    /// The offsets of pixel `pixel` under `seed`.
+    #[inline]
+    pub fn new(seed: u64, pixel: u64) -> PixelOffsets {
+        let mut s = Sampler::new(seed ^ 0xA5A5_A5A5, pixel, u64::MAX);
+        PixelOffsets([f64::from(s.next_1d()), f64::from(s.next_1d())])
     }
-    const A1: f64 = 0.754_877_666_246_692_7;
-    const A2: f64 = 0.569_840_290_998_053_3;
-    let mut s = Sampler::new(seed ^ 0xA5A5_A5A5, pixel, u64::MAX);
-    let (r1, r2) = (f64::from(s.next_1d()), f64::from(s.next_1d()));
-    let i = index as f64;
-    [(r1 + i * A1).fract() as f32, (r2 + i * A2).fract() as f32]
+
+    /// Where sample `index` falls: `pixel_offset(seed, pixel, index)`.
+    #[inline]
+    pub fn at(&self, index: u64) -> [f32; 2] {
+        if index == 0 {
+            return [0.5, 0.5];
+        }
+        const A1: f64 = 0.754_877_666_246_692_7;
+        const A2: f64 = 0.569_840_290_998_053_3;
+        let [r1, r2] = self.0;
+        let i = index as f64;
+        [(r1 + i * A1).fract() as f32, (r2 + i * A2).fract() as f32]
+    }
 }
 
 #[cfg(test)]
