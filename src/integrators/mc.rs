@@ -162,6 +162,19 @@ fn quad_term(
     }
 }
 
+/// `quad_term` as (direction, value, whether it counts), for the SIMD lanes' test.
+#[cfg(test)]
+pub(super) fn quad_term_for_tests(
+    q: &QuadLight,
+    s: &Shading,
+    u: [f32; 2],
+    samples: u32,
+    mis: Option<Importance>,
+) -> (Vec3, Vec3, bool) {
+    let t = quad_term(q, s, u, samples, mis);
+    (t.dir, t.value, t.ok)
+}
+
 /// Shadow rays of up to sixteen shading points, traced as one packet.
 struct ShadowPacket {
     rays: [Ray; 16],
@@ -269,14 +282,14 @@ pub(super) fn direct_light16(
                     *u = light_point(k, samples, stratify, &mut samplers[i]);
                 }
             }
-            // The Phong lanes together in SIMD lanes, the others one by one.
+            // The Phong and GGX lanes together in SIMD lanes, the others one by one.
             let wide = super::wide::phong_quad_terms(scene, q, s, lanes, &us, samples, mis);
             let mut packet = ShadowPacket::new();
             for i in 0..16 {
                 if lanes >> i & 1 == 0 {
                     continue;
                 }
-                if s[i].bsdf.is_phong() {
+                if s[i].bsdf.is_phong() || s[i].bsdf.is_ggx() {
                     if wide.ok >> i & 1 == 1 {
                         packet.push(i, s[i].p, wide.dir[i], wide.distance[i], wide.value[i]);
                     }

@@ -178,11 +178,15 @@ impl LaneFn for QuadTerms<'_> {
     fn call<L: Lanes>(self, cpu: L::Cpu) -> LightTerms {
         let (q, s) = (self.q, self.s);
         let mut lanes = self.lanes;
+        let mut ggx = 0u16;
         for (i, s) in s.iter().enumerate() {
-            if !s.bsdf.is_phong() {
+            if s.bsdf.is_ggx() {
+                ggx |= 1 << i;
+            } else if !s.bsdf.is_phong() {
                 lanes &= !(1 << i);
             }
         }
+        let ggx = ggx & lanes;
         let zero = L::splat(cpu, 0.0);
         let one = L::splat(cpu, 1.0);
         let two = L::splat(cpu, 2.0);
@@ -231,7 +235,26 @@ impl LaneFn for QuadTerms<'_> {
             y: diffuse.y.div(pi),
             z: diffuse.z.div(pi),
         };
-        let f = dpi.add(specular.scale(coef));
+        let mut f = dpi.add(specular.scale(coef));
+        let rdl = L::load(cpu, &rd);
+        let mut spec_pdf = L::select(rdl.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
+        if ggx != 0 {
+            let alpha = gather::<L>(cpu, |i| s[i].bsdf.alpha());
+            let g = ggx_terms(cpu, n, wo, dir, co, cos, alpha);
+            let fg = dpi.add(g.fresnel(cpu, specular).scale(g.gd_over));
+            // No specular colour, no lobe (as `Bsdf::eval` has it, whatever Schlick says).
+            let black = L::and(
+                L::and(specular.x.eq(zero), specular.y.eq(zero)),
+                specular.z.eq(zero),
+            );
+            let m = L::mask(cpu, ggx & !L::bits(black));
+            f = V {
+                x: L::select(m, fg.x, f.x),
+                y: L::select(m, fg.y, f.y),
+                z: L::select(m, fg.z, f.z),
+            };
+            spec_pdf = L::select(L::mask(cpu, ggx), g.pdf, spec_pdf);
+        }
         let w = match self.mis {
             None => one,
             Some(mode) => {
@@ -240,10 +263,7 @@ impl LaneFn for QuadTerms<'_> {
                     Importance::Cosine => cos.max(zero).div(pi),
                     Importance::Brdf => {
                         let t = gather::<L>(cpu, |i| s[i].bsdf.specular_share());
-                        let rd = L::load(cpu, &rd);
-                        let spec =
-                            L::select(rd.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
-                        one.sub(t).mul(cos.max(zero).div(pi)).add(t.mul(spec))
+                        one.sub(t).mul(cos.max(zero).div(pi)).add(t.mul(spec_pdf))
                     }
                 };
                 let a = L::splat(cpu, self.samples as f32).mul(pdf);
@@ -268,6 +288,84 @@ impl LaneFn for QuadTerms<'_> {
             value: value.store(),
             ok,
         }
+    }
+}
+
+/// The GGX lobe at sixteen shading points for light from `wi` (`Bsdf::eval` and `Bsdf::pdf`
+/// for GGX): ω_i·h, G·D/(4 cos_i cos_o), which Schlick's Fresnel term multiplies, and the
+/// specular lobe's density under BRDF sampling, D(h) cos θ_h / 4|ω_o·h|.
+struct Ggx<L> {
+    /// ω_i · h, clamped at zero.
+    ih: L,
+    gd_over: L,
+    pdf: L,
+}
+
+impl<L: Lanes> Ggx<L> {
+    /// F = k_s + (1 − k_s)(1 − ω_i·h)⁵.
+    #[inline(always)]
+    fn fresnel(&self, cpu: L::Cpu, ks: V<L>) -> V<L> {
+        let one = L::splat(cpu, 1.0);
+        let x = one.sub(self.ih);
+        let x2 = x.mul(x);
+        let x5 = x2.mul(x2).mul(x);
+        V {
+            x: ks.x.add(one.sub(ks.x).mul(x5)),
+            y: ks.y.add(one.sub(ks.y).mul(x5)),
+            z: ks.z.add(one.sub(ks.z).mul(x5)),
+        }
+    }
+}
+
+/// The GGX distribution D at cos θ_h = `c` (zero below the surface), as `warp::ggx_d`.
+#[inline(always)]
+fn ggx_d<L: Lanes>(cpu: L::Cpu, c: L, a2: L) -> L {
+    let (zero, one) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0));
+    let c2 = c.mul(c);
+    let tan2 = one.sub(c2).max(zero).div(c2);
+    let k = a2.add(tan2);
+    let d = a2.div(L::splat(cpu, PI).mul(c2).mul(c2).mul(k).mul(k));
+    L::select(c.gt(zero), d, zero)
+}
+
+/// Smith's masking term G1 at cos θ = `c`, as in `Bsdf::eval`.
+#[inline(always)]
+fn smith_g1<L: Lanes>(cpu: L::Cpu, c: L, a2: L) -> L {
+    let (zero, one) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0));
+    let tan2 = one.sub(c.mul(c)).max(zero).div(c.mul(c));
+    let g = L::splat(cpu, 2.0).div(one.add(one.add(a2.mul(tan2)).sqrt()));
+    L::select(c.gt(zero), g, zero)
+}
+
+#[inline(always)]
+fn ggx_terms<L: Lanes>(cpu: L::Cpu, n: V<L>, wo: V<L>, wi: V<L>, co: L, ci: L, alpha: L) -> Ggx<L> {
+    let zero = L::splat(cpu, 0.0);
+    let a2 = alpha.mul(alpha);
+    // normalize_or_zero(wi + wo).
+    let sum = wi.add(wo);
+    let rcp = L::splat(cpu, 1.0).div(sum.dot(sum).sqrt());
+    let fine = L::and(rcp.lt(L::splat(cpu, f32::INFINITY)), rcp.gt(zero));
+    let hs = sum.scale(rcp);
+    let h = V {
+        x: L::select(fine, hs.x, zero),
+        y: L::select(fine, hs.y, zero),
+        z: L::select(fine, hs.z, zero),
+    };
+    let nh = n.dot(h);
+    let d = ggx_d(cpu, nh, a2);
+    let g = smith_g1(cpu, ci, a2).mul(smith_g1(cpu, co, a2));
+    let gd_over = g.mul(d).div(L::splat(cpu, 4.0).mul(ci).mul(co));
+    let oh = wo.dot(h);
+    let oh = L::select(oh.lt(zero), oh.neg(), oh);
+    let pdf = L::select(
+        oh.gt(zero),
+        d.mul(nh.max(zero)).div(L::splat(cpu, 4.0).mul(oh)),
+        zero,
+    );
+    Ggx {
+        ih: wi.dot(h).max(zero),
+        gd_over,
+        pdf,
     }
 }
 
@@ -465,5 +563,119 @@ impl LaneFn for BounceFn<'_> {
             weight: weight.store(),
             ok: L::bits(ok) & lanes,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::packet16::Kernel;
+    use crate::materials::{BrdfKind, Material};
+    use crate::sampling::Rng;
+
+    /// The SIMD lanes compute what the general code (`Bsdf::eval`, `Bsdf::pdf`,
+    /// `QuadLight::sample`) computes, for Phong and GGX surfaces of every kind the scenes use
+    /// (no specular colour, glossy, nearly smooth), from random points, views and light
+    /// samples, under each strategy: to a relative 2e-5 (the SIMD code's sums and divisions
+    /// come in other orders, and its powers are polynomials), with every kernel.
+    #[test]
+    fn light_samples_in_lanes_match_the_general_code() {
+        let (mut scene, _) = crate::load_text(
+            "t.test",
+            b"size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\nquadLight -1 3 -1 0 0 2 2 0 0 5 4 3\nsphere 0 0 0 1\n",
+            Default::default(),
+        );
+        let scene = scene.as_mut().expect("the scene builds");
+        let q = scene.quads[0];
+        let base = Material::default();
+        let materials = [
+            Material {
+                diffuse: Vec3::new(0.8, 0.4, 0.2),
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.3),
+                specular: Vec3::splat(0.5),
+                shininess: 30.0,
+                ..base
+            },
+            Material {
+                diffuse: Vec3::ZERO,
+                specular: Vec3::splat(0.9),
+                shininess: 800.0,
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.2),
+                brdf: BrdfKind::Ggx,
+                roughness: 0.3,
+                specular: Vec3::splat(0.6),
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.7),
+                brdf: BrdfKind::Ggx,
+                roughness: 0.1,
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.05),
+                brdf: BrdfKind::Ggx,
+                roughness: 0.0005,
+                specular: Vec3::splat(0.8),
+                ..base
+            },
+        ];
+        let mut g = Rng::new(11);
+        let mut compared = 0;
+        for kernel in Kernel::available() {
+            scene.kernel = kernel;
+            for mis in [
+                None,
+                Some(Importance::Hemisphere),
+                Some(Importance::Cosine),
+                Some(Importance::Brdf),
+            ] {
+                for round in 0..40 {
+                    let s: [Shading; 16] = std::array::from_fn(|i| {
+                        let m = &materials[(i + round) % materials.len()];
+                        let n = Vec3::new(g.uniform() - 0.5, 1.0, g.uniform() - 0.5).normalize();
+                        let wo =
+                            (n + Vec3::new(g.uniform() - 0.5, 0.2, g.uniform() - 0.5)).normalize();
+                        Shading {
+                            p: Vec3::new(4.0 * g.uniform() - 2.0, 0.0, 4.0 * g.uniform() - 2.0),
+                            n,
+                            wo,
+                            outside: true,
+                            light: None,
+                            emitted: Vec3::ZERO,
+                            bsdf: crate::materials::Bsdf::new(m, n),
+                        }
+                    });
+                    let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
+                    let wide = phong_quad_terms(scene, &q, &s, 0xFFFF, &u, 3, mis);
+                    for i in 0..16 {
+                        let t = super::super::mc::quad_term_for_tests(&q, &s[i], u[i], 3, mis);
+                        assert_eq!(
+                            wide.ok >> i & 1 == 1,
+                            t.2,
+                            "{kernel:?} {mis:?} lane {i}: ok"
+                        );
+                        if !t.2 {
+                            continue;
+                        }
+                        compared += 1;
+                        let (a, b) = (wide.value[i], t.1);
+                        let err = (a - b).abs().max_element();
+                        assert!(
+                            err <= 2e-5 * b.abs().max_element() + 1e-12,
+                            "{kernel:?} {mis:?} lane {i}: {a} vs {b}"
+                        );
+                        assert!((wide.dir[i] - t.0).length() < 1e-6);
+                    }
+                }
+            }
+        }
+        assert!(compared > 1000, "{compared} samples compared");
     }
 }

@@ -93,7 +93,9 @@ impl Bsdf {
         self.n
     }
 
-    fn alpha(&self) -> f32 {
+    /// The GGX α it uses (the roughness, at least `MIN_ALPHA`).
+    #[inline]
+    pub fn alpha(&self) -> f32 {
         self.roughness.max(MIN_ALPHA)
     }
 
@@ -178,6 +180,12 @@ impl Bsdf {
     #[inline(always)]
     pub fn is_phong(&self) -> bool {
         self.brdf == BrdfKind::Phong && !self.light
+    }
+
+    /// Whether this is the GGX BRDF.
+    #[inline(always)]
+    pub fn is_ggx(&self) -> bool {
+        self.brdf == BrdfKind::Ggx && !self.light
     }
 
     /// `eval` for a Phong BRDF, without branches (so that a loop over sixteen shading points
