@@ -209,7 +209,7 @@ impl PathTracer {
                 }
             }
         }
-        // Each lane's numbers for its bounce, then the Phong lanes' bounces together.
+        // Each lane's numbers for its bounce, then the Phong and GGX lanes' bounces together.
         let (mut u_lobe, mut u) = ([0.0f32; 16], [[0.0f32; 2]; 16]);
         let mut go = 0u16;
         for i in 0..16 {
@@ -238,7 +238,7 @@ impl PathTracer {
             }
             let s = &shading[i];
             let bsdf = s.bsdf();
-            let (wi, pdf) = if bsdf.is_phong() {
+            let (wi, pdf) = if bsdf.is_phong() || bsdf.is_ggx() {
                 if wide.ok >> i & 1 == 0 {
                     alive &= !(1 << i);
                     continue;

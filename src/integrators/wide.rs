@@ -389,8 +389,8 @@ impl Bounces {
     };
 }
 
-/// `Bsdf::sample` and the throughput factor at the Phong lanes of `lanes`, from the numbers
-/// `u_lobe[i]` and `u[i]` (lanes outside, or of other BRDFs, answer not ok).
+/// `Bsdf::sample` and the throughput factor at the Phong and GGX lanes of `lanes`, from the
+/// numbers `u_lobe[i]` and `u[i]` (lanes outside, or of other BRDFs, answer not ok).
 pub(super) fn phong_bounces(
     scene: &Scene,
     s: &[Shading; 16],
@@ -455,16 +455,23 @@ impl LaneFn for BounceFn<'_> {
     fn call<L: Lanes>(self, cpu: L::Cpu) -> Bounces {
         let s = self.s;
         let mut lanes = self.lanes;
+        let mut ggx = 0u16;
         for (i, s) in s.iter().enumerate() {
-            if !s.bsdf.is_phong() {
+            if s.bsdf.is_ggx() {
+                ggx |= 1 << i;
+            } else if !s.bsdf.is_phong() {
                 lanes &= !(1 << i);
             }
         }
+        let ggx = ggx & lanes;
         let zero = L::splat(cpu, 0.0);
         let one = L::splat(cpu, 1.0);
         let two = L::splat(cpu, 2.0);
         let pi = L::splat(cpu, PI);
         let two_pi = L::splat(cpu, 2.0 * PI);
+        let alpha = gather::<L>(cpu, |i| s[i].bsdf.alpha());
+        // The lanes whose direction is a GGX half vector (then mirrored about it).
+        let mut half = 0u16;
         let n = V::<L>::gather(cpu, |i| s[i].n);
         let wo = V::<L>::gather(cpu, |i| s[i].wo);
         let r = wo.neg().reflect(n, two);
@@ -481,21 +488,33 @@ impl LaneFn for BounceFn<'_> {
             Importance::Cosine => (u0.sqrt(), one.sub(u0).max(zero).sqrt(), n),
             Importance::Brdf => {
                 let spec = L::bits(gather::<L>(cpu, |i| self.u_lobe[i]).lt(share)) & lanes;
+                half = spec & ggx;
                 let c: [f32; 16] = std::array::from_fn(|i| {
-                    if spec >> i & 1 == 1 {
+                    if spec >> i & !ggx >> i & 1 == 1 {
                         pow(self.u[i][0], 1.0 / (s[i].bsdf.shininess() + 1.0))
                     } else {
                         0.0
                     }
                 });
                 let c = L::load(cpu, &c);
-                let m = L::mask(cpu, spec);
                 let sin_lobe = one.sub(c.mul(c)).max(zero).sqrt();
+                // GGX: tan θ_h = α √u₀ / √(1 − u₀) (`warp::ggx_half_vector`), around n.
+                let h = L::mask(cpu, half);
+                let tan = alpha
+                    .mul(u0.sqrt())
+                    .div(one.sub(u0).max(L::splat(cpu, 1e-12)).sqrt());
+                let cos_h = one.div(one.add(tan.mul(tan)).sqrt());
+                let (sin_lobe, c) = (
+                    L::select(h, tan.mul(cos_h), sin_lobe),
+                    L::select(h, cos_h, c),
+                );
+                let m = L::mask(cpu, spec & !half);
                 let axis = V {
                     x: L::select(m, r.x, n.x),
                     y: L::select(m, r.y, n.y),
                     z: L::select(m, r.z, n.z),
                 };
+                let m = L::mask(cpu, spec);
                 (
                     L::select(m, sin_lobe, u0.sqrt()),
                     L::select(m, c, one.sub(u0).max(zero).sqrt()),
@@ -519,7 +538,18 @@ impl LaneFn for BounceFn<'_> {
             y: sign.add(axis.y.mul(axis.y).mul(a)),
             z: axis.y.neg(),
         };
-        let wi = fs.scale(lx).add(ft.scale(ly)).add(axis.scale(lz));
+        let w = fs.scale(lx).add(ft.scale(ly)).add(axis.scale(lz));
+        let wi = if half != 0 {
+            let m = L::mask(cpu, half);
+            let mirrored = wo.neg().reflect(w, two);
+            V {
+                x: L::select(m, mirrored.x, w.x),
+                y: L::select(m, mirrored.y, w.y),
+                z: L::select(m, mirrored.z, w.z),
+            }
+        } else {
+            w
+        };
         let ci = n.dot(wi);
         let co = n.dot(wo);
         // The Phong lobe's power at wi, one lane at a time where it is needed.
@@ -534,25 +564,40 @@ impl LaneFn for BounceFn<'_> {
             }
         });
         let lobe = L::load(cpu, &lobe);
-        let pdf = match self.mode {
-            Importance::Hemisphere => L::splat(cpu, 1.0 / (2.0 * PI)),
-            Importance::Cosine => ci.max(zero).div(pi),
-            Importance::Brdf => {
-                let spec = L::select(rdl.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
-                one.sub(share)
-                    .mul(ci.max(zero).div(pi))
-                    .add(share.mul(spec))
-            }
-        };
         let diffuse = V::<L>::gather(cpu, |i| s[i].bsdf.diffuse());
         let specular = V::<L>::gather(cpu, |i| s[i].bsdf.specular());
         let coef = shin.add(two).div(two_pi).mul(lobe);
-        let f = V {
+        let dpi = V {
             x: diffuse.x.div(pi),
             y: diffuse.y.div(pi),
             z: diffuse.z.div(pi),
+        };
+        let mut f = dpi.add(specular.scale(coef));
+        let mut spec_pdf = L::select(rdl.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
+        if ggx != 0 {
+            let g = ggx_terms(cpu, n, wo, wi, co, ci, alpha);
+            let fg = dpi.add(g.fresnel(cpu, specular).scale(g.gd_over));
+            // No specular colour, no lobe (as `Bsdf::eval` has it).
+            let black = L::and(
+                L::and(specular.x.eq(zero), specular.y.eq(zero)),
+                specular.z.eq(zero),
+            );
+            let m = L::mask(cpu, ggx & !L::bits(black));
+            f = V {
+                x: L::select(m, fg.x, f.x),
+                y: L::select(m, fg.y, f.y),
+                z: L::select(m, fg.z, f.z),
+            };
+            spec_pdf = L::select(L::mask(cpu, ggx), g.pdf, spec_pdf);
         }
-        .add(specular.scale(coef));
+        let pdf = match self.mode {
+            Importance::Hemisphere => L::splat(cpu, 1.0 / (2.0 * PI)),
+            Importance::Cosine => ci.max(zero).div(pi),
+            Importance::Brdf => one
+                .sub(share)
+                .mul(ci.max(zero).div(pi))
+                .add(share.mul(spec_pdf)),
+        };
         let weight = f.scale(ci.div(pdf));
         let ok = L::and(L::and(ci.gt(zero), co.gt(zero)), pdf.gt(zero));
         let mut p = [0.0f32; 16];
@@ -677,5 +722,107 @@ mod tests {
             }
         }
         assert!(compared > 1000, "{compared} samples compared");
+    }
+
+    /// The bounces in lanes are what `Bsdf::sample` and `Bsdf::eval` give for the same
+    /// numbers (direction to 1e-5, density and throughput factor to a relative 1e-4: sums
+    /// in other orders, powers by polynomials), and exist exactly where those say, for
+    /// Phong and GGX surfaces and every strategy and kernel.
+    #[test]
+    fn bounces_in_lanes_match_the_general_code() {
+        let (mut scene, _) = crate::load_text(
+            "t.test",
+            b"size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\nsphere 0 0 0 1\n",
+            Default::default(),
+        );
+        let scene = scene.as_mut().expect("the scene builds");
+        let base = Material::default();
+        let materials = [
+            Material {
+                diffuse: Vec3::new(0.8, 0.4, 0.2),
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.3),
+                specular: Vec3::splat(0.5),
+                shininess: 30.0,
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.2),
+                brdf: BrdfKind::Ggx,
+                roughness: 0.3,
+                specular: Vec3::splat(0.6),
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.7),
+                brdf: BrdfKind::Ggx,
+                roughness: 0.1,
+                ..base
+            },
+            Material {
+                diffuse: Vec3::splat(0.05),
+                brdf: BrdfKind::Ggx,
+                roughness: 0.02,
+                specular: Vec3::new(0.9, 0.5, 0.2),
+                ..base
+            },
+        ];
+        let mut g = Rng::new(5);
+        let mut compared = 0;
+        for kernel in Kernel::available() {
+            scene.kernel = kernel;
+            for mode in [Importance::Hemisphere, Importance::Cosine, Importance::Brdf] {
+                for round in 0..60 {
+                    let s: [Shading; 16] = std::array::from_fn(|i| {
+                        let m = &materials[(i + round) % materials.len()];
+                        let n = Vec3::new(g.uniform() - 0.5, 1.0, g.uniform() - 0.5).normalize();
+                        let wo =
+                            (n + Vec3::new(g.uniform() - 0.5, 0.1, g.uniform() - 0.5)).normalize();
+                        Shading {
+                            p: Vec3::ZERO,
+                            n,
+                            wo,
+                            outside: true,
+                            light: None,
+                            emitted: Vec3::ZERO,
+                            bsdf: crate::materials::Bsdf::new(m, n),
+                        }
+                    });
+                    let ul: [f32; 16] = std::array::from_fn(|_| g.uniform());
+                    let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
+                    let wide = phong_bounces(scene, &s, 0xFFFF, &ul, &u, mode);
+                    for i in 0..16 {
+                        let b = &s[i].bsdf;
+                        let one = b.sample(s[i].wo, mode, ul[i], u[i]).map(|(wi, pdf)| {
+                            (wi, pdf, b.eval(s[i].wo, wi) * (s[i].n.dot(wi) / pdf))
+                        });
+                        let one = one.filter(|o| o.2 != Vec3::ZERO);
+                        let lane = wide.ok >> i & 1 == 1 && wide.weight[i] != Vec3::ZERO;
+                        assert_eq!(lane, one.is_some(), "{kernel:?} {mode:?} lane {i}: {one:?}");
+                        let Some((wi, pdf, w)) = one else { continue };
+                        compared += 1;
+                        assert!(
+                            (wide.wi[i] - wi).length() < 1e-5,
+                            "{kernel:?} {mode:?} lane {i}: {} vs {wi}",
+                            wide.wi[i]
+                        );
+                        assert!(
+                            (wide.pdf[i] - pdf).abs() <= 1e-4 * pdf,
+                            "{kernel:?} {mode:?} lane {i}: pdf {} vs {pdf}",
+                            wide.pdf[i]
+                        );
+                        let err = (wide.weight[i] - w).abs().max_element();
+                        assert!(
+                            err <= 1e-4 * w.abs().max_element(),
+                            "{kernel:?} {mode:?} lane {i}: {} vs {w}",
+                            wide.weight[i]
+                        );
+                    }
+                }
+            }
+        }
+        assert!(compared > 2000, "{compared} bounces compared");
     }
 }
