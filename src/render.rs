@@ -269,13 +269,22 @@ impl Accumulator {
     pub fn fixed(v: Vec3) -> [i128; 3] {
         let v = if v.is_finite() { v } else { Vec3::ZERO };
         v.to_array().map(|c| {
-            let x = (f64::from(c) * FIXED_SCALE).round();
-            // The same integer either way; through i64 where it fits, which is a CPU
-            // instruction rather than a library call.
+            let x = f64::from(c) * FIXED_SCALE;
             if x.abs() < 9.0e18 {
-                x as i64 as i128
+                // `x.round()` (half away from zero) without its library call: the truncation
+                // and the fraction it leaves are exact here.
+                let t = x as i64;
+                let frac = x - t as f64;
+                let r = if frac >= 0.5 {
+                    t + 1
+                } else if frac <= -0.5 {
+                    t - 1
+                } else {
+                    t
+                };
+                i128::from(r)
             } else {
-                x.clamp(-1e36, 1e36) as i128
+                x.round().clamp(-1e36, 1e36) as i128
             }
         })
     }
@@ -536,4 +545,26 @@ pub fn render_scene(
         SampleRange::all(s.spp, s.seed),
     )
     .map(|s| s.output)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Accumulator::fixed` rounds exactly as `f64::round` (half away from zero), at exact
+    /// halves, around zero, and at every scale up to the clamp.
+    #[test]
+    fn fixed_point_rounds_as_round_does() {
+        let reference = |c: f32| (f64::from(c) * FIXED_SCALE).round().clamp(-1e36, 1e36) as i128;
+        let mut values = vec![0.0f32, -0.0, 1.0, -1.0, 0.3, -0.3, 1e30, -1e30, 3e38];
+        for k in 0..2000 {
+            let half = (k as f32 + 0.5) / FIXED_SCALE as f32;
+            values.extend([half, -half, half * 1.000_001, -half * 0.999_999]);
+            values.push((k as f32 * 0.7319).exp() * if k % 2 == 0 { 1.0 } else { -1.0 });
+        }
+        for c in values.into_iter().filter(|c| c.is_finite()) {
+            let got = Accumulator::fixed(Vec3::splat(c))[0];
+            assert_eq!(got, reference(c), "{c:e}");
+        }
+    }
 }
