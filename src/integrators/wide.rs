@@ -615,25 +615,31 @@ impl LaneFn for BounceFn<'_> {
 mod tests {
     use super::*;
     use crate::accel::packet16::Kernel;
-    use crate::materials::{BrdfKind, Material};
+    use crate::materials::{BrdfKind, Bsdf, Material};
     use crate::sampling::Rng;
+    use crate::scene::Scene;
 
-    /// The SIMD lanes compute what the general code (`Bsdf::eval`, `Bsdf::pdf`,
-    /// `QuadLight::sample`) computes, for Phong and GGX surfaces of every kind the scenes use
-    /// (no specular colour, glossy, nearly smooth), from random points, views and light
-    /// samples, under each strategy: to a relative 2e-5 (the SIMD code's sums and divisions
-    /// come in other orders, and its powers are polynomials), with every kernel.
-    #[test]
-    fn light_samples_in_lanes_match_the_general_code() {
-        let (mut scene, _) = crate::load_text(
-            "t.test",
-            b"size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\nquadLight -1 3 -1 0 0 2 2 0 0 5 4 3\nsphere 0 0 0 1\n",
-            Default::default(),
-        );
-        let scene = scene.as_mut().expect("the scene builds");
-        let q = scene.quads[0];
+    /// A scene for its kernel and its light: a unit sphere under a 2x2 quad light.
+    fn scene() -> Scene {
+        let text = b"size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\n\
+            quadLight -1 3 -1 0 0 2 2 0 0 5 4 3\nsphere 0 0 0 1\n";
+        crate::load_text("t.test", text, Default::default())
+            .0
+            .expect("the scene builds")
+    }
+
+    /// Phong and GGX surfaces of every kind the scenes use: diffuse only, glossy, a sharp
+    /// lobe without diffuse, GGX rough and nearly smooth, GGX without a specular colour.
+    fn surfaces() -> Vec<Material> {
         let base = Material::default();
-        let materials = [
+        let ggx = |diffuse: f32, roughness: f32, specular: Vec3| Material {
+            diffuse: Vec3::splat(diffuse),
+            brdf: BrdfKind::Ggx,
+            roughness,
+            specular,
+            ..base
+        };
+        vec![
             Material {
                 diffuse: Vec3::new(0.8, 0.4, 0.2),
                 ..base
@@ -645,67 +651,64 @@ mod tests {
                 ..base
             },
             Material {
-                diffuse: Vec3::ZERO,
                 specular: Vec3::splat(0.9),
                 shininess: 800.0,
                 ..base
             },
-            Material {
-                diffuse: Vec3::splat(0.2),
-                brdf: BrdfKind::Ggx,
-                roughness: 0.3,
-                specular: Vec3::splat(0.6),
-                ..base
-            },
-            Material {
-                diffuse: Vec3::splat(0.7),
-                brdf: BrdfKind::Ggx,
-                roughness: 0.1,
-                ..base
-            },
-            Material {
-                diffuse: Vec3::splat(0.05),
-                brdf: BrdfKind::Ggx,
-                roughness: 0.0005,
-                specular: Vec3::splat(0.8),
-                ..base
-            },
-        ];
+            ggx(0.2, 0.3, Vec3::splat(0.6)),
+            ggx(0.7, 0.1, Vec3::ZERO),
+            ggx(0.05, 0.0005, Vec3::splat(0.8)),
+            ggx(0.05, 0.02, Vec3::new(0.9, 0.5, 0.2)),
+        ]
+    }
+
+    /// Sixteen random shading points on the floor's patch below the light, each with a tilted
+    /// normal, a view from above it, and surface `(i + round)` of `surfaces`.
+    fn points(g: &mut Rng, surfaces: &[Material], round: usize) -> [Shading; 16] {
+        std::array::from_fn(|i| {
+            let m = &surfaces[(i + round) % surfaces.len()];
+            let n = Vec3::new(g.uniform() - 0.5, 1.0, g.uniform() - 0.5).normalize();
+            let wo = (n + Vec3::new(g.uniform() - 0.5, 0.1, g.uniform() - 0.5)).normalize();
+            Shading {
+                p: Vec3::new(4.0 * g.uniform() - 2.0, 0.0, 4.0 * g.uniform() - 2.0),
+                n,
+                wo,
+                outside: true,
+                light: None,
+                emitted: Vec3::ZERO,
+                bsdf: Bsdf::new(m, n),
+            }
+        })
+    }
+
+    /// The SIMD lanes compute what the general code (`Bsdf::eval`, `Bsdf::pdf`,
+    /// `QuadLight::sample`) computes, from random points, views and light samples, under each
+    /// strategy: to a relative 2e-5 (the SIMD code's sums and divisions come in other orders,
+    /// and its powers are polynomials), with every kernel.
+    #[test]
+    fn light_samples_in_lanes_match_the_general_code() {
+        let mut scene = scene();
+        let q = scene.quads[0];
+        let surfaces = surfaces();
         let mut g = Rng::new(11);
         let mut compared = 0;
         for kernel in Kernel::available() {
             scene.kernel = kernel;
-            for mis in [
+            let strategies = [
                 None,
                 Some(Importance::Hemisphere),
                 Some(Importance::Cosine),
                 Some(Importance::Brdf),
-            ] {
+            ];
+            for mis in strategies {
                 for round in 0..40 {
-                    let s: [Shading; 16] = std::array::from_fn(|i| {
-                        let m = &materials[(i + round) % materials.len()];
-                        let n = Vec3::new(g.uniform() - 0.5, 1.0, g.uniform() - 0.5).normalize();
-                        let wo =
-                            (n + Vec3::new(g.uniform() - 0.5, 0.2, g.uniform() - 0.5)).normalize();
-                        Shading {
-                            p: Vec3::new(4.0 * g.uniform() - 2.0, 0.0, 4.0 * g.uniform() - 2.0),
-                            n,
-                            wo,
-                            outside: true,
-                            light: None,
-                            emitted: Vec3::ZERO,
-                            bsdf: crate::materials::Bsdf::new(m, n),
-                        }
-                    });
+                    let s = points(&mut g, &surfaces, round);
                     let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
-                    let wide = phong_quad_terms(scene, &q, &s, 0xFFFF, &u, 3, mis);
+                    let wide = phong_quad_terms(&scene, &q, &s, 0xFFFF, &u, 3, mis);
                     for i in 0..16 {
                         let t = super::super::mc::quad_term_for_tests(&q, &s[i], u[i], 3, mis);
-                        assert_eq!(
-                            wide.ok >> i & 1 == 1,
-                            t.2,
-                            "{kernel:?} {mis:?} lane {i}: ok"
-                        );
+                        let what = format!("{kernel:?} {mis:?} lane {i}");
+                        assert_eq!(wide.ok >> i & 1 == 1, t.2, "{what}: ok");
                         if !t.2 {
                             continue;
                         }
@@ -714,9 +717,9 @@ mod tests {
                         let err = (a - b).abs().max_element();
                         assert!(
                             err <= 2e-5 * b.abs().max_element() + 1e-12,
-                            "{kernel:?} {mis:?} lane {i}: {a} vs {b}"
+                            "{what}: {a} vs {b}"
                         );
-                        assert!((wide.dir[i] - t.0).length() < 1e-6);
+                        assert!((wide.dir[i] - t.0).length() < 1e-6, "{what}: direction");
                     }
                 }
             }
@@ -726,99 +729,37 @@ mod tests {
 
     /// The bounces in lanes are what `Bsdf::sample` and `Bsdf::eval` give for the same
     /// numbers (direction to 1e-5, density and throughput factor to a relative 1e-4: sums
-    /// in other orders, powers by polynomials), and exist exactly where those say, for
-    /// Phong and GGX surfaces and every strategy and kernel.
+    /// in other orders, powers by polynomials), and exist exactly where those say, for every
+    /// strategy and kernel.
     #[test]
     fn bounces_in_lanes_match_the_general_code() {
-        let (mut scene, _) = crate::load_text(
-            "t.test",
-            b"size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\nsphere 0 0 0 1\n",
-            Default::default(),
-        );
-        let scene = scene.as_mut().expect("the scene builds");
-        let base = Material::default();
-        let materials = [
-            Material {
-                diffuse: Vec3::new(0.8, 0.4, 0.2),
-                ..base
-            },
-            Material {
-                diffuse: Vec3::splat(0.3),
-                specular: Vec3::splat(0.5),
-                shininess: 30.0,
-                ..base
-            },
-            Material {
-                diffuse: Vec3::splat(0.2),
-                brdf: BrdfKind::Ggx,
-                roughness: 0.3,
-                specular: Vec3::splat(0.6),
-                ..base
-            },
-            Material {
-                diffuse: Vec3::splat(0.7),
-                brdf: BrdfKind::Ggx,
-                roughness: 0.1,
-                ..base
-            },
-            Material {
-                diffuse: Vec3::splat(0.05),
-                brdf: BrdfKind::Ggx,
-                roughness: 0.02,
-                specular: Vec3::new(0.9, 0.5, 0.2),
-                ..base
-            },
-        ];
+        let mut scene = scene();
+        let surfaces = surfaces();
         let mut g = Rng::new(5);
         let mut compared = 0;
         for kernel in Kernel::available() {
             scene.kernel = kernel;
             for mode in [Importance::Hemisphere, Importance::Cosine, Importance::Brdf] {
                 for round in 0..60 {
-                    let s: [Shading; 16] = std::array::from_fn(|i| {
-                        let m = &materials[(i + round) % materials.len()];
-                        let n = Vec3::new(g.uniform() - 0.5, 1.0, g.uniform() - 0.5).normalize();
-                        let wo =
-                            (n + Vec3::new(g.uniform() - 0.5, 0.1, g.uniform() - 0.5)).normalize();
-                        Shading {
-                            p: Vec3::ZERO,
-                            n,
-                            wo,
-                            outside: true,
-                            light: None,
-                            emitted: Vec3::ZERO,
-                            bsdf: crate::materials::Bsdf::new(m, n),
-                        }
-                    });
+                    let s = points(&mut g, &surfaces, round);
                     let ul: [f32; 16] = std::array::from_fn(|_| g.uniform());
                     let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
-                    let wide = phong_bounces(scene, &s, 0xFFFF, &ul, &u, mode);
+                    let wide = phong_bounces(&scene, &s, 0xFFFF, &ul, &u, mode);
                     for i in 0..16 {
                         let b = &s[i].bsdf;
                         let one = b.sample(s[i].wo, mode, ul[i], u[i]).map(|(wi, pdf)| {
                             (wi, pdf, b.eval(s[i].wo, wi) * (s[i].n.dot(wi) / pdf))
                         });
                         let one = one.filter(|o| o.2 != Vec3::ZERO);
+                        let what = format!("{kernel:?} {mode:?} lane {i}");
                         let lane = wide.ok >> i & 1 == 1 && wide.weight[i] != Vec3::ZERO;
-                        assert_eq!(lane, one.is_some(), "{kernel:?} {mode:?} lane {i}: {one:?}");
+                        assert_eq!(lane, one.is_some(), "{what}: {one:?}");
                         let Some((wi, pdf, w)) = one else { continue };
                         compared += 1;
-                        assert!(
-                            (wide.wi[i] - wi).length() < 1e-5,
-                            "{kernel:?} {mode:?} lane {i}: {} vs {wi}",
-                            wide.wi[i]
-                        );
-                        assert!(
-                            (wide.pdf[i] - pdf).abs() <= 1e-4 * pdf,
-                            "{kernel:?} {mode:?} lane {i}: pdf {} vs {pdf}",
-                            wide.pdf[i]
-                        );
+                        assert!((wide.wi[i] - wi).length() < 1e-5, "{what}: {wi}");
+                        assert!((wide.pdf[i] - pdf).abs() <= 1e-4 * pdf, "{what}: pdf {pdf}");
                         let err = (wide.weight[i] - w).abs().max_element();
-                        assert!(
-                            err <= 1e-4 * w.abs().max_element(),
-                            "{kernel:?} {mode:?} lane {i}: {} vs {w}",
-                            wide.weight[i]
-                        );
+                        assert!(err <= 1e-4 * w.abs().max_element(), "{what}: {w}");
                     }
                 }
             }
