@@ -164,6 +164,20 @@ struct QuadTerms<'a> {
     mis: Option<Importance>,
 }
 
+/// The lanes of `lanes` these kernels take (Phong and GGX surfaces), and the GGX ones.
+#[inline(always)]
+fn wide_lanes(s: &[Shading; 16], lanes: u16) -> (u16, u16) {
+    let (mut ours, mut ggx) = (lanes, 0u16);
+    for (i, s) in s.iter().enumerate() {
+        if s.bsdf.is_ggx() {
+            ggx |= 1 << i;
+        } else if !s.bsdf.is_phong() {
+            ours &= !(1 << i);
+        }
+    }
+    (ours, ggx & ours)
+}
+
 /// Lane `i` from `f(i)`.
 #[inline(always)]
 fn gather<L: Lanes>(cpu: L::Cpu, f: impl Fn(usize) -> f32) -> L {
@@ -177,19 +191,9 @@ impl LaneFn for QuadTerms<'_> {
     #[inline(always)]
     fn call<L: Lanes>(self, cpu: L::Cpu) -> LightTerms {
         let (q, s) = (self.q, self.s);
-        let mut lanes = self.lanes;
-        let mut ggx = 0u16;
-        for (i, s) in s.iter().enumerate() {
-            if s.bsdf.is_ggx() {
-                ggx |= 1 << i;
-            } else if !s.bsdf.is_phong() {
-                lanes &= !(1 << i);
-            }
-        }
-        let ggx = ggx & lanes;
+        let (lanes, ggx) = wide_lanes(s, self.lanes);
         let zero = L::splat(cpu, 0.0);
         let one = L::splat(cpu, 1.0);
-        let two = L::splat(cpu, 2.0);
         let p = V::<L>::gather(cpu, |i| s[i].p);
         let n = V::<L>::gather(cpu, |i| s[i].n);
         let wo = V::<L>::gather(cpu, |i| s[i].wo);
@@ -211,50 +215,8 @@ impl LaneFn for QuadTerms<'_> {
         let pdf = d2.div(L::splat(cpu, q.area).mul(cos_light));
         let cos = n.dot(dir);
         let co = n.dot(wo);
-        // The Phong BRDF (`Bsdf::phong_eval`), its lobe's power one lane at a time where
-        // the lane has a specular colour.
-        let r = wo.neg().reflect(n, two);
-        let mut rd = [0.0f32; 16];
-        r.dot(dir).store(&mut rd);
-        let lobe: [f32; 16] = std::array::from_fn(|i| {
-            if lanes >> i & 1 == 1 && s[i].bsdf.specular() != Vec3::ZERO {
-                pow(rd[i].max(0.0), s[i].bsdf.shininess())
-            } else {
-                0.0
-            }
-        });
-        let lobe = L::load(cpu, &lobe);
-        let shin = gather::<L>(cpu, |i| s[i].bsdf.shininess());
         let pi = L::splat(cpu, PI);
-        let two_pi = L::splat(cpu, 2.0 * PI);
-        let coef = shin.add(two).div(two_pi).mul(lobe);
-        let diffuse = V::<L>::gather(cpu, |i| s[i].bsdf.diffuse());
-        let specular = V::<L>::gather(cpu, |i| s[i].bsdf.specular());
-        let dpi = V {
-            x: diffuse.x.div(pi),
-            y: diffuse.y.div(pi),
-            z: diffuse.z.div(pi),
-        };
-        let mut f = dpi.add(specular.scale(coef));
-        let rdl = L::load(cpu, &rd);
-        let mut spec_pdf = L::select(rdl.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
-        if ggx != 0 {
-            let alpha = gather::<L>(cpu, |i| s[i].bsdf.alpha());
-            let g = ggx_terms(cpu, n, wo, dir, co, cos, alpha);
-            let fg = dpi.add(g.fresnel(cpu, specular).scale(g.gd_over));
-            // No specular colour, no lobe (as `Bsdf::eval` has it, whatever Schlick says).
-            let black = L::and(
-                L::and(specular.x.eq(zero), specular.y.eq(zero)),
-                specular.z.eq(zero),
-            );
-            let m = L::mask(cpu, ggx & !L::bits(black));
-            f = V {
-                x: L::select(m, fg.x, f.x),
-                y: L::select(m, fg.y, f.y),
-                z: L::select(m, fg.z, f.z),
-            };
-            spec_pdf = L::select(L::mask(cpu, ggx), g.pdf, spec_pdf);
-        }
+        let (f, spec_pdf) = brdf(cpu, s, lanes, ggx, n, wo, dir, co, cos);
         let w = match self.mis {
             None => one,
             Some(mode) => {
@@ -369,6 +331,67 @@ fn ggx_terms<L: Lanes>(cpu: L::Cpu, n: V<L>, wo: V<L>, wi: V<L>, co: L, ci: L, a
     }
 }
 
+/// The BRDF value f(ω_o, ω_i) and the density of its specular lobe under BRDF sampling at
+/// sixteen Phong or GGX shading points (`ggx`: the GGX lanes of `lanes`), as `Bsdf::eval`
+/// and `Bsdf::pdf` have them (`co`, `ci`: the cosines of ω_o and ω_i). The Phong lobe's power
+/// is taken one lane at a time, where the lane has a specular colour.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn brdf<L: Lanes>(
+    cpu: L::Cpu,
+    s: &[Shading; 16],
+    lanes: u16,
+    ggx: u16,
+    n: V<L>,
+    wo: V<L>,
+    wi: V<L>,
+    co: L,
+    ci: L,
+) -> (V<L>, L) {
+    let (zero, one, two) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0), L::splat(cpu, 2.0));
+    let (pi, two_pi) = (L::splat(cpu, PI), L::splat(cpu, 2.0 * PI));
+    let rdl = wo.neg().reflect(n, two).dot(wi);
+    let mut rd = [0.0f32; 16];
+    rdl.store(&mut rd);
+    let lobe: [f32; 16] = std::array::from_fn(|i| {
+        if lanes >> i & 1 == 1 && s[i].bsdf.specular() != Vec3::ZERO {
+            pow(rd[i].max(0.0), s[i].bsdf.shininess())
+        } else {
+            0.0
+        }
+    });
+    let lobe = L::load(cpu, &lobe);
+    let shin = gather::<L>(cpu, |i| s[i].bsdf.shininess());
+    let diffuse = V::<L>::gather(cpu, |i| s[i].bsdf.diffuse());
+    let specular = V::<L>::gather(cpu, |i| s[i].bsdf.specular());
+    let dpi = V {
+        x: diffuse.x.div(pi),
+        y: diffuse.y.div(pi),
+        z: diffuse.z.div(pi),
+    };
+    let coef = shin.add(two).div(two_pi).mul(lobe);
+    let mut f = dpi.add(specular.scale(coef));
+    let mut spec_pdf = L::select(rdl.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
+    if ggx != 0 {
+        let alpha = gather::<L>(cpu, |i| s[i].bsdf.alpha());
+        let g = ggx_terms(cpu, n, wo, wi, co, ci, alpha);
+        let fg = dpi.add(g.fresnel(cpu, specular).scale(g.gd_over));
+        // No specular colour, no lobe (as `Bsdf::eval` has it, whatever Schlick says).
+        let black = L::and(
+            L::and(specular.x.eq(zero), specular.y.eq(zero)),
+            specular.z.eq(zero),
+        );
+        let m = L::mask(cpu, ggx & !L::bits(black));
+        f = V {
+            x: L::select(m, fg.x, f.x),
+            y: L::select(m, fg.y, f.y),
+            z: L::select(m, fg.z, f.z),
+        };
+        spec_pdf = L::select(L::mask(cpu, ggx), g.pdf, spec_pdf);
+    }
+    (f, spec_pdf)
+}
+
 /// The bounce of each of sixteen path vertices: its direction, density, and the factor
 /// f · cos θ / pdf the path's throughput takes.
 pub(super) struct Bounces {
@@ -454,28 +477,17 @@ impl LaneFn for BounceFn<'_> {
     #[inline(always)]
     fn call<L: Lanes>(self, cpu: L::Cpu) -> Bounces {
         let s = self.s;
-        let mut lanes = self.lanes;
-        let mut ggx = 0u16;
-        for (i, s) in s.iter().enumerate() {
-            if s.bsdf.is_ggx() {
-                ggx |= 1 << i;
-            } else if !s.bsdf.is_phong() {
-                lanes &= !(1 << i);
-            }
-        }
-        let ggx = ggx & lanes;
+        let (lanes, ggx) = wide_lanes(s, self.lanes);
         let zero = L::splat(cpu, 0.0);
         let one = L::splat(cpu, 1.0);
         let two = L::splat(cpu, 2.0);
         let pi = L::splat(cpu, PI);
-        let two_pi = L::splat(cpu, 2.0 * PI);
         let alpha = gather::<L>(cpu, |i| s[i].bsdf.alpha());
         // The lanes whose direction is a GGX half vector (then mirrored about it).
         let mut half = 0u16;
         let n = V::<L>::gather(cpu, |i| s[i].n);
         let wo = V::<L>::gather(cpu, |i| s[i].wo);
         let r = wo.neg().reflect(n, two);
-        let shin = gather::<L>(cpu, |i| s[i].bsdf.shininess());
         let share = gather::<L>(cpu, |i| s[i].bsdf.specular_share());
         let u0 = gather::<L>(cpu, |i| self.u[i][0]);
         let u1 = gather::<L>(cpu, |i| self.u[i][1]);
@@ -552,44 +564,7 @@ impl LaneFn for BounceFn<'_> {
         };
         let ci = n.dot(wi);
         let co = n.dot(wo);
-        // The Phong lobe's power at wi, one lane at a time where it is needed.
-        let mut rd = [0.0f32; 16];
-        let rdl = r.dot(wi);
-        rdl.store(&mut rd);
-        let lobe: [f32; 16] = std::array::from_fn(|i| {
-            if lanes >> i & 1 == 1 && s[i].bsdf.specular() != Vec3::ZERO {
-                pow(rd[i].max(0.0), s[i].bsdf.shininess())
-            } else {
-                0.0
-            }
-        });
-        let lobe = L::load(cpu, &lobe);
-        let diffuse = V::<L>::gather(cpu, |i| s[i].bsdf.diffuse());
-        let specular = V::<L>::gather(cpu, |i| s[i].bsdf.specular());
-        let coef = shin.add(two).div(two_pi).mul(lobe);
-        let dpi = V {
-            x: diffuse.x.div(pi),
-            y: diffuse.y.div(pi),
-            z: diffuse.z.div(pi),
-        };
-        let mut f = dpi.add(specular.scale(coef));
-        let mut spec_pdf = L::select(rdl.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
-        if ggx != 0 {
-            let g = ggx_terms(cpu, n, wo, wi, co, ci, alpha);
-            let fg = dpi.add(g.fresnel(cpu, specular).scale(g.gd_over));
-            // No specular colour, no lobe (as `Bsdf::eval` has it).
-            let black = L::and(
-                L::and(specular.x.eq(zero), specular.y.eq(zero)),
-                specular.z.eq(zero),
-            );
-            let m = L::mask(cpu, ggx & !L::bits(black));
-            f = V {
-                x: L::select(m, fg.x, f.x),
-                y: L::select(m, fg.y, f.y),
-                z: L::select(m, fg.z, f.z),
-            };
-            spec_pdf = L::select(L::mask(cpu, ggx), g.pdf, spec_pdf);
-        }
+        let (f, spec_pdf) = brdf(cpu, s, lanes, ggx, n, wo, wi, co, ci);
         let pdf = match self.mode {
             Importance::Hemisphere => L::splat(cpu, 1.0 / (2.0 * PI)),
             Importance::Cosine => ci.max(zero).div(pi),
