@@ -1,7 +1,9 @@
 //! Integrators: what a camera ray is worth. The Whitted ray tracer (`whitted.rs`) is driven
 //! through `Integrator`, which lets it shade a 4x4 pixel block at once; the Monte Carlo ones
-//! (`analytic.rs`, `direct.rs`, `path.rs`, sharing `mc.rs`) through `SampleIntegrator`, one
-//! camera ray and a `Sampler` at a time, tracing every other ray themselves.
+//! (`analytic.rs`, `direct.rs`, `path.rs`, sharing `mc.rs` and the SIMD vertex code of
+//! `wide.rs`) through `SampleIntegrator`: each sample is a camera ray and its own `Sampler`,
+//! and its value depends on nothing else; the render loop hands them over a block's pass at a
+//! time (`sample_many`), and they trace every other ray themselves.
 
 mod analytic;
 mod direct;

@@ -10,6 +10,9 @@
 //! `maxdepth N` is N bounces in every mode, so all of them converge to the same image; with
 //! `russianroulette on` a path continues with probability min(1, max channel of its
 //! throughput) and is divided by it, and `maxdepth -1` leaves the length to the roulette.
+//!
+//! Paths go depth by depth, sixteen at a time (`PathTracer::trace`), regrouped at each depth
+//! so that packets stay full; Phong and GGX vertices are shaded in SIMD lanes (`wide.rs`).
 
 use super::mc::{direct_light16, Shading};
 use super::{RayCounters, SampleIntegrator};
