@@ -466,33 +466,10 @@ pub fn write_rgb8(rgb: &[u8], w: u32, h: u32, path: &Path) -> Result<(), OutputE
 /// the same care as an image: symlinks followed, the mode kept, dead processes' leftovers
 /// removed.
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let target = write_target(path);
-    if let Some(dir) = target.parent() {
-        remove_stale_temps(if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        });
-    }
-    let tmp = temp_path(&target);
-    let io = |source| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let previous = fs::metadata(&target).ok().map(|m| m.permissions());
-    let result = (|| {
-        let mut file = fs::File::create(&tmp).map_err(io)?;
-        file.write_all(bytes).map_err(io)?;
-        file.sync_all().map_err(io)?;
-        if let Some(p) = previous {
-            fs::set_permissions(&tmp, p).map_err(io)?;
-        }
-        fs::rename(&tmp, &target).map_err(io)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    write_atomic(path, |mut file| {
+        file.write_all(bytes).map_err(io_error(path))?;
+        Ok(file)
+    })
 }
 
 /// The atomic write of a `w` x `h` image that `encode` produces.
@@ -509,22 +486,8 @@ fn write_with(
             path: path.to_path_buf(),
             reason,
         })?;
-    let target = write_target(path);
-    if let Some(dir) = target.parent() {
-        remove_stale_temps(if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        });
-    }
-    let tmp = temp_path(&target);
-    let io = |source| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let previous = fs::metadata(&target).ok().map(|m| m.permissions());
-    let result = (|| {
-        let file = fs::File::create(&tmp).map_err(io)?;
+    write_atomic(path, |file| {
+        let io = io_error(path);
         let mut writer = BufWriter::new(file);
         encode(format, &mut writer).map_err(|source| match source {
             // A write that failed (a full disk) is a write error, not an encoding one.
@@ -534,12 +497,43 @@ fn write_with(
                 source,
             },
         })?;
-        let file = writer.into_inner().map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
+        writer.into_inner().map_err(|e| io(e.into_error()))
+    })
+}
+
+/// An I/O error while writing `path`.
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes `path` atomically: `fill` writes the contents into a temporary file beside the
+/// target (symlinks followed; leftovers of dead processes removed first), which is synced,
+/// given the replaced file's mode and renamed into place; on any error it is removed.
+fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(fs::File) -> Result<fs::File, OutputError>,
+) -> Result<(), OutputError> {
+    let target = write_target(path);
+    if let Some(dir) = target.parent() {
+        remove_stale_temps(if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        });
+    }
+    let tmp = temp_path(&target);
+    let io = io_error(path);
+    let previous = fs::metadata(&target).ok().map(|m| m.permissions());
+    let result = (|| {
+        let file = fill(fs::File::create(&tmp).map_err(&io)?)?;
+        file.sync_all().map_err(&io)?;
         if let Some(p) = previous {
-            fs::set_permissions(&tmp, p).map_err(io)?;
+            fs::set_permissions(&tmp, p).map_err(&io)?;
         }
-        fs::rename(&tmp, &target).map_err(io)
+        fs::rename(&tmp, &target).map_err(&io)
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);

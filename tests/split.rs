@@ -75,28 +75,10 @@ fn check(name: &str, header: &str) {
             ],
         );
     }
-    glint(
-        &dir,
-        &[
-            "merge",
-            "samples0.gpart",
-            "samples1.gpart",
-            "samples2.gpart",
-            "-o",
-            "samples.png",
-        ],
-    );
-    glint(
-        &dir,
-        &[
-            "merge",
-            "samples0.gpart",
-            "samples1.gpart",
-            "samples2.gpart",
-            "-o",
-            "samples.exr",
-        ],
-    );
+    for out in ["samples.png", "samples.exr"] {
+        let parts = ["samples0.gpart", "samples1.gpart", "samples2.gpart"];
+        glint(&dir, &["merge", parts[0], parts[1], parts[2], "-o", out]);
+    }
     let read = |f: &str| std::fs::read(dir.join(f)).unwrap();
     assert_eq!(
         read("whole.png"),

@@ -21,7 +21,7 @@ impl SampleIntegrator for AnalyticDirect {
             return Vec3::ZERO;
         };
         let s = Shading::new(scene, ray, &hit);
-        let mut color = s.emitted(scene);
+        let mut color = s.emitted;
         if s.light.is_some() {
             return color;
         }

@@ -16,10 +16,7 @@ pub struct Direct;
 impl SampleIntegrator for Direct {
     /// One lane of `sample16`, so that a sample is the same alone or in a block.
     fn sample(&self, scene: &Scene, ray: &Ray, sampler: &mut Sampler, c: &mut RayCounters) -> Vec3 {
-        let mut samplers: [Sampler; 16] = std::array::from_fn(|_| sampler.clone());
-        let v = self.sample16(scene, &[*ray; 16], 1, &mut samplers, c);
-        *sampler = samplers[0].clone();
-        v[0]
+        super::sample_as_one_lane(self, scene, ray, sampler, c)
     }
 
     fn sample16(

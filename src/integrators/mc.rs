@@ -81,12 +81,6 @@ impl Shading {
     pub fn bsdf(&self) -> &Bsdf {
         &self.bsdf
     }
-
-    /// Radiance emitted toward `wo`.
-    #[inline]
-    pub fn emitted(&self, _scene: &Scene) -> Vec3 {
-        self.emitted
-    }
 }
 
 /// Where on the unit square light sample `k` of `n` falls: stratified over an m x m grid

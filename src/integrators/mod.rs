@@ -155,6 +155,21 @@ impl SampleIntegrator for Whitted {
     }
 }
 
+/// `sample` as lane 0 of `sample16` (for integrators that compute blocks, so that a sample
+/// alone gives what it gives in a block).
+fn sample_as_one_lane<I: SampleIntegrator + ?Sized>(
+    integrator: &I,
+    scene: &Scene,
+    ray: &Ray,
+    sampler: &mut Sampler,
+    counters: &mut RayCounters,
+) -> Vec3 {
+    let mut samplers: [Sampler; 16] = std::array::from_fn(|_| sampler.clone());
+    let v = integrator.sample16(scene, &[*ray; 16], 1, &mut samplers, counters);
+    *sampler = samplers[0].clone();
+    v[0]
+}
+
 /// The integrator a scene's settings choose, for the sample loop.
 pub fn for_scene(scene: &Scene, whitted: Whitted) -> Box<dyn SampleIntegrator> {
     use crate::settings::IntegratorKind as K;

@@ -297,10 +297,7 @@ impl PathTracer {
 impl SampleIntegrator for PathTracer {
     /// One lane of `sample16`, so that a sample is the same alone or in a block.
     fn sample(&self, scene: &Scene, ray: &Ray, sampler: &mut Sampler, c: &mut RayCounters) -> Vec3 {
-        let mut samplers: [Sampler; 16] = std::array::from_fn(|_| sampler.clone());
-        let v = self.sample16(scene, &[*ray; 16], 1, &mut samplers, c);
-        *sampler = samplers[0].clone();
-        v[0]
+        super::sample_as_one_lane(self, scene, ray, sampler, c)
     }
 
     fn sample16(
@@ -312,15 +309,14 @@ impl SampleIntegrator for PathTracer {
         c: &mut RayCounters,
     ) -> [Vec3; 16] {
         let index: Vec<usize> = (0..16).filter(|i| lanes >> i & 1 == 1).collect();
-        let mut paths: Vec<Path> = index
-            .iter()
-            .map(|&i| Path::new(rays[i], samplers[i].clone()))
-            .collect();
-        self.trace(scene, &mut paths, c);
+        let rays: Vec<Ray> = index.iter().map(|&i| rays[i]).collect();
+        let mut some: Vec<Sampler> = index.iter().map(|&i| samplers[i].clone()).collect();
+        let mut values = vec![Vec3::ZERO; index.len()];
+        self.sample_many(scene, &rays, &mut some, &mut values, c);
         let mut out = [Vec3::ZERO; 16];
-        for (p, &i) in paths.iter().zip(&index) {
-            out[i] = p.radiance;
-            samplers[i] = p.sampler.clone();
+        for ((&i, v), s) in index.iter().zip(values).zip(some) {
+            out[i] = v;
+            samplers[i] = s;
         }
         out
     }

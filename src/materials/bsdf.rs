@@ -176,7 +176,7 @@ impl Bsdf {
         }
     }
 
-    /// Whether this is the Phong BRDF (which `phong_eval` and `phong_pdf` compute).
+    /// Whether this is the Phong BRDF.
     #[inline(always)]
     pub fn is_phong(&self) -> bool {
         self.brdf == BrdfKind::Phong && !self.light
@@ -186,53 +186,6 @@ impl Bsdf {
     #[inline(always)]
     pub fn is_ggx(&self) -> bool {
         self.brdf == BrdfKind::Ggx && !self.light
-    }
-
-    /// `eval` for a Phong BRDF, without branches (so that a loop over sixteen shading points
-    /// vectorises): the same value, bit for bit.
-    #[inline(always)]
-    pub fn phong_eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        let n = self.n;
-        let (co, ci) = (n.dot(wo), n.dot(wi));
-        let diffuse = self.diffuse / PI;
-        let s = self.shininess;
-        let r = reflect(-wo, n);
-        let lobe = pow(r.dot(wi).max(0.0), s);
-        let glossy = diffuse + self.specular * ((s + 2.0) / (2.0 * PI) * lobe);
-        let v = if self.specular == Vec3::ZERO {
-            diffuse
-        } else {
-            glossy
-        };
-        if co > 0.0 && ci > 0.0 {
-            v
-        } else {
-            Vec3::ZERO
-        }
-    }
-
-    /// `pdf` for a Phong BRDF, without branches: the same value, bit for bit.
-    #[inline(always)]
-    pub fn phong_pdf(&self, wo: Vec3, wi: Vec3, mode: Importance) -> f32 {
-        let n = self.n;
-        let ci = n.dot(wi);
-        let p = match mode {
-            Importance::Hemisphere => 1.0 / (2.0 * PI),
-            Importance::Cosine => ci.max(0.0) / PI,
-            Importance::Brdf => {
-                let t = self.specular_share();
-                let s = self.shininess;
-                let cos = reflect(-wo, n).dot(wi);
-                let lobe = (s + 1.0) / (2.0 * PI) * pow(cos.max(0.0), s);
-                let spec = if cos > 0.0 { lobe } else { 0.0 };
-                (1.0 - t) * (ci.max(0.0) / PI) + t * spec
-            }
-        };
-        if ci > 0.0 {
-            p
-        } else {
-            0.0
-        }
     }
 
     /// A direction `wi` for light arriving at the point seen from `wo`, and its density;
