@@ -7,7 +7,6 @@
 use super::mc::Shading;
 use crate::accel::packet16::{run_lanes, LaneFn, Lanes};
 use crate::lights::QuadLight;
-use crate::math::fast::pow;
 use crate::math::Vec3;
 use crate::scene::Scene;
 use crate::settings::Importance;
@@ -185,6 +184,59 @@ fn gather<L: Lanes>(cpu: L::Cpu, f: impl Fn(usize) -> f32) -> L {
     L::load(cpu, &a)
 }
 
+/// `fast::log2` lane by lane, operation for operation.
+#[inline(always)]
+fn log2<L: Lanes>(cpu: L::Cpu, x: L) -> L {
+    let (e, m) = x.split_exponent();
+    let big = m.gt(L::splat(cpu, std::f32::consts::SQRT_2));
+    let m = L::select(big, m.mul(L::splat(cpu, 0.5)), m);
+    let e = L::select(big, e.add(L::splat(cpu, 1.0)), e);
+    let one = L::splat(cpu, 1.0);
+    let t = m.sub(one).div(m.add(one));
+    let t2 = t.mul(t);
+    const C: f32 = 2.0 * std::f32::consts::LOG2_E;
+    let k = |c: f32| L::splat(cpu, c);
+    let series = t.mul(k(C).add(
+        t2.mul(k(C / 3.0).add(t2.mul(k(C / 5.0).add(t2.mul(k(C / 7.0).add(t2.mul(k(C / 9.0)))))))),
+    ));
+    e.add(series)
+}
+
+/// `fast::exp2` lane by lane, operation for operation.
+#[inline(always)]
+fn exp2<L: Lanes>(cpu: L::Cpu, y: L) -> L {
+    let (lo, hi) = (L::splat(cpu, -126.0), L::splat(cpu, 127.0));
+    let (one, half) = (L::splat(cpu, 1.0), L::splat(cpu, 0.5));
+    let y = y.max(lo).min(hi);
+    let k = y.trunc();
+    let f = y.sub(k);
+    let (up, down) = (f.gt(half), f.lt(half.neg()));
+    let k = L::select(up, k.add(one), L::select(down, k.sub(one), k));
+    let f = L::select(up, f.sub(one), L::select(down, f.add(one), f));
+    let c = |c: f32| L::splat(cpu, c);
+    let p = one.add(f.mul(
+        c(std::f32::consts::LN_2).add(f.mul(c(0.240_226_5).add(f.mul(c(5.550_411e-2).add(
+            f.mul(c(9.618_129e-3).add(
+                f.mul(c(1.333_355_8e-3).add(f.mul(c(1.540_353e-4).add(f.mul(c(1.525_273_4e-5)))))),
+            )),
+        ))))),
+    ));
+    p.mul(k.max(lo).min(hi).exp2i())
+}
+
+/// `fast::pow` lane by lane (x ≥ 0, s ≥ 0), the same bits.
+#[inline(always)]
+fn pow<L: Lanes>(cpu: L::Cpu, x: L, s: L) -> L {
+    let tiny = L::splat(cpu, f32::MIN_POSITIVE);
+    let v = exp2(cpu, s.mul(log2(cpu, x.max(tiny))));
+    let zero = L::splat(cpu, 0.0);
+    L::select(
+        s.eq(zero),
+        L::splat(cpu, 1.0),
+        L::select(x.lt(tiny), zero, v),
+    )
+}
+
 impl LaneFn for QuadTerms<'_> {
     type Out = LightTerms;
 
@@ -351,19 +403,11 @@ fn brdf<L: Lanes>(
     let (zero, one, two) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0), L::splat(cpu, 2.0));
     let (pi, two_pi) = (L::splat(cpu, PI), L::splat(cpu, 2.0 * PI));
     let rdl = wo.neg().reflect(n, two).dot(wi);
-    let mut rd = [0.0f32; 16];
-    rdl.store(&mut rd);
-    let lobe: [f32; 16] = std::array::from_fn(|i| {
-        if lanes >> i & 1 == 1 && s[i].bsdf.specular() != Vec3::ZERO {
-            pow(rd[i].max(0.0), s[i].bsdf.shininess())
-        } else {
-            0.0
-        }
-    });
-    let lobe = L::load(cpu, &lobe);
     let shin = gather::<L>(cpu, |i| s[i].bsdf.shininess());
     let diffuse = V::<L>::gather(cpu, |i| s[i].bsdf.diffuse());
     let specular = V::<L>::gather(cpu, |i| s[i].bsdf.specular());
+    let shiny = L::and(L::mask(cpu, lanes), specular.nonzero(zero));
+    let lobe = L::select(shiny, pow(cpu, rdl.max(zero), shin), zero);
     let dpi = V {
         x: diffuse.x.div(pi),
         y: diffuse.y.div(pi),
@@ -501,14 +545,9 @@ impl LaneFn for BounceFn<'_> {
             Importance::Brdf => {
                 let spec = L::bits(gather::<L>(cpu, |i| self.u_lobe[i]).lt(share)) & lanes;
                 half = spec & ggx;
-                let c: [f32; 16] = std::array::from_fn(|i| {
-                    if spec >> i & !ggx >> i & 1 == 1 {
-                        pow(self.u[i][0], 1.0 / (s[i].bsdf.shininess() + 1.0))
-                    } else {
-                        0.0
-                    }
-                });
-                let c = L::load(cpu, &c);
+                let shin = gather::<L>(cpu, |i| s[i].bsdf.shininess());
+                let phong = L::mask(cpu, spec & !ggx);
+                let c = L::select(phong, pow(cpu, u0, one.div(shin.add(one))), zero);
                 let sin_lobe = one.sub(c.mul(c)).max(zero).sqrt();
                 // GGX: tan θ_h = α √u₀ / √(1 − u₀) (`warp::ggx_half_vector`), around n.
                 let h = L::mask(cpu, half);
@@ -740,5 +779,50 @@ mod tests {
             }
         }
         assert!(compared > 2000, "{compared} bounces compared");
+    }
+
+    struct Pow<'a>(&'a [f32; 16], &'a [f32; 16]);
+
+    impl LaneFn for Pow<'_> {
+        type Out = [f32; 16];
+        #[inline(always)]
+        fn call<L: Lanes>(self, cpu: L::Cpu) -> [f32; 16] {
+            let mut out = [0.0; 16];
+            pow(cpu, L::load(cpu, self.0), L::load(cpu, self.1)).store(&mut out);
+            out
+        }
+    }
+
+    /// The powers in lanes are `fast::pow`'s bits, with every kernel: bases over [0, 1] and
+    /// a little above, the smallest floats and zero, exponents from 0 to 10⁴.
+    #[test]
+    fn powers_in_lanes_are_the_scalar_bits() {
+        let mut g = Rng::new(3);
+        let special = [0.0, f32::MIN_POSITIVE, 1e-39, 1e-30, 1.0, 1.000_001, 0.5];
+        for kernel in Kernel::available() {
+            for round in 0..2000 {
+                let x: [f32; 16] = std::array::from_fn(|i| match (round + i) % 9 {
+                    k @ 0..=6 if round % 5 == 0 => special[k],
+                    _ => g.uniform() * 1.01,
+                });
+                let s: [f32; 16] = std::array::from_fn(|i| match (round + 3 * i) % 7 {
+                    0 => 0.0,
+                    1 => g.uniform() * 1e4,
+                    2 => 1.0 / (g.uniform() * 1e3 + 1.0),
+                    _ => g.uniform() * 100.0,
+                });
+                let got = run_lanes(kernel, Pow(&x, &s));
+                for i in 0..16 {
+                    let want = crate::math::fast::pow(x[i], s[i]);
+                    assert_eq!(
+                        got[i].to_bits(),
+                        want.to_bits(),
+                        "{kernel:?}: {}^{}",
+                        x[i],
+                        s[i]
+                    );
+                }
+            }
+        }
     }
 }

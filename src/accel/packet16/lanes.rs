@@ -76,4 +76,11 @@ pub(crate) trait Lanes: Copy {
     fn igt(m: Self::M, a: Self::I, b: Self::I) -> Self::M;
     /// Writes the integer lanes to `out`.
     fn istore(a: Self::I, out: &mut [u32; 16]);
+    /// Per lane the exponent and the mantissa bits of a positive finite `x`: `e` (as a float)
+    /// and `m` in [1, 2), with `x = m · 2^e` for normal `x`, as `fast::log2` takes them apart.
+    fn split_exponent(self) -> (Self, Self);
+    /// Per lane `x as i32 as f32` (toward zero), for |x| < 2^31.
+    fn trunc(self) -> Self;
+    /// Per lane 2^k for whole-numbered `k` in [-126, 127], made from the exponent bits.
+    fn exp2i(self) -> Self;
 }

@@ -162,4 +162,23 @@ impl Lanes for Portable {
     fn istore(a: [u32; 16], out: &mut [u32; 16]) {
         *out = a;
     }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let bits = self.0.map(f32::to_bits);
+        (
+            Portable(bits.map(|b| (((b >> 23) & 0xFF) as i32 - 127) as f32)),
+            Portable(bits.map(|b| f32::from_bits((b & 0x007F_FFFF) | 0x3F80_0000))),
+        )
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        Portable(self.0.map(|x| x as i32 as f32))
+    }
+    #[inline(always)]
+    fn exp2i(self) -> Self {
+        Portable(
+            self.0
+                .map(|k| f32::from_bits(((k as i32 + 127) as u32) << 23)),
+        )
+    }
 }

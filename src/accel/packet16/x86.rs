@@ -174,6 +174,38 @@ impl Lanes for Avx512 {
         // SAFETY: `a` proves AVX-512F; `out` has room for sixteen integers.
         unsafe { _mm512_storeu_si512(out.as_mut_ptr().cast(), a.0) }
     }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        // SAFETY: `self` proves AVX-512F.
+        unsafe {
+            let b = _mm512_castps_si512(self.0);
+            let e = _mm512_sub_epi32(
+                _mm512_and_si512(_mm512_srli_epi32::<23>(b), _mm512_set1_epi32(0xFF)),
+                _mm512_set1_epi32(127),
+            );
+            let m = _mm512_or_si512(
+                _mm512_and_si512(b, _mm512_set1_epi32(0x007F_FFFF)),
+                _mm512_set1_epi32(0x3F80_0000),
+            );
+            (
+                Avx512(_mm512_cvtepi32_ps(e)),
+                Avx512(_mm512_castsi512_ps(m)),
+            )
+        }
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        // SAFETY: `self` proves AVX-512F.
+        Avx512(unsafe { _mm512_cvtepi32_ps(_mm512_cvttps_epi32(self.0)) })
+    }
+    #[inline(always)]
+    fn exp2i(self) -> Self {
+        // SAFETY: `self` proves AVX-512F.
+        unsafe {
+            let k = _mm512_add_epi32(_mm512_cvttps_epi32(self.0), _mm512_set1_epi32(127));
+            Avx512(_mm512_castsi512_ps(_mm512_slli_epi32::<23>(k)))
+        }
+    }
 }
 
 /// Sixteen lanes as two AVX registers.
@@ -361,6 +393,50 @@ impl Lanes for Avx2 {
         unsafe {
             _mm256_storeu_si256(out.as_mut_ptr().cast(), a.0[0]);
             _mm256_storeu_si256(out.as_mut_ptr().add(8).cast(), a.0[1]);
+        }
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        // SAFETY: `self` proves AVX2.
+        unsafe {
+            let (ff, bias) = (_mm256_set1_epi32(0xFF), _mm256_set1_epi32(127));
+            let (mant, one) = (
+                _mm256_set1_epi32(0x007F_FFFF),
+                _mm256_set1_epi32(0x3F80_0000),
+            );
+            let b0 = _mm256_castps_si256(self.0[0]);
+            let b1 = _mm256_castps_si256(self.0[1]);
+            let e0 = _mm256_sub_epi32(_mm256_and_si256(_mm256_srli_epi32::<23>(b0), ff), bias);
+            let e1 = _mm256_sub_epi32(_mm256_and_si256(_mm256_srli_epi32::<23>(b1), ff), bias);
+            let m0 = _mm256_or_si256(_mm256_and_si256(b0, mant), one);
+            let m1 = _mm256_or_si256(_mm256_and_si256(b1, mant), one);
+            (
+                Avx2([_mm256_cvtepi32_ps(e0), _mm256_cvtepi32_ps(e1)]),
+                Avx2([_mm256_castsi256_ps(m0), _mm256_castsi256_ps(m1)]),
+            )
+        }
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        // SAFETY: `self` proves AVX2.
+        unsafe {
+            Avx2([
+                _mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0[0])),
+                _mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0[1])),
+            ])
+        }
+    }
+    #[inline(always)]
+    fn exp2i(self) -> Self {
+        // SAFETY: `self` proves AVX2.
+        unsafe {
+            let bias = _mm256_set1_epi32(127);
+            let k0 = _mm256_add_epi32(_mm256_cvttps_epi32(self.0[0]), bias);
+            let k1 = _mm256_add_epi32(_mm256_cvttps_epi32(self.0[1]), bias);
+            Avx2([
+                _mm256_castsi256_ps(_mm256_slli_epi32::<23>(k0)),
+                _mm256_castsi256_ps(_mm256_slli_epi32::<23>(k1)),
+            ])
         }
     }
 }
