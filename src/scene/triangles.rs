@@ -6,7 +6,7 @@
 use crate::accel::packet16::{self, Prims, RayPacket};
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy, PrimHit};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
-use crate::math::{Aabb, Interval, Ray};
+use crate::math::{Aabb, Interval, Ray, Vec3};
 use crate::scene::PrimInfo;
 use rayon::prelude::*;
 
@@ -42,6 +42,8 @@ pub struct Triangles {
     pub infos: Vec<PrimInfo>,
     /// The triangles, four to a pack, in the BVH's leaf order.
     pub packs: Vec<Triangle4>,
+    /// Triangle `i`'s geometric normal (`Triangle::normal`).
+    pub normals: Vec<Vec3>,
     /// The 4-wide BVH; its leaves index `packs`.
     pub bvh: Bvh4,
     /// Whether lane `i` holds a real triangle.
@@ -85,6 +87,11 @@ impl Triangles {
             .par_iter()
             .flat_map_iter(|leaf| slots(leaf).map(|i| infos[i]))
             .collect();
+        // Geometric normals, as `Triangle::normal` gives them, once for all hits.
+        let normals: Vec<Vec3> = (0..packs.len() * 4)
+            .into_par_iter()
+            .map(|i| packs[i / 4].lane(i % 4).normal())
+            .collect();
         let used: Vec<bool> = leaves
             .iter()
             .flat_map(|&(_, n)| (0..4).map(move |lane| lane < n))
@@ -93,6 +100,7 @@ impl Triangles {
             count,
             infos,
             packs,
+            normals,
             used,
             bvh,
         }
@@ -136,6 +144,7 @@ impl Triangles {
         use std::mem::size_of;
         self.packs.len() * size_of::<Triangle4>()
             + self.infos.len() * size_of::<PrimInfo>()
+            + self.normals.len() * size_of::<Vec3>()
             + self.used.len()
             + self.bvh.memory_bytes()
     }
