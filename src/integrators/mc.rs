@@ -3,6 +3,7 @@
 //! (every light sampled from a point, with shadow rays).
 
 use super::RayCounters;
+use crate::accel::packet16::RayPacket;
 use crate::lights::{Light, QuadLight};
 use crate::materials::Bsdf;
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
@@ -169,9 +170,11 @@ pub(super) fn quad_term_for_tests(
     (t.dir, t.value, t.ok)
 }
 
-/// Shadow rays of up to sixteen shading points, traced as one packet.
+/// Shadow rays of up to sixteen shading points, traced as one packet: origins and directions
+/// as rows, as the packet kernel takes them.
 struct ShadowPacket {
-    rays: [Ray; 16],
+    o: [[f32; 16]; 3],
+    d: [[f32; 16]; 3],
     t_max: [f32; 16],
     value: [Vec3; 16],
     need: u16,
@@ -180,7 +183,8 @@ struct ShadowPacket {
 impl ShadowPacket {
     fn new() -> Self {
         ShadowPacket {
-            rays: [Ray::new(Vec3::ZERO, Vec3::Z); 16],
+            o: [[0.0; 16]; 3],
+            d: [[0.0; 16]; 3],
             t_max: [0.0; 16],
             value: [Vec3::ZERO; 16],
             need: 0,
@@ -188,7 +192,10 @@ impl ShadowPacket {
     }
 
     fn push(&mut self, lane: usize, p: Vec3, dir: Vec3, distance: f32, value: Vec3) {
-        self.rays[lane] = Ray::new(p, dir);
+        for k in 0..3 {
+            self.o[k][lane] = p[k];
+            self.d[k][lane] = dir[k];
+        }
         self.t_max[lane] = shadow_t_max(distance);
         self.value[lane] = value;
         self.need |= 1 << lane;
@@ -204,14 +211,18 @@ impl ShadowPacket {
         }
         c.shadow += u64::from(self.need.count_ones());
         if coherent {
-            return self.need & !scene.occluded16(&self.rays, self.need, RAY_EPSILON, &self.t_max);
+            let packet = RayPacket::from_rows(scene.kernel, self.o, self.d, self.need);
+            return self.need & !scene.occluded_of(&packet, RAY_EPSILON, &self.t_max);
         }
         let mut open = 0u16;
         for i in 0..16 {
-            if self.need >> i & 1 == 1
-                && !scene.occluded(&self.rays[i], Interval::new(RAY_EPSILON, self.t_max[i]))
-            {
-                open |= 1 << i;
+            if self.need >> i & 1 == 1 {
+                let o = Vec3::new(self.o[0][i], self.o[1][i], self.o[2][i]);
+                let d = Vec3::new(self.d[0][i], self.d[1][i], self.d[2][i]);
+                let range = Interval::new(RAY_EPSILON, self.t_max[i]);
+                if !scene.occluded(&Ray::new(o, d), range) {
+                    open |= 1 << i;
+                }
             }
         }
         open
@@ -276,18 +287,21 @@ pub(super) fn direct_light16(
                     *u = light_point(k, samples, stratify, &mut samplers[i]);
                 }
             }
-            // The Phong and GGX lanes together in SIMD lanes, the others one by one.
+            // The Phong and GGX lanes together in SIMD lanes, their shadow rays made there;
+            // the others one by one.
             let wide = super::wide::phong_quad_terms(scene, q, s, lanes, &us, samples, mis);
-            let mut packet = ShadowPacket::new();
+            let mut packet = ShadowPacket {
+                o: wide.p,
+                d: wide.dir,
+                t_max: wide.distance.map(shadow_t_max),
+                value: wide.value,
+                need: wide.ok,
+            };
             for i in 0..16 {
                 if lanes >> i & 1 == 0 {
                     continue;
                 }
-                if s[i].bsdf.is_phong() || s[i].bsdf.is_ggx() {
-                    if wide.ok >> i & 1 == 1 {
-                        packet.push(i, s[i].p, wide.dir[i], wide.distance[i], wide.value[i]);
-                    }
-                } else {
+                if !(s[i].bsdf.is_phong() || s[i].bsdf.is_ggx()) {
                     let t = quad_term(q, &s[i], us[i], samples, mis);
                     if t.ok {
                         packet.push(i, s[i].p, t.dir, t.distance, t.value);

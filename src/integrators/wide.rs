@@ -45,6 +45,16 @@ impl<L: Lanes> V<L> {
         }
     }
 
+    /// The x, y and z rows.
+    #[inline(always)]
+    fn rows(self) -> [[f32; 16]; 3] {
+        let mut r = [[0.0f32; 16]; 3];
+        self.x.store(&mut r[0]);
+        self.y.store(&mut r[1]);
+        self.z.store(&mut r[2]);
+        r
+    }
+
     #[inline(always)]
     fn store(self) -> [Vec3; 16] {
         let (mut x, mut y, mut z) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
@@ -122,7 +132,9 @@ impl<L: Lanes> V<L> {
 
 /// One light sample's share at each of sixteen shading points, before its shadow ray.
 pub(super) struct LightTerms {
-    pub dir: [Vec3; 16],
+    /// The shading points and the unit directions to the light, as rows (a shadow packet's).
+    pub p: [[f32; 16]; 3],
+    pub dir: [[f32; 16]; 3],
     pub distance: [f32; 16],
     pub value: [Vec3; 16],
     /// The lanes where it can add anything (the light faces the point, the BRDF is not zero).
@@ -297,7 +309,8 @@ impl LaneFn for QuadTerms<'_> {
         let mut dist = [0.0f32; 16];
         distance.store(&mut dist);
         LightTerms {
-            dir: dir.store(),
+            p: p.rows(),
+            dir: dir.rows(),
             distance: dist,
             value: value.store(),
             ok,
@@ -733,7 +746,10 @@ mod tests {
                             err <= 2e-5 * b.abs().max_element() + 1e-12,
                             "{what}: {a} vs {b}"
                         );
-                        assert!((wide.dir[i] - t.0).length() < 1e-6, "{what}: direction");
+                        let dir = Vec3::new(wide.dir[0][i], wide.dir[1][i], wide.dir[2][i]);
+                        assert!((dir - t.0).length() < 1e-6, "{what}: direction");
+                        let p = Vec3::new(wide.p[0][i], wide.p[1][i], wide.p[2][i]);
+                        assert_eq!(p, s[i].p, "{what}: shadow ray origin");
                     }
                 }
             }

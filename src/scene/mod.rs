@@ -196,20 +196,30 @@ impl Scene {
         lanes: u16,
         range: Interval,
     ) -> [Option<Hit>; 16] {
-        let packet = RayPacket::new(self.kernel, rays, lanes);
-        let tris = self.triangles.closest16(&packet, lanes, range);
+        self.closest_hits_of(&RayPacket::new(self.kernel, rays, lanes), range)
+    }
+
+    /// `closest_hits16` for the rays of a packet (made with the scene's kernel), in its lanes.
+    pub fn closest_hits_of(&self, packet: &RayPacket, range: Interval) -> [Option<Hit>; 16] {
+        let lanes = packet.lanes;
+        let tris = self.triangles.closest16(packet, lanes, range);
         // Spheres only count where they are nearer than the triangle hit.
         let t_max: [f32; 16] = std::array::from_fn(|i| tris[i].map_or(range.max, |h| h.t));
-        let balls = self.spheres.closest16(&packet, lanes, range.min, &t_max);
+        let balls = self.spheres.closest16(packet, lanes, range.min, &t_max);
         std::array::from_fn(|i| Hit::nearer(tris[i], balls[i]))
     }
 
     /// Which of the rays in `lanes` are blocked at a distance in `(t_min, t_max[i])`, each as
     /// `occluded` answers; traced as packets of sixteen with the scene's kernel.
     pub fn occluded16(&self, rays: &[Ray; 16], lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let packet = RayPacket::new(self.kernel, rays, lanes);
-        let blocked = self.triangles.any16(&packet, lanes, t_min, t_max);
-        blocked | self.spheres.any16(&packet, lanes & !blocked, t_min, t_max)
+        self.occluded_of(&RayPacket::new(self.kernel, rays, lanes), t_min, t_max)
+    }
+
+    /// `occluded16` for the rays of a packet (made with the scene's kernel), in its lanes.
+    pub fn occluded_of(&self, packet: &RayPacket, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        let lanes = packet.lanes;
+        let blocked = self.triangles.any16(packet, lanes, t_min, t_max);
+        blocked | self.spheres.any16(packet, lanes & !blocked, t_min, t_max)
     }
 
     /// Whether anything blocks the ray inside `range`.

@@ -141,8 +141,6 @@ pub enum Prims<'a> {
 /// once for every query on them, with the kernel that traces them. Lanes outside `lanes` hold a
 /// copy of a ray inside, so that they do not spoil the packet's direction signs.
 pub struct RayPacket {
-    /// The rays, lane `i` for ray `i`.
-    pub rays: [Ray; 16],
     /// The lanes that hold a ray to trace (bit `i` for lane `i`).
     pub lanes: u16,
     isa: Isa,
@@ -153,10 +151,35 @@ impl RayPacket {
     /// The rays in `lanes` (bit `i` for ray `i`), traced with `kernel` (or, where this CPU
     /// does not run it, with the portable one).
     pub fn new(kernel: Kernel, rays: &[Ray; 16], lanes: u16) -> RayPacket {
-        let rays = fill_lanes(rays, lanes);
         RayPacket {
-            rows: Rows::new(&rays),
-            rays,
+            rows: Rows::new(&fill_lanes(rays, lanes)),
+            lanes,
+            isa: Isa::of(kernel),
+        }
+    }
+
+    /// The rays in `lanes` given as rows: origin `(o[0][i], o[1][i], o[2][i])` and direction
+    /// `d` likewise for ray `i`; what the other lanes hold does not matter (they take a copy
+    /// of a ray in `lanes`, as in `new`).
+    pub fn from_rows(
+        kernel: Kernel,
+        mut o: [[f32; 16]; 3],
+        mut d: [[f32; 16]; 3],
+        lanes: u16,
+    ) -> RayPacket {
+        if lanes != 0xFFFF && lanes != 0 {
+            let first = lanes.trailing_zeros() as usize;
+            for i in 0..16 {
+                if lanes >> i & 1 == 0 {
+                    for k in 0..3 {
+                        o[k][i] = o[k][first];
+                        d[k][i] = d[k][first];
+                    }
+                }
+            }
+        }
+        RayPacket {
+            rows: Rows::from_rows(o, d),
             lanes,
             isa: Isa::of(kernel),
         }

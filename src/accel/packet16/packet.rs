@@ -26,20 +26,27 @@ pub(super) struct Rows {
 impl Rows {
     /// The rows of sixteen rays.
     pub fn new(rays: &[Ray; 16]) -> Rows {
+        let (mut o, mut d) = ([[0.0; 16]; 3], [[0.0; 16]; 3]);
+        for (i, r) in rays.iter().enumerate() {
+            for k in 0..3 {
+                o[k][i] = r.origin[k];
+                d[k][i] = r.dir[k];
+            }
+        }
+        Rows::from_rows(o, d)
+    }
+
+    /// The rows of sixteen rays given as rows of origins and directions.
+    #[inline]
+    pub fn from_rows(o: [[f32; 16]; 3], d: [[f32; 16]; 3]) -> Rows {
         let mut s = Rows {
             near: [0; 3],
             mixed: false,
             inv: [[0.0; 16]; 3],
             oi: [[0.0; 16]; 3],
-            o: [[0.0; 16]; 3],
-            d: [[0.0; 16]; 3],
+            o,
+            d,
         };
-        for (i, r) in rays.iter().enumerate() {
-            for k in 0..3 {
-                s.o[k][i] = r.origin[k];
-                s.d[k][i] = r.dir[k];
-            }
-        }
         // Row by row, so that it vectorises; per lane exactly `safe_recip`.
         for k in 0..3 {
             for i in 0..16 {
