@@ -114,8 +114,37 @@ fn a_quad_is_its_two_triangles_and_a_plane_is_a_floor() {
     let big = film(&format!("{head}quad -1e5 0 -1e5 0 0 2e5 2e5 0 0\n"));
     let lit = floor.iter().filter(|p| p[0] > 0.1).count();
     assert!(lit > 24 * 6, "{lit} floor pixels");
-    let same = floor.iter().zip(&big).filter(|(a, b)| a == b).count();
+    // The same floor up to the rounding of where each ray meets it (a different triangle).
+    let close = |a: &[f32; 3], b: &[f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-4);
+    let same = floor.iter().zip(&big).filter(|(a, b)| close(a, b)).count();
     assert!(same >= floor.len() - 2, "{same} of {}", floor.len());
+}
+
+/// A plane has no cracks: seen from above around the point nearest the origin (where the
+/// diagonal of a plane made of two triangles would run, 10⁵ units long, its barycentrics
+/// rounding to a miss on both sides now and then), every pixel meets it, at grazing views too.
+#[test]
+fn a_plane_has_no_seams() {
+    // (camera, plane, the first row that must all be plane: below the horizon)
+    for (camera, plane, first_row) in [
+        ("camera 0.3 40 0.2 0 0 0 0 0 1 60", "plane 0 1 0 0", 0),
+        ("camera 20 20 20 0 0 0 0 1 0 60", "plane 1 1 1 0", 0),
+        (
+            "camera 7 -20 4 7.2 -19 4.1 0 0 1 60",
+            "plane 0.2 1 0.1 -1.5",
+            0,
+        ),
+        ("camera 0 3 9 0 0 0 0 1 0 60", "plane 0 1 0 0", 130),
+    ] {
+        let film = film(&format!(
+            "size 240 240\n{camera}\nambient 0.5 0.5 0.5\n{plane}\n"
+        ));
+        let holes = film[first_row * 240..]
+            .iter()
+            .filter(|p| p[0] < 0.25)
+            .count();
+        assert_eq!(holes, 0, "{camera} {plane}: {holes} pixels miss the plane");
+    }
 }
 
 /// The thin lens: what lies on the plane in focus is as sharp as under a pinhole; what lies

@@ -123,16 +123,18 @@ impl Builder<'_> {
                     self.error_at(loc, 1, "a plane needs a non-zero normal (a, b, c)");
                     return;
                 }
-                // A square PLANE_SIZE across around the point nearest the origin: unbounded for
-                // any scene, and still in reach of single precision.
+                // One triangle holding a square PLANE_SIZE across around the point nearest the
+                // origin: unbounded for any scene, and still in reach of single precision. One,
+                // not a square's two: their shared diagonal, 10⁵ units long, would be a seam of
+                // missed pixels through the middle of the view (barycentrics round to a miss on
+                // both sides of it), where one triangle's edges all lie far out of sight.
                 let n = normal / len;
                 let centre = -n * (d / len);
                 let f = crate::math::Frame::new(n);
                 let h = PLANE_SIZE / 2.0;
                 let (s, t) = (f.s * h, f.t * h);
-                let corners = [centre - s - t, centre + s - t, centre + s + t, centre - s + t];
-                self.internal_triangle(loc, [corners[0], corners[1], corners[2]]);
-                self.internal_triangle(loc, [corners[0], corners[2], corners[3]]);
+                let corners = [centre - s - t, centre + 5.0 * s - t, centre - s + 5.0 * t];
+                self.internal_triangle(loc, corners);
             }
             K::Obj(_) => {
                 let i = self.meshes_used;
