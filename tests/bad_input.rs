@@ -422,6 +422,14 @@ fn unlimited_depth_without_roulette_is_capped_with_a_warning() {
 }
 
 #[test]
+fn absorption_is_checked() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nabsorption 0.1 -2 0\nabsorption 1 1\nsphere 0 0 0 1\n",
+        "bad.test:4:15: error: 'absorption' expects 3 arguments (r g b), found 2: missing 'b'\n 4 | absorption 1 1\n   |               ^\nbad.test:3:1: error: absorption must be finite and not negative\n 3 | absorption 0.1 -2 0\n   | ^^^^^^^^^^^^^^^^^^^\n=> refused\n",
+    );
+}
+
+#[test]
 fn glass_quad_plane_and_lens_commands_are_checked() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nior 0\ntransparency -1 0 0\nquad 0 0 0 1 0 0 2 0 0\nplane 0 0 0 1\nlens 0 1\nlens 3 -1\nbrdf glass\n",

@@ -35,6 +35,64 @@ fn glass_of_index_one_is_invisible_to_the_ray_tracer() {
     );
 }
 
+/// The length of the chord the ray through pixel (x, y) cuts in the sphere of radius `r` at
+/// the origin, in f64 (zero where it misses).
+fn chord(scene: &glint::scene::Scene, x: u32, y: u32, r: f64) -> f64 {
+    let ray = scene
+        .camera
+        .ray(x as f32 + 0.5, y as f32 + 0.5, scene.width, scene.height);
+    let o = ray.origin.as_dvec3();
+    let d = ray.dir.as_dvec3().normalize();
+    let b = o.dot(d);
+    let disc = b * b - (o.dot(o) - r * r);
+    if disc > 0.0 {
+        2.0 * disc.sqrt()
+    } else {
+        0.0
+    }
+}
+
+/// Beer–Lambert, a known answer: through a sphere of index 1 (nothing bends, nothing
+/// reflects) whose inside absorbs σ per unit, each pixel is the backdrop times exp(−σ d), d
+/// the chord its ray cuts, computed here in f64; pixels beside the sphere are the backdrop.
+/// The ray tracer (the backdrop's ambient seen through `transparency 1`) and the path tracer
+/// (an emitting backdrop seen through `brdf dielectric`; one sample a pixel goes through its
+/// centre, and a dielectric of index 1 always refracts, so the render has no noise) alike.
+#[test]
+fn absorption_inside_glass_is_beer_lambert() {
+    let sigma = [0.5f64, 0.2, 1.0];
+    let glass = "absorption 0.5 0.2 1\nior 1\nsphere 0 0 0 1.5\n";
+    let raytraced = format!("{BACKDROP}ambient 0 0 0\ntransparency 1 1 1\n{glass}");
+    let path = "size 32 24\ncamera 0 0 5 0 0 0 0 1 0 40\nmaxdepth 8\nintegrator pathtracer\n\
+        spp 1\nnexteventestimation off\nemission 0.3 0.6 0.9\nquad -20 -20 -3 40 0 0 0 40 0\n\
+        emission 0 0 0\nbrdf dielectric\n";
+    let traced = format!("{path}{glass}");
+    for (name, text) in [("ray tracer", raytraced), ("path tracer", traced)] {
+        let scene = common::scene(&text);
+        let f = film(&text);
+        let mut inside = 0;
+        for y in 0..24 {
+            for x in 0..32 {
+                let d = chord(&scene, x, y, 1.5);
+                let got = f[(y * 32 + x) as usize];
+                for k in 0..3 {
+                    let want = [0.3, 0.6, 0.9][k] * (-sigma[k] * d).exp();
+                    assert!(
+                        (f64::from(got[k]) - want).abs() <= 1e-4 * want + 1e-6,
+                        "{name}, pixel ({x}, {y}) channel {k}: {} vs {want} (chord {d})",
+                        got[k]
+                    );
+                }
+                inside += usize::from(d > 0.5);
+            }
+        }
+        assert!(
+            inside > 100,
+            "{name}: {inside} pixels see through the sphere"
+        );
+    }
+}
+
 #[test]
 fn glass_reflects_the_fresnel_share_at_normal_incidence() {
     // A glass slab (a quad facing the camera, index 1.5, transparency 1) in front of a black

@@ -108,6 +108,13 @@ impl Builder<'_> {
                 }
                 self.set_material(|m| m.transparency = t);
             }
+            K::Absorption(a) => {
+                if !(a.min_element() >= 0.0) || !a.is_finite() {
+                    self.error_line(loc, "absorption must be finite and not negative");
+                    return;
+                }
+                self.set_material(|m| m.absorption = a);
+            }
             K::Quad { a, ab, ac } => {
                 if !(ab.cross(ac).length_squared() > 0.0) {
                     self.error_line(loc, "this quad has no area: its edges ab and ac are parallel or zero");

@@ -32,10 +32,13 @@ impl SampleIntegrator for Direct {
         let mut color = [Vec3::ZERO; 16];
         let mut shading = [Shading::NONE; 16];
         let mut lit = 0u16;
+        // What the inside of an absorbing object keeps of the light (a camera inside one).
+        let mut kept = [Vec3::ONE; 16];
         for i in 0..16 {
             let Some(hit) = &hits[i] else { continue };
             let s = Shading::new(scene, &rays[i], hit);
             color[i] = s.emitted;
+            kept[i] = s.absorbed;
             if !s.bsdf.is_black() {
                 shading[i] = s;
                 lit |= 1 << i;
@@ -57,6 +60,7 @@ impl SampleIntegrator for Direct {
             if lit >> i & 1 == 1 {
                 color[i] += d[i];
             }
+            color[i] *= kept[i];
         }
         color
     }

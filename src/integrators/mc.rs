@@ -28,6 +28,9 @@ pub(super) struct Shading {
     /// Radiance emitted toward `wo`: a quad light's from its front side only, a surface's
     /// `emission` from both.
     pub emitted: Vec3,
+    /// What the ray kept of its light on the way here: exp(−σ d) when it met an absorbing
+    /// object from within, else exactly 1.
+    pub absorbed: Vec3,
     /// The BRDF, its texture applied, around `n`.
     pub bsdf: Bsdf,
 }
@@ -41,6 +44,7 @@ impl Shading {
         outside: true,
         light: None,
         emitted: Vec3::ZERO,
+        absorbed: Vec3::ONE,
         bsdf: Bsdf::BLACK,
     };
 
@@ -74,6 +78,7 @@ impl Shading {
             outside,
             light: m.light,
             emitted,
+            absorbed: m.transmittance(!outside, hit.t * ray.dir.length()),
             bsdf,
         }
     }

@@ -162,6 +162,8 @@ impl PathTracer {
                 continue;
             };
             let s = Shading::new(scene, &rays[i], hit);
+            // Through an absorbing object's inside, the path keeps exp(−σ d) of its light.
+            beta[i] *= s.absorbed;
             if s.emitted != Vec3::ZERO {
                 // A light reached through a mirror-like (delta) bounce no light sample could
                 // have found counts in full.

@@ -87,6 +87,10 @@ impl Whitted {
         if m.transparency != Vec3::ZERO && bounce < scene.max_bounces {
             color += self.transmitted(scene, m, &sp, ray, bounce, counters);
         }
+        if m.absorption != Vec3::ZERO {
+            // Met from within: all of it crossed the inside, which keeps exp(−σ d).
+            color *= m.transmittance(sp.n.dot(ray.dir) > 0.0, hit.t * ray.dir.length());
+        }
         color
     }
 

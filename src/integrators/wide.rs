@@ -703,6 +703,7 @@ mod tests {
                 outside: true,
                 light: None,
                 emitted: Vec3::ZERO,
+                absorbed: Vec3::ONE,
                 bsdf: Bsdf::new(m, n),
             }
         })

@@ -43,6 +43,10 @@ pub struct Material {
     pub ior: f32,
     /// Weight of the refracted ray under the ray tracer (as `specular` weighs the mirror).
     pub transparency: Vec3,
+    /// Absorption coefficient σ inside the object, per unit distance: a ray that crosses the
+    /// inside for a distance d (from entering to meeting the surface again from within)
+    /// keeps exp(−σ d) of what it carries (Beer–Lambert).
+    pub absorption: Vec3,
     /// The ray tracer's mirror weight when given apart from `specular` (`reflection`).
     pub reflection: Option<Vec3>,
     /// The texture that multiplies `diffuse` (an index into `Scene::textures`).
@@ -56,6 +60,18 @@ impl Material {
     /// What weighs the ray tracer's mirror ray: `reflection` if given, else `specular`.
     pub fn mirror_weight(&self) -> Vec3 {
         self.reflection.unwrap_or(self.specular)
+    }
+
+    /// What a ray keeps of its light after crossing the inside for `distance`, when it meets
+    /// this surface from within (`inside`): exp(−σ d) per channel; exactly 1 otherwise.
+    #[inline]
+    pub fn transmittance(&self, inside: bool, distance: f32) -> Vec3 {
+        if inside && self.absorption != Vec3::ZERO {
+            let a = self.absorption * -distance;
+            Vec3::new(a.x.exp(), a.y.exp(), a.z.exp())
+        } else {
+            Vec3::ONE
+        }
     }
 }
 
@@ -72,6 +88,7 @@ impl Default for Material {
             roughness: 0.0,
             ior: 1.5,
             transparency: Vec3::ZERO,
+            absorption: Vec3::ZERO,
             texture: None,
             reflection: None,
             light: None,

@@ -269,9 +269,9 @@ impl Scene {
     /// Whether any material has a texture or is transparent (those are shaded one ray at a
     /// time by the ray tracer).
     pub fn has_textures_or_glass(&self) -> bool {
-        self.materials
-            .iter()
-            .any(|m| m.texture.is_some() || m.transparency != Vec3::ZERO)
+        self.materials.iter().any(|m| {
+            m.texture.is_some() || m.transparency != Vec3::ZERO || m.absorption != Vec3::ZERO
+        })
     }
 
     /// The shading frame at a hit found by `closest_hit` for `ray`.

@@ -133,6 +133,9 @@ pub enum CommandKind {
     Ior(f32),
     /// `transparency r g b` (material state): the refracted ray's weight under the ray tracer.
     Transparency(Vec3),
+    /// `absorption r g b` (material state): the absorption coefficient inside the object, per
+    /// unit of distance (Beer–Lambert: light crossing a distance d keeps exp(−σ d)).
+    Absorption(Vec3),
     /// `quad a ab ac`: the parallelogram a, a+ab, a+ab+ac, a+ac, front side ab × ac.
     Quad {
         /// A corner.
@@ -285,6 +288,7 @@ impl CommandKind {
             K::Gamma(_) => "gamma",
             K::Ior(_) => "ior",
             K::Transparency(_) => "transparency",
+            K::Absorption(_) => "absorption",
             K::Quad { .. } => "quad",
             K::Plane { .. } => "plane",
             K::Lens { .. } => "lens",

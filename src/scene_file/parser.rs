@@ -63,6 +63,7 @@ pub const COMMANDS: &[(&str, &str)] = &[
     ("tritex", "v1 v2 v3"),
     ("refraction", "n"),
     ("reflection", "r g b"),
+    ("absorption", "r g b"),
 ];
 
 /// The index in `COMMANDS` of a command name (a `match` compiles to a switch on the length
@@ -117,6 +118,7 @@ fn lookup(word: &[u8]) -> Option<usize> {
         b"tritex" => 44,
         b"refraction" => 45,
         b"reflection" | b"mirror" => 46,
+        b"absorption" => 47,
         b"area" => 25,
         _ => return None,
     })
@@ -747,6 +749,7 @@ impl<'a> LineParser<'a, '_> {
             "gamma" => K::Gamma(self.float()),
             "ior" => K::Ior(self.float()),
             "transparency" => K::Transparency(self.vec3()),
+            "absorption" => K::Absorption(self.vec3()),
             "quad" => K::Quad {
                 a: self.vec3(),
                 ab: self.vec3(),
