@@ -1,0 +1,79 @@
+"""Paired whole-process timings of two Glint builds on the official Monte Carlo scenes (or any
+scenes given): the two builds run alternately, scene by scene, so that both see the same load
+on a shared machine; prints each build's median wall time and the ratio of the medians, with
+the range of the per-pair ratios (a ratio inside that range of 1 is noise, not a change).
+
+Usage, from the repository root:
+    python3 benches/paired.py OLD_GLINT NEW_GLINT [--runs N] [--spp N] [TESTSCENES | SCENE.test ...]
+For example, the previous release against this checkout:
+    git worktree add /tmp/old <commit> && (cd /tmp/old && cargo build --release)
+    cargo build --release
+    python3 benches/paired.py /tmp/old/target/release/glint target/release/glint
+OLD_GLINT and NEW_GLINT may be the same binary, which measures the machine's noise.
+"""
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+SCENES = [
+    "hw2/cornell",
+    "hw2/dragon",
+    "hw3/cornellSimple",
+    "hw3/cornellNEE",
+    "hw3/dragon",
+    "hw4/cornellMIS",
+    "hw4/mis",
+    "hw4/ggx",
+    "hw4/dragon",
+]
+
+
+def wall(glint, scene, spp, out):
+    args = [glint, "-q", scene, "-o", out]
+    if spp:
+        args += ["--spp", str(spp)]
+    start = time.perf_counter()
+    subprocess.run(args, check=True)
+    return time.perf_counter() - start
+
+
+def main(argv):
+    if len(argv) < 2:
+        print(__doc__.strip(), file=sys.stderr)
+        return 2
+    old, new, rest = argv[0], argv[1], argv[2:]
+    runs, spp, scenes = 3, None, []
+    i = 0
+    while i < len(rest):
+        if rest[i] == "--runs":
+            runs, i = int(rest[i + 1]), i + 2
+        elif rest[i] == "--spp":
+            spp, i = int(rest[i + 1]), i + 2
+        else:
+            scenes.append(rest[i])
+            i += 1
+    if not scenes or os.path.isdir(scenes[0]):
+        root = scenes[0] if scenes else os.environ.get("GLINT_TESTSCENES", "../shared/testscenes")
+        scenes = [os.path.join(root, "cse168", s + ".test") for s in SCENES]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "x.png")
+        print(f"{'scene':28} {'old s':>8} {'new s':>8} {'new/old':>8}  pair ratios")
+        for scene in scenes:
+            a, b = [], []
+            for _ in range(runs):
+                a.append(wall(old, scene, spp, out))
+                b.append(wall(new, scene, spp, out))
+            ratios = sorted(y / x for x, y in zip(a, b))
+            ma, mb = statistics.median(a), statistics.median(b)
+            name = os.path.relpath(scene, os.path.dirname(os.path.dirname(scene)))
+            print(
+                f"{name:28} {ma:8.3f} {mb:8.3f} {mb / ma:8.3f}  {ratios[0]:.3f}-{ratios[-1]:.3f}"
+            )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
