@@ -3,7 +3,7 @@
 
 use super::Builder;
 
-/// A `plane` is a square this many units across.
+/// A `plane` is one triangle that holds a square this many units across.
 pub const PLANE_SIZE: f32 = 2.0e5;
 use crate::camera::{Camera, CameraError};
 use crate::geometry::Sphere;

@@ -78,7 +78,7 @@ impl Shading {
             outside,
             light: m.light,
             emitted,
-            absorbed: m.transmittance(!outside, hit.t * ray.dir.length()),
+            absorbed: m.transmittance(!outside, hit.t, ray.dir),
             bsdf,
         }
     }

@@ -89,7 +89,7 @@ impl Whitted {
         }
         if m.absorption != Vec3::ZERO {
             // Met from within: all of it crossed the inside, which keeps exp(−σ d).
-            color *= m.transmittance(sp.n.dot(ray.dir) > 0.0, hit.t * ray.dir.length());
+            color *= m.transmittance(sp.n.dot(ray.dir) > 0.0, hit.t, ray.dir);
         }
         color
     }

@@ -62,12 +62,13 @@ impl Material {
         self.reflection.unwrap_or(self.specular)
     }
 
-    /// What a ray keeps of its light after crossing the inside for `distance`, when it meets
-    /// this surface from within (`inside`): exp(−σ d) per channel; exactly 1 otherwise.
+    /// What a ray along `dir` keeps of its light after crossing the inside to this surface at
+    /// parameter `t`, when it meets the surface from within (`inside`): exp(−σ d) per channel,
+    /// d = t |dir|; exactly 1 otherwise (and then without computing d).
     #[inline]
-    pub fn transmittance(&self, inside: bool, distance: f32) -> Vec3 {
+    pub fn transmittance(&self, inside: bool, t: f32, dir: Vec3) -> Vec3 {
         if inside && self.absorption != Vec3::ZERO {
-            let a = self.absorption * -distance;
+            let a = self.absorption * -(t * dir.length());
             Vec3::new(a.x.exp(), a.y.exp(), a.z.exp())
         } else {
             Vec3::ONE

@@ -151,11 +151,14 @@ impl RayPacket {
     /// The rays in `lanes` (bit `i` for ray `i`), traced with `kernel` (or, where this CPU
     /// does not run it, with the portable one).
     pub fn new(kernel: Kernel, rays: &[Ray; 16], lanes: u16) -> RayPacket {
-        RayPacket {
-            rows: Rows::new(&fill_lanes(rays, lanes)),
-            lanes,
-            isa: Isa::of(kernel),
+        let (mut o, mut d) = ([[0.0; 16]; 3], [[0.0; 16]; 3]);
+        for (i, r) in rays.iter().enumerate() {
+            for k in 0..3 {
+                o[k][i] = r.origin[k];
+                d[k][i] = r.dir[k];
+            }
         }
+        RayPacket::from_rows(kernel, o, d, lanes)
     }
 
     /// The rays in `lanes` given as rows: origin `(o[0][i], o[1][i], o[2][i])` and direction
@@ -334,13 +337,4 @@ fn run_avx512<F: LaneFn>(cpu: x86::Avx512Cpu, f: F) -> F::Out {
 #[target_feature(enable = "avx2")]
 fn run_avx2<F: LaneFn>(cpu: x86::Avx2Cpu, f: F) -> F::Out {
     f.call::<x86::Avx2>(cpu)
-}
-
-/// The rays with those outside `lanes` replaced by the first one inside.
-fn fill_lanes(rays: &[Ray; 16], lanes: u16) -> [Ray; 16] {
-    if lanes == 0xFFFF || lanes == 0 {
-        return *rays;
-    }
-    let first = rays[lanes.trailing_zeros() as usize];
-    std::array::from_fn(|i| if lanes >> i & 1 == 1 { rays[i] } else { first })
 }

@@ -3,7 +3,6 @@
 
 use super::lanes::Lanes;
 use crate::accel::bvh4::safe_recip1;
-use crate::math::Ray;
 
 /// The packet's rays, a row of sixteen lanes per component.
 #[derive(Clone, Debug)]
@@ -24,18 +23,6 @@ pub(super) struct Rows {
 }
 
 impl Rows {
-    /// The rows of sixteen rays.
-    pub fn new(rays: &[Ray; 16]) -> Rows {
-        let (mut o, mut d) = ([[0.0; 16]; 3], [[0.0; 16]; 3]);
-        for (i, r) in rays.iter().enumerate() {
-            for k in 0..3 {
-                o[k][i] = r.origin[k];
-                d[k][i] = r.dir[k];
-            }
-        }
-        Rows::from_rows(o, d)
-    }
-
     /// The rows of sixteen rays given as rows of origins and directions.
     #[inline]
     pub fn from_rows(o: [[f32; 16]; 3], d: [[f32; 16]; 3]) -> Rows {
