@@ -40,6 +40,8 @@ pub(crate) trait Lanes: Copy {
     fn sqrt(self) -> Self;
     /// The sign flipped (as `-x` does, zeros included).
     fn neg(self) -> Self;
+    /// The magnitude of `self` with the sign bit of `s`, as `f32::copysign` gives it.
+    fn copysign(self, s: Self) -> Self;
     /// The next float up in the lanes of `m`, which hold positive finite values.
     fn next_up_where(self, m: Self::M) -> Self;
     /// `self < o ? self : o`, the SSE minimum.

@@ -137,9 +137,9 @@ pub enum Prims<'a> {
     Spheres(&'a [Sphere]),
 }
 
-/// Sixteen rays to trace together (a pixel block's camera, shadow or mirror rays), prepared
-/// once for every query on them, with the kernel that traces them. Lanes outside `lanes` hold a
-/// copy of a ray inside, so that they do not spoil the packet's direction signs.
+/// Sixteen rays to trace together (a pixel block's camera, shadow or mirror rays), as rows,
+/// with the kernel that traces them. Each query loads them into lanes and prepares the slab
+/// test there (`packet::Packet::new`), giving the lanes outside `lanes` a copy of a ray inside.
 pub struct RayPacket {
     /// The lanes that hold a ray to trace (bit `i` for lane `i`).
     pub lanes: u16,
@@ -166,23 +166,12 @@ impl RayPacket {
     /// of a ray in `lanes`, as in `new`).
     pub fn from_rows(
         kernel: Kernel,
-        mut o: [[f32; 16]; 3],
-        mut d: [[f32; 16]; 3],
+        o: [[f32; 16]; 3],
+        d: [[f32; 16]; 3],
         lanes: u16,
     ) -> RayPacket {
-        if lanes != 0xFFFF && lanes != 0 {
-            let first = lanes.trailing_zeros() as usize;
-            for i in 0..16 {
-                if lanes >> i & 1 == 0 {
-                    for k in 0..3 {
-                        o[k][i] = o[k][first];
-                        d[k][i] = d[k][first];
-                    }
-                }
-            }
-        }
         RayPacket {
-            rows: Rows::from_rows(o, d),
+            rows: Rows { o, d, lanes },
             lanes,
             isa: Isa::of(kernel),
         }

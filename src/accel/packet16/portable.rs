@@ -76,6 +76,10 @@ impl Lanes for Portable {
         Portable(self.0.map(|x| -x))
     }
     #[inline(always)]
+    fn copysign(self, s: Self) -> Self {
+        map2(self.0, s.0, f32::copysign)
+    }
+    #[inline(always)]
     fn next_up_where(self, m: Mask) -> Self {
         Portable(std::array::from_fn(|i| {
             f32::from_bits(self.0[i].to_bits().wrapping_sub(m.0[i] as u32))

@@ -24,7 +24,7 @@ pub(super) fn closest16<L: Lanes>(
 ) -> [Option<PrimHit>; 16] {
     let p = Packet::<L>::new(cpu, rows);
     let mut best = Best::<L>::none(cpu, t_max);
-    match (prims, rows.mixed) {
+    match (prims, p.mixed) {
         (Prims::Triangles(t), true) => {
             walk::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
         }
@@ -68,7 +68,7 @@ pub(super) fn occluded16<L: Lanes>(
     t_max: &[f32; 16],
 ) -> u16 {
     let p = Packet::<L>::new(cpu, rows);
-    match (prims, rows.mixed) {
+    match (prims, p.mixed) {
         (Prims::Triangles(t), true) => {
             walk_any::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, t_max)
         }

@@ -115,6 +115,16 @@ impl Lanes for Avx512 {
         Avx512(unsafe { _mm512_sqrt_ps(self.0) })
     }
     #[inline(always)]
+    fn copysign(self, s: Self) -> Self {
+        // SAFETY: `self` proves AVX-512F.
+        unsafe {
+            let sign = _mm512_set1_epi32(i32::MIN);
+            let magnitude = _mm512_andnot_si512(sign, _mm512_castps_si512(self.0));
+            let signs = _mm512_and_si512(sign, _mm512_castps_si512(s.0));
+            Avx512(_mm512_castsi512_ps(_mm512_or_si512(magnitude, signs)))
+        }
+    }
+    #[inline(always)]
     fn neg(self) -> Self {
         // SAFETY: `self` proves AVX-512F.
         unsafe {
@@ -317,6 +327,14 @@ impl Lanes for Avx2 {
         // SAFETY: `self` proves AVX2.
         let sign = unsafe { _mm256_set1_ps(-0.0) };
         Avx2(halves!(_mm256_xor_ps, self.0, [sign, sign]))
+    }
+    #[inline(always)]
+    fn copysign(self, s: Self) -> Self {
+        // SAFETY: `self` proves AVX2.
+        let sign = unsafe { _mm256_set1_ps(-0.0) };
+        let magnitude = halves!(_mm256_andnot_ps, [sign, sign], self.0);
+        let signs = halves!(_mm256_and_ps, [sign, sign], s.0);
+        Avx2(halves!(_mm256_or_ps, magnitude, signs))
     }
     #[inline(always)]
     fn next_up_where(self, m: Self::M) -> Self {
