@@ -8,7 +8,7 @@ mod triangles;
 pub use spheres::Spheres;
 pub use triangles::Triangles;
 
-use crate::accel::packet16::{Kernel, RayPacket};
+use crate::accel::packet16::{self, Kernel, RayPacket};
 use crate::accel::{BvhStats, PrimHit};
 use crate::camera::Camera;
 use crate::geometry::Surface;
@@ -201,12 +201,27 @@ impl Scene {
 
     /// `closest_hits16` for the rays of a packet (made with the scene's kernel), in its lanes.
     pub fn closest_hits_of(&self, packet: &RayPacket, range: Interval) -> [Option<Hit>; 16] {
-        let lanes = packet.lanes;
-        let tris = self.triangles.closest16(packet, lanes, range);
-        // Spheres only count where they are nearer than the triangle hit.
-        let t_max: [f32; 16] = std::array::from_fn(|i| tris[i].map_or(range.max, |h| h.t));
-        let balls = self.spheres.closest16(packet, lanes, range.min, &t_max);
-        std::array::from_fn(|i| Hit::nearer(tris[i], balls[i]))
+        // Triangles, then spheres where they are nearer than the triangle hit, in one call.
+        let h = packet16::closest_scene16(
+            (&self.triangles.bvh, &self.triangles.packs),
+            (&self.spheres.bvh, &self.spheres.shapes),
+            packet,
+            range.min,
+            range.max,
+        );
+        std::array::from_fn(|i| {
+            (h.hit >> i & 1 == 1).then(|| Hit {
+                t: h.t[i],
+                kind: if h.sphere >> i & 1 == 1 {
+                    Kind::Sphere
+                } else {
+                    Kind::Triangle
+                },
+                index: h.index[i],
+                u: h.u[i],
+                v: h.v[i],
+            })
+        })
     }
 
     /// Which of the rays in `lanes` are blocked at a distance in `(t_min, t_max[i])`, each as
@@ -217,9 +232,13 @@ impl Scene {
 
     /// `occluded16` for the rays of a packet (made with the scene's kernel), in its lanes.
     pub fn occluded_of(&self, packet: &RayPacket, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let lanes = packet.lanes;
-        let blocked = self.triangles.any16(packet, lanes, t_min, t_max);
-        blocked | self.spheres.any16(packet, lanes & !blocked, t_min, t_max)
+        packet16::occluded_scene16(
+            (&self.triangles.bvh, &self.triangles.packs),
+            (&self.spheres.bvh, &self.spheres.shapes),
+            packet,
+            t_min,
+            t_max,
+        )
     }
 
     /// Whether anything blocks the ray inside `range`.

@@ -26,6 +26,7 @@ use crate::geometry::{Sphere, Triangle4};
 use crate::math::Ray;
 use packet::Rows;
 use portable::{Anywhere, Portable};
+pub use walk::SceneHits;
 
 /// A compiled version of the sixteen-lane kernel. Every version gives the same answers; they
 /// differ only in speed.
@@ -248,9 +249,110 @@ pub fn occluded16(
     }
 }
 
+/// The nearest hits of the packet's rays at distances in `(t_min, t_max)` among a scene's
+/// triangles (packed four to a `Triangle4`) and spheres, each set under its own tree: per ray
+/// exactly what the triangles' `closest16` and then the spheres' (bounded by the triangle hit)
+/// give it, in one call of the kernel.
+#[inline]
+pub fn closest_scene16(
+    tris: (&Bvh4, &[Triangle4]),
+    balls: (&Bvh4, &[Sphere]),
+    packet: &RayPacket,
+    t_min: f32,
+    t_max: f32,
+) -> SceneHits {
+    let lanes = packet.lanes;
+    if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
+        return SceneHits {
+            t: [0.0; 16],
+            u: [0.0; 16],
+            v: [0.0; 16],
+            index: [0; 16],
+            hit: 0,
+            sphere: 0,
+        };
+    }
+    let rows = &packet.rows;
+    match packet.isa {
+        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512(cpu) => unsafe {
+            closest_scene_avx512(cpu, tris, balls, rows, lanes, t_min, t_max)
+        },
+        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2(cpu) => unsafe {
+            closest_scene_avx2(cpu, tris, balls, rows, lanes, t_min, t_max)
+        },
+        Isa::Portable(cpu) => {
+            walk::closest_scene16::<Portable>(cpu, tris, balls, rows, lanes, t_min, t_max)
+        }
+    }
+}
+
+/// Which of the packet's rays a scene's triangles or spheres block at a distance in
+/// `(t_min, t_max[i])` (bit `i` for ray `i`): the two `occluded16` queries in one call.
+#[inline]
+pub fn occluded_scene16(
+    tris: (&Bvh4, &[Triangle4]),
+    balls: (&Bvh4, &[Sphere]),
+    packet: &RayPacket,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    let lanes = packet.lanes;
+    if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
+        return 0;
+    }
+    let rows = &packet.rows;
+    match packet.isa {
+        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512(cpu) => unsafe {
+            occluded_scene_avx512(cpu, tris, balls, rows, lanes, t_min, t_max)
+        },
+        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2(cpu) => unsafe {
+            occluded_scene_avx2(cpu, tris, balls, rows, lanes, t_min, t_max)
+        },
+        Isa::Portable(cpu) => {
+            walk::occluded_scene16::<Portable>(cpu, tris, balls, rows, lanes, t_min, t_max)
+        }
+    }
+}
+
 /// The kernel's entry points for one instruction set: the generic walks compiled with it.
 macro_rules! entry_points {
-    ($feature:literal, $lanes:ty, $cpu:ty, $closest:ident, $occluded:ident) => {
+    ($feature:literal, $lanes:ty, $cpu:ty, $closest:ident, $occluded:ident, $closest_scene:ident, $occluded_scene:ident) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        fn $closest_scene(
+            cpu: $cpu,
+            tris: (&Bvh4, &[Triangle4]),
+            balls: (&Bvh4, &[Sphere]),
+            rows: &Rows,
+            lanes: u16,
+            t_min: f32,
+            t_max: f32,
+        ) -> SceneHits {
+            walk::closest_scene16::<$lanes>(cpu, tris, balls, rows, lanes, t_min, t_max)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $feature)]
+        fn $occluded_scene(
+            cpu: $cpu,
+            tris: (&Bvh4, &[Triangle4]),
+            balls: (&Bvh4, &[Sphere]),
+            rows: &Rows,
+            lanes: u16,
+            t_min: f32,
+            t_max: &[f32; 16],
+        ) -> u16 {
+            walk::occluded_scene16::<$lanes>(cpu, tris, balls, rows, lanes, t_min, t_max)
+        }
+
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
         fn $closest(
@@ -286,9 +388,19 @@ entry_points!(
     x86::Avx512,
     x86::Avx512Cpu,
     closest_avx512,
-    occluded_avx512
+    occluded_avx512,
+    closest_scene_avx512,
+    occluded_scene_avx512
 );
-entry_points!("avx2", x86::Avx2, x86::Avx2Cpu, closest_avx2, occluded_avx2);
+entry_points!(
+    "avx2",
+    x86::Avx2,
+    x86::Avx2Cpu,
+    closest_avx2,
+    occluded_avx2,
+    closest_scene_avx2,
+    occluded_scene_avx2
+);
 
 pub(crate) use lanes::Lanes;
 

@@ -4,10 +4,11 @@
 
 use super::lanes::Lanes;
 use super::leaves::{Balls, Leaves, Tris};
-use super::packet::{Best, Packet, Rows};
+use super::packet::{Best, Packet, Rows, NO_HIT};
 use super::Prims;
 use crate::accel::bvh4::{Bvh4, Node4, CULL_SLACK, STACK};
 use crate::accel::PrimHit;
+use crate::geometry::{Sphere, Triangle4};
 use std::mem::MaybeUninit;
 
 /// The nearest hits of the rays in `lanes` at distances in `(t_min, t_max[i])`. The entry
@@ -82,6 +83,112 @@ pub(super) fn occluded16<L: Lanes>(
             walk_any::<L, _, false>(bvh, &Balls(s), &p, lanes, t_min, t_max)
         }
     }
+}
+
+/// The nearest hits of the rays in `lanes` among a scene's triangles and spheres (either tree
+/// may be empty; `lanes` is not): the triangles first, then the spheres where they are
+/// strictly nearer, exactly as the two `closest16` queries one after the other give them, with
+/// one packet loaded for both. The spheres' lanes are in `SceneHits::sphere`.
+#[inline(always)]
+pub(super) fn closest_scene16<L: Lanes>(
+    cpu: L::Cpu,
+    tris: (&Bvh4, &[Triangle4]),
+    balls: (&Bvh4, &[Sphere]),
+    rows: &Rows,
+    lanes: u16,
+    t_min: f32,
+    t_max: f32,
+) -> SceneHits {
+    let p = Packet::<L>::new(cpu, rows);
+    let mut best = Best::<L>::none(cpu, &[t_max; 16]);
+    if !tris.0.nodes.is_empty() {
+        if p.mixed {
+            walk::<L, _, true>(tris.0, &Tris(tris.1), &p, lanes, t_min, &mut best);
+        } else {
+            walk::<L, _, false>(tris.0, &Tris(tris.1), &p, lanes, t_min, &mut best);
+        }
+    }
+    // Spheres only where nearer than the triangle hit: a fresh nearest hit whose bound is it.
+    let zero = p.splat(0.0);
+    let mut ball = Best::<L> {
+        t: best.t,
+        u: zero,
+        v: zero,
+        index: L::isplat(cpu, NO_HIT),
+        hit: L::mask(cpu, 0),
+    };
+    if !balls.0.nodes.is_empty() {
+        if p.mixed {
+            walk::<L, _, true>(balls.0, &Balls(balls.1), &p, lanes, t_min, &mut ball);
+        } else {
+            walk::<L, _, false>(balls.0, &Balls(balls.1), &p, lanes, t_min, &mut ball);
+        }
+    }
+    let s = ball.hit;
+    let mut out = SceneHits {
+        t: [0.0; 16],
+        u: [0.0; 16],
+        v: [0.0; 16],
+        index: [0; 16],
+        hit: L::bits(L::or(best.hit, s)),
+        sphere: L::bits(s),
+    };
+    // Where no sphere is nearer, `ball.t` is still the triangle's distance.
+    ball.t.store(&mut out.t);
+    L::select(s, zero, best.u).store(&mut out.u);
+    L::select(s, zero, best.v).store(&mut out.v);
+    L::istore(L::iselect(s, ball.index, best.index), &mut out.index);
+    out
+}
+
+/// Which of the rays in `lanes` a scene's triangles or spheres block at a distance in
+/// `(t_min, t_max[i])` (either tree may be empty; `lanes` is not): the triangles first, then
+/// the spheres for the rays still open, with one packet loaded for both.
+#[inline(always)]
+pub(super) fn occluded_scene16<L: Lanes>(
+    cpu: L::Cpu,
+    tris: (&Bvh4, &[Triangle4]),
+    balls: (&Bvh4, &[Sphere]),
+    rows: &Rows,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    let p = Packet::<L>::new(cpu, rows);
+    let mut blocked = 0;
+    if !tris.0.nodes.is_empty() {
+        blocked = if p.mixed {
+            walk_any::<L, _, true>(tris.0, &Tris(tris.1), &p, lanes, t_min, t_max)
+        } else {
+            walk_any::<L, _, false>(tris.0, &Tris(tris.1), &p, lanes, t_min, t_max)
+        };
+    }
+    let open = lanes & !blocked;
+    if open != 0 && !balls.0.nodes.is_empty() {
+        blocked |= if p.mixed {
+            walk_any::<L, _, true>(balls.0, &Balls(balls.1), &p, open, t_min, t_max)
+        } else {
+            walk_any::<L, _, false>(balls.0, &Balls(balls.1), &p, open, t_min, t_max)
+        };
+    }
+    blocked
+}
+
+/// What `closest_scene16` finds, lane by lane: in lanes of `hit`, the distance, barycentrics
+/// (zero for spheres) and index of the nearest primitive, a sphere in lanes of `sphere`.
+pub struct SceneHits {
+    /// Hit distances.
+    pub t: [f32; 16],
+    /// Barycentric coordinates of a triangle's second vertex.
+    pub u: [f32; 16],
+    /// Barycentric coordinates of a triangle's third vertex.
+    pub v: [f32; 16],
+    /// The primitive's index in its set.
+    pub index: [u32; 16],
+    /// The lanes that hit something.
+    pub hit: u16,
+    /// The lanes whose nearest hit is a sphere.
+    pub sphere: u16,
 }
 
 /// A waiting child of the nearest-hit walk.
