@@ -190,6 +190,22 @@ impl RayPacket {
     }
 }
 
+/// Calls a walk with the packet's instruction set: `$avx512` or `$avx2` (entry points that
+/// enable it) or the portable lanes' `$portable`, with the CPU token and `$args`.
+macro_rules! dispatch {
+    ($isa:expr, $avx512:ident, $avx2:ident, $portable:path, ($($arg:expr),*)) => {
+        match $isa {
+            // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512(cpu) => unsafe { $avx512(cpu, $($arg),*) },
+            // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2(cpu) => unsafe { $avx2(cpu, $($arg),*) },
+            Isa::Portable(cpu) => $portable(cpu, $($arg),*),
+        }
+    };
+}
+
 /// The nearest hits of the packet's rays in `lanes` (a subset of its lanes) at distances in
 /// `(t_min, t_max[i])`. Lanes left out, and rays that hit nothing, answer `None`. Sphere hits
 /// have `u = v = 0`.
@@ -206,18 +222,13 @@ pub fn closest16(
     if bvh.nodes.is_empty() || lanes == 0 {
         return [None; 16];
     }
-    let rows = &packet.rows;
-    match packet.isa {
-        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512(cpu) => unsafe { closest_avx512(cpu, bvh, prims, rows, lanes, t_min, t_max) },
-        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2(cpu) => unsafe { closest_avx2(cpu, bvh, prims, rows, lanes, t_min, t_max) },
-        Isa::Portable(cpu) => {
-            walk::closest16::<Portable>(cpu, bvh, prims, rows, lanes, t_min, t_max)
-        }
-    }
+    dispatch!(
+        packet.isa,
+        closest_avx512,
+        closest_avx2,
+        walk::closest16::<Portable>,
+        (bvh, prims, &packet.rows, lanes, t_min, t_max)
+    )
 }
 
 /// Which of the packet's rays in `lanes` hit something at a distance in `(t_min, t_max[i])`,
@@ -235,18 +246,13 @@ pub fn occluded16(
     if bvh.nodes.is_empty() || lanes == 0 {
         return 0;
     }
-    let rows = &packet.rows;
-    match packet.isa {
-        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512(cpu) => unsafe { occluded_avx512(cpu, bvh, prims, rows, lanes, t_min, t_max) },
-        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2(cpu) => unsafe { occluded_avx2(cpu, bvh, prims, rows, lanes, t_min, t_max) },
-        Isa::Portable(cpu) => {
-            walk::occluded16::<Portable>(cpu, bvh, prims, rows, lanes, t_min, t_max)
-        }
-    }
+    dispatch!(
+        packet.isa,
+        occluded_avx512,
+        occluded_avx2,
+        walk::occluded16::<Portable>,
+        (bvh, prims, &packet.rows, lanes, t_min, t_max)
+    )
 }
 
 /// The nearest hits of the packet's rays at distances in `(t_min, t_max)` among a scene's
@@ -263,31 +269,15 @@ pub fn closest_scene16(
 ) -> SceneHits {
     let lanes = packet.lanes;
     if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
-        return SceneHits {
-            t: [0.0; 16],
-            u: [0.0; 16],
-            v: [0.0; 16],
-            index: [0; 16],
-            hit: 0,
-            sphere: 0,
-        };
+        return SceneHits::NONE;
     }
-    let rows = &packet.rows;
-    match packet.isa {
-        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512(cpu) => unsafe {
-            closest_scene_avx512(cpu, tris, balls, rows, lanes, t_min, t_max)
-        },
-        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2(cpu) => unsafe {
-            closest_scene_avx2(cpu, tris, balls, rows, lanes, t_min, t_max)
-        },
-        Isa::Portable(cpu) => {
-            walk::closest_scene16::<Portable>(cpu, tris, balls, rows, lanes, t_min, t_max)
-        }
-    }
+    dispatch!(
+        packet.isa,
+        closest_scene_avx512,
+        closest_scene_avx2,
+        walk::closest_scene16::<Portable>,
+        (tris, balls, &packet.rows, lanes, t_min, t_max)
+    )
 }
 
 /// Which of the packet's rays a scene's triangles or spheres block at a distance in
@@ -304,22 +294,13 @@ pub fn occluded_scene16(
     if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
         return 0;
     }
-    let rows = &packet.rows;
-    match packet.isa {
-        // SAFETY: the token proves the CPU has AVX-512F, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512(cpu) => unsafe {
-            occluded_scene_avx512(cpu, tris, balls, rows, lanes, t_min, t_max)
-        },
-        // SAFETY: the token proves the CPU has AVX2, which the entry point enables.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2(cpu) => unsafe {
-            occluded_scene_avx2(cpu, tris, balls, rows, lanes, t_min, t_max)
-        },
-        Isa::Portable(cpu) => {
-            walk::occluded_scene16::<Portable>(cpu, tris, balls, rows, lanes, t_min, t_max)
-        }
-    }
+    dispatch!(
+        packet.isa,
+        occluded_scene_avx512,
+        occluded_scene_avx2,
+        walk::occluded_scene16::<Portable>,
+        (tris, balls, &packet.rows, lanes, t_min, t_max)
+    )
 }
 
 /// The kernel's entry points for one instruction set: the generic walks compiled with it.

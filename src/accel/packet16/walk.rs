@@ -25,19 +25,9 @@ pub(super) fn closest16<L: Lanes>(
 ) -> [Option<PrimHit>; 16] {
     let p = Packet::<L>::new(cpu, rows);
     let mut best = Best::<L>::none(cpu, t_max);
-    match (prims, p.mixed) {
-        (Prims::Triangles(t), true) => {
-            walk::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
-        }
-        (Prims::Triangles(t), false) => {
-            walk::<L, _, false>(bvh, &Tris(t), &p, lanes, t_min, &mut best)
-        }
-        (Prims::Spheres(s), true) => {
-            walk::<L, _, true>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
-        }
-        (Prims::Spheres(s), false) => {
-            walk::<L, _, false>(bvh, &Balls(s), &p, lanes, t_min, &mut best)
-        }
+    match prims {
+        Prims::Triangles(t) => nearest(bvh, &Tris(t), &p, lanes, t_min, &mut best),
+        Prims::Spheres(s) => nearest(bvh, &Balls(s), &p, lanes, t_min, &mut best),
     }
     let (mut t, mut u, mut v) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
     let mut index = [0u32; 16];
@@ -69,19 +59,43 @@ pub(super) fn occluded16<L: Lanes>(
     t_max: &[f32; 16],
 ) -> u16 {
     let p = Packet::<L>::new(cpu, rows);
-    match (prims, p.mixed) {
-        (Prims::Triangles(t), true) => {
-            walk_any::<L, _, true>(bvh, &Tris(t), &p, lanes, t_min, t_max)
-        }
-        (Prims::Triangles(t), false) => {
-            walk_any::<L, _, false>(bvh, &Tris(t), &p, lanes, t_min, t_max)
-        }
-        (Prims::Spheres(s), true) => {
-            walk_any::<L, _, true>(bvh, &Balls(s), &p, lanes, t_min, t_max)
-        }
-        (Prims::Spheres(s), false) => {
-            walk_any::<L, _, false>(bvh, &Balls(s), &p, lanes, t_min, t_max)
-        }
+    match prims {
+        Prims::Triangles(t) => any(bvh, &Tris(t), &p, lanes, t_min, t_max),
+        Prims::Spheres(s) => any(bvh, &Balls(s), &p, lanes, t_min, t_max),
+    }
+}
+
+/// The nearest-hit walk with the packet's kind of near planes (shared or per lane).
+#[inline(always)]
+fn nearest<L: Lanes, P: Leaves<L>>(
+    bvh: &Bvh4,
+    prims: &P,
+    p: &Packet<L>,
+    lanes: u16,
+    t_min: f32,
+    best: &mut Best<L>,
+) {
+    if p.mixed {
+        walk::<L, P, true>(bvh, prims, p, lanes, t_min, best)
+    } else {
+        walk::<L, P, false>(bvh, prims, p, lanes, t_min, best)
+    }
+}
+
+/// The any-hit walk with the packet's kind of near planes.
+#[inline(always)]
+fn any<L: Lanes, P: Leaves<L>>(
+    bvh: &Bvh4,
+    prims: &P,
+    p: &Packet<L>,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    if p.mixed {
+        walk_any::<L, P, true>(bvh, prims, p, lanes, t_min, t_max)
+    } else {
+        walk_any::<L, P, false>(bvh, prims, p, lanes, t_min, t_max)
     }
 }
 
@@ -102,11 +116,7 @@ pub(super) fn closest_scene16<L: Lanes>(
     let p = Packet::<L>::new(cpu, rows);
     let mut best = Best::<L>::none(cpu, &[t_max; 16]);
     if !tris.0.nodes.is_empty() {
-        if p.mixed {
-            walk::<L, _, true>(tris.0, &Tris(tris.1), &p, lanes, t_min, &mut best);
-        } else {
-            walk::<L, _, false>(tris.0, &Tris(tris.1), &p, lanes, t_min, &mut best);
-        }
+        nearest(tris.0, &Tris(tris.1), &p, lanes, t_min, &mut best);
     }
     // Spheres only where nearer than the triangle hit: a fresh nearest hit whose bound is it.
     let zero = p.splat(0.0);
@@ -118,20 +128,13 @@ pub(super) fn closest_scene16<L: Lanes>(
         hit: L::mask(cpu, 0),
     };
     if !balls.0.nodes.is_empty() {
-        if p.mixed {
-            walk::<L, _, true>(balls.0, &Balls(balls.1), &p, lanes, t_min, &mut ball);
-        } else {
-            walk::<L, _, false>(balls.0, &Balls(balls.1), &p, lanes, t_min, &mut ball);
-        }
+        nearest(balls.0, &Balls(balls.1), &p, lanes, t_min, &mut ball);
     }
     let s = ball.hit;
     let mut out = SceneHits {
-        t: [0.0; 16],
-        u: [0.0; 16],
-        v: [0.0; 16],
-        index: [0; 16],
         hit: L::bits(L::or(best.hit, s)),
         sphere: L::bits(s),
+        ..SceneHits::NONE
     };
     // Where no sphere is nearer, `ball.t` is still the triangle's distance.
     ball.t.store(&mut out.t);
@@ -157,19 +160,11 @@ pub(super) fn occluded_scene16<L: Lanes>(
     let p = Packet::<L>::new(cpu, rows);
     let mut blocked = 0;
     if !tris.0.nodes.is_empty() {
-        blocked = if p.mixed {
-            walk_any::<L, _, true>(tris.0, &Tris(tris.1), &p, lanes, t_min, t_max)
-        } else {
-            walk_any::<L, _, false>(tris.0, &Tris(tris.1), &p, lanes, t_min, t_max)
-        };
+        blocked = any(tris.0, &Tris(tris.1), &p, lanes, t_min, t_max);
     }
     let open = lanes & !blocked;
     if open != 0 && !balls.0.nodes.is_empty() {
-        blocked |= if p.mixed {
-            walk_any::<L, _, true>(balls.0, &Balls(balls.1), &p, open, t_min, t_max)
-        } else {
-            walk_any::<L, _, false>(balls.0, &Balls(balls.1), &p, open, t_min, t_max)
-        };
+        blocked |= any(balls.0, &Balls(balls.1), &p, open, t_min, t_max);
     }
     blocked
 }
@@ -189,6 +184,18 @@ pub struct SceneHits {
     pub hit: u16,
     /// The lanes whose nearest hit is a sphere.
     pub sphere: u16,
+}
+
+impl SceneHits {
+    /// No lane hit anything.
+    pub const NONE: SceneHits = SceneHits {
+        t: [0.0; 16],
+        u: [0.0; 16],
+        v: [0.0; 16],
+        index: [0; 16],
+        hit: 0,
+        sphere: 0,
+    };
 }
 
 /// A waiting child of the nearest-hit walk.
