@@ -206,8 +206,9 @@ impl Scene {
             (&self.triangles.bvh, &self.triangles.packs),
             (&self.spheres.bvh, &self.spheres.shapes),
             packet,
+            0xFFFF,
             range.min,
-            range.max,
+            &[range.max; 16],
         );
         std::array::from_fn(|i| {
             (h.hit >> i & 1 == 1).then(|| Hit {
@@ -236,6 +237,7 @@ impl Scene {
             (&self.triangles.bvh, &self.triangles.packs),
             (&self.spheres.bvh, &self.spheres.shapes),
             packet,
+            0xFFFF,
             t_min,
             t_max,
         )

@@ -2,7 +2,7 @@
 //! 4-wide BVH, stored in the BVH's leaf order so that a leaf's spheres lie next to each other
 //! in memory.
 
-use crate::accel::packet16::{self, Prims, RayPacket};
+use crate::accel::packet16::{self, RayPacket};
 use crate::accel::{Bvh, Bvh4, BvhStats, PrimHit};
 use crate::geometry::Sphere;
 use crate::math::{Aabb, Interval, Ray};
@@ -119,14 +119,15 @@ impl Spheres {
         t_min: f32,
         t_max: &[f32; 16],
     ) -> [Option<PrimHit>; 16] {
-        let prims = Prims::Spheres(&self.shapes);
-        packet16::closest16(&self.bvh, prims, packet, lanes, t_min, t_max)
+        let none = (&Bvh4::default(), &[][..]);
+        let balls = (&self.bvh, &self.shapes[..]);
+        packet16::closest_scene16(none, balls, packet, lanes, t_min, t_max).prim_hits()
     }
 
     /// Which of the packet's rays in `lanes` hit a sphere at a distance in `(t_min, t_max[i])`,
     /// each as `any` answers (bit `i` for ray `i`).
     pub fn any16(&self, packet: &RayPacket, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let prims = Prims::Spheres(&self.shapes);
-        packet16::occluded16(&self.bvh, prims, packet, lanes, t_min, t_max)
+        let none = (&Bvh4::default(), &[][..]);
+        packet16::occluded_scene16(none, (&self.bvh, &self.shapes), packet, lanes, t_min, t_max)
     }
 }

@@ -3,7 +3,7 @@
 //! `4 * pack ..+ count`; the per-triangle arrays use the same numbering, padded to whole packs.
 //! The packs are the only copy of the geometry: about 64 bytes a triangle in all, with the BVH.
 
-use crate::accel::packet16::{self, Prims, RayPacket};
+use crate::accel::packet16::{self, RayPacket};
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy, PrimHit};
 use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
 use crate::math::{Aabb, Interval, Ray, Vec3};
@@ -199,15 +199,17 @@ impl Triangles {
         lanes: u16,
         range: Interval,
     ) -> [Option<PrimHit>; 16] {
-        let prims = Prims::Triangles(&self.packs);
-        packet16::closest16(&self.bvh, prims, packet, lanes, range.min, &[range.max; 16])
+        let none = (&Bvh4::default(), &[][..]);
+        let tris = (&self.bvh, &self.packs[..]);
+        packet16::closest_scene16(tris, none, packet, lanes, range.min, &[range.max; 16])
+            .prim_hits()
     }
 
     /// Which of the packet's rays in `lanes` hit a triangle at a distance in
     /// `(t_min, t_max[i])`, each as `any` answers (bit `i` for ray `i`).
     pub fn any16(&self, packet: &RayPacket, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
-        let prims = Prims::Triangles(&self.packs);
-        packet16::occluded16(&self.bvh, prims, packet, lanes, t_min, t_max)
+        let none = (&Bvh4::default(), &[][..]);
+        packet16::occluded_scene16((&self.bvh, &self.packs), none, packet, lanes, t_min, t_max)
     }
 
     /// Tests pack `pack` against one ray, improving `best`; whether it did.

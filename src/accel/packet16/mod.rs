@@ -21,7 +21,7 @@ mod walk;
 #[cfg(target_arch = "x86_64")]
 mod x86;
 
-use crate::accel::{Bvh4, PrimHit};
+use crate::accel::Bvh4;
 use crate::geometry::{Sphere, Triangle4};
 use crate::math::Ray;
 use packet::Rows;
@@ -128,22 +128,10 @@ impl Isa {
     }
 }
 
-/// What a packet is traced against: triangles packed four to a `Triangle4`, or spheres, each
-/// under its own 4-wide BVH (whose leaves index them).
-#[derive(Clone, Copy, Debug)]
-pub enum Prims<'a> {
-    /// Triangle packs: a leaf `(child, count)` is pack `child`'s first `count` triangles.
-    Triangles(&'a [Triangle4]),
-    /// Spheres: a leaf `(child, count)` is spheres `child..child + count`.
-    Spheres(&'a [Sphere]),
-}
-
 /// Sixteen rays to trace together (a pixel block's camera, shadow or mirror rays), as rows,
 /// with the kernel that traces them. Each query loads them into lanes and prepares the slab
 /// test there (`packet::Packet::new`), giving the lanes outside `lanes` a copy of a ray inside.
 pub struct RayPacket {
-    /// The lanes that hold a ray to trace (bit `i` for lane `i`).
-    pub lanes: u16,
     isa: Isa,
     rows: Rows,
 }
@@ -173,7 +161,6 @@ impl RayPacket {
     ) -> RayPacket {
         RayPacket {
             rows: Rows { o, d, lanes },
-            lanes,
             isa: Isa::of(kernel),
         }
     }
@@ -206,68 +193,20 @@ macro_rules! dispatch {
     };
 }
 
-/// The nearest hits of the packet's rays in `lanes` (a subset of its lanes) at distances in
-/// `(t_min, t_max[i])`. Lanes left out, and rays that hit nothing, answer `None`. Sphere hits
-/// have `u = v = 0`.
-#[inline]
-pub fn closest16(
-    bvh: &Bvh4,
-    prims: Prims,
-    packet: &RayPacket,
-    lanes: u16,
-    t_min: f32,
-    t_max: &[f32; 16],
-) -> [Option<PrimHit>; 16] {
-    let lanes = lanes & packet.lanes;
-    if bvh.nodes.is_empty() || lanes == 0 {
-        return [None; 16];
-    }
-    dispatch!(
-        packet.isa,
-        closest_avx512,
-        closest_avx2,
-        walk::closest16::<Portable>,
-        (bvh, prims, &packet.rows, lanes, t_min, t_max)
-    )
-}
-
-/// Which of the packet's rays in `lanes` hit something at a distance in `(t_min, t_max[i])`,
-/// as the single-ray any-hit query answers for each (bit `i` for ray `i`).
-#[inline]
-pub fn occluded16(
-    bvh: &Bvh4,
-    prims: Prims,
-    packet: &RayPacket,
-    lanes: u16,
-    t_min: f32,
-    t_max: &[f32; 16],
-) -> u16 {
-    let lanes = lanes & packet.lanes;
-    if bvh.nodes.is_empty() || lanes == 0 {
-        return 0;
-    }
-    dispatch!(
-        packet.isa,
-        occluded_avx512,
-        occluded_avx2,
-        walk::occluded16::<Portable>,
-        (bvh, prims, &packet.rows, lanes, t_min, t_max)
-    )
-}
-
-/// The nearest hits of the packet's rays at distances in `(t_min, t_max)` among a scene's
-/// triangles (packed four to a `Triangle4`) and spheres, each set under its own tree: per ray
-/// exactly what the triangles' `closest16` and then the spheres' (bounded by the triangle hit)
-/// give it, in one call of the kernel.
+/// The nearest hits of the packet's rays in `lanes` (a subset of its lanes), ray `i` at a
+/// distance in `(t_min, t_max[i])`, among a scene's triangles (packed four to a `Triangle4`)
+/// and spheres, each set under its own 4-wide tree (either may be empty): per ray exactly
+/// what the single-ray queries give it, triangles first, then spheres where strictly nearer.
 #[inline]
 pub fn closest_scene16(
     tris: (&Bvh4, &[Triangle4]),
     balls: (&Bvh4, &[Sphere]),
     packet: &RayPacket,
+    lanes: u16,
     t_min: f32,
-    t_max: f32,
+    t_max: &[f32; 16],
 ) -> SceneHits {
-    let lanes = packet.lanes;
+    let lanes = lanes & packet.rows.lanes;
     if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
         return SceneHits::NONE;
     }
@@ -280,17 +219,18 @@ pub fn closest_scene16(
     )
 }
 
-/// Which of the packet's rays a scene's triangles or spheres block at a distance in
-/// `(t_min, t_max[i])` (bit `i` for ray `i`): the two `occluded16` queries in one call.
+/// Which of the packet's rays in `lanes` a scene's triangles or spheres block at a distance in
+/// `(t_min, t_max[i])` (bit `i` for ray `i`), as the single-ray any-hit query answers for each.
 #[inline]
 pub fn occluded_scene16(
     tris: (&Bvh4, &[Triangle4]),
     balls: (&Bvh4, &[Sphere]),
     packet: &RayPacket,
+    lanes: u16,
     t_min: f32,
     t_max: &[f32; 16],
 ) -> u16 {
-    let lanes = packet.lanes;
+    let lanes = lanes & packet.rows.lanes;
     if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
         return 0;
     }
@@ -305,7 +245,7 @@ pub fn occluded_scene16(
 
 /// The kernel's entry points for one instruction set: the generic walks compiled with it.
 macro_rules! entry_points {
-    ($feature:literal, $lanes:ty, $cpu:ty, $closest:ident, $occluded:ident, $closest_scene:ident, $occluded_scene:ident) => {
+    ($feature:literal, $lanes:ty, $cpu:ty, $closest_scene:ident, $occluded_scene:ident) => {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = $feature)]
         fn $closest_scene(
@@ -315,7 +255,7 @@ macro_rules! entry_points {
             rows: &Rows,
             lanes: u16,
             t_min: f32,
-            t_max: f32,
+            t_max: &[f32; 16],
         ) -> SceneHits {
             walk::closest_scene16::<$lanes>(cpu, tris, balls, rows, lanes, t_min, t_max)
         }
@@ -333,34 +273,6 @@ macro_rules! entry_points {
         ) -> u16 {
             walk::occluded_scene16::<$lanes>(cpu, tris, balls, rows, lanes, t_min, t_max)
         }
-
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = $feature)]
-        fn $closest(
-            cpu: $cpu,
-            bvh: &Bvh4,
-            prims: Prims,
-            rows: &Rows,
-            lanes: u16,
-            t_min: f32,
-            t_max: &[f32; 16],
-        ) -> [Option<PrimHit>; 16] {
-            walk::closest16::<$lanes>(cpu, bvh, prims, rows, lanes, t_min, t_max)
-        }
-
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = $feature)]
-        fn $occluded(
-            cpu: $cpu,
-            bvh: &Bvh4,
-            prims: Prims,
-            rows: &Rows,
-            lanes: u16,
-            t_min: f32,
-            t_max: &[f32; 16],
-        ) -> u16 {
-            walk::occluded16::<$lanes>(cpu, bvh, prims, rows, lanes, t_min, t_max)
-        }
     };
 }
 
@@ -368,8 +280,6 @@ entry_points!(
     "avx512f",
     x86::Avx512,
     x86::Avx512Cpu,
-    closest_avx512,
-    occluded_avx512,
     closest_scene_avx512,
     occluded_scene_avx512
 );
@@ -377,8 +287,6 @@ entry_points!(
     "avx2",
     x86::Avx2,
     x86::Avx2Cpu,
-    closest_avx2,
-    occluded_avx2,
     closest_scene_avx2,
     occluded_scene_avx2
 );

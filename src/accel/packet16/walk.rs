@@ -5,65 +5,10 @@
 use super::lanes::Lanes;
 use super::leaves::{Balls, Leaves, Tris};
 use super::packet::{Best, Packet, Rows, NO_HIT};
-use super::Prims;
 use crate::accel::bvh4::{Bvh4, Node4, CULL_SLACK, STACK};
 use crate::accel::PrimHit;
 use crate::geometry::{Sphere, Triangle4};
 use std::mem::MaybeUninit;
-
-/// The nearest hits of the rays in `lanes` at distances in `(t_min, t_max[i])`. The entry
-/// points in `mod.rs` have already answered an empty tree or an empty `lanes`.
-#[inline(always)]
-pub(super) fn closest16<L: Lanes>(
-    cpu: L::Cpu,
-    bvh: &Bvh4,
-    prims: Prims,
-    rows: &Rows,
-    lanes: u16,
-    t_min: f32,
-    t_max: &[f32; 16],
-) -> [Option<PrimHit>; 16] {
-    let p = Packet::<L>::new(cpu, rows);
-    let mut best = Best::<L>::none(cpu, t_max);
-    match prims {
-        Prims::Triangles(t) => nearest(bvh, &Tris(t), &p, lanes, t_min, &mut best),
-        Prims::Spheres(s) => nearest(bvh, &Balls(s), &p, lanes, t_min, &mut best),
-    }
-    let (mut t, mut u, mut v) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
-    let mut index = [0u32; 16];
-    best.t.store(&mut t);
-    best.u.store(&mut u);
-    best.v.store(&mut v);
-    L::istore(best.index, &mut index);
-    let hit = L::bits(best.hit);
-    std::array::from_fn(|i| {
-        (hit >> i & 1 == 1).then_some(PrimHit {
-            index: index[i],
-            t: t[i],
-            u: u[i],
-            v: v[i],
-        })
-    })
-}
-
-/// Which of the rays in `lanes` hit something at a distance in `(t_min, t_max[i])` (the tree
-/// and `lanes` are not empty: see `closest16`).
-#[inline(always)]
-pub(super) fn occluded16<L: Lanes>(
-    cpu: L::Cpu,
-    bvh: &Bvh4,
-    prims: Prims,
-    rows: &Rows,
-    lanes: u16,
-    t_min: f32,
-    t_max: &[f32; 16],
-) -> u16 {
-    let p = Packet::<L>::new(cpu, rows);
-    match prims {
-        Prims::Triangles(t) => any(bvh, &Tris(t), &p, lanes, t_min, t_max),
-        Prims::Spheres(s) => any(bvh, &Balls(s), &p, lanes, t_min, t_max),
-    }
-}
 
 /// The nearest-hit walk with the packet's kind of near planes (shared or per lane).
 #[inline(always)]
@@ -99,10 +44,10 @@ fn any<L: Lanes, P: Leaves<L>>(
     }
 }
 
-/// The nearest hits of the rays in `lanes` among a scene's triangles and spheres (either tree
-/// may be empty; `lanes` is not): the triangles first, then the spheres where they are
-/// strictly nearer, exactly as the two `closest16` queries one after the other give them, with
-/// one packet loaded for both. The spheres' lanes are in `SceneHits::sphere`.
+/// The nearest hits of the rays in `lanes` at distances in `(t_min, t_max[i])` among a scene's
+/// triangles and spheres (either tree may be empty; `lanes` is not; the entry points in
+/// `mod.rs` answer the rest): the triangles first, then the spheres where they are strictly
+/// nearer, with one packet loaded for both. The spheres' lanes are in `SceneHits::sphere`.
 #[inline(always)]
 pub(super) fn closest_scene16<L: Lanes>(
     cpu: L::Cpu,
@@ -111,10 +56,10 @@ pub(super) fn closest_scene16<L: Lanes>(
     rows: &Rows,
     lanes: u16,
     t_min: f32,
-    t_max: f32,
+    t_max: &[f32; 16],
 ) -> SceneHits {
     let p = Packet::<L>::new(cpu, rows);
-    let mut best = Best::<L>::none(cpu, &[t_max; 16]);
+    let mut best = Best::<L>::none(cpu, t_max);
     if !tris.0.nodes.is_empty() {
         nearest(tris.0, &Tris(tris.1), &p, lanes, t_min, &mut best);
     }
@@ -196,6 +141,18 @@ impl SceneHits {
         hit: 0,
         sphere: 0,
     };
+
+    /// The hits as one primitive set's answers (for a query on one set, the other empty).
+    pub fn prim_hits(&self) -> [Option<PrimHit>; 16] {
+        std::array::from_fn(|i| {
+            (self.hit >> i & 1 == 1).then_some(PrimHit {
+                index: self.index[i],
+                t: self.t[i],
+                u: self.u[i],
+                v: self.v[i],
+            })
+        })
+    }
 }
 
 /// A waiting child of the nearest-hit walk.
