@@ -457,11 +457,11 @@ fn sample_passes(
                         rays.clear();
                         samplers.clear();
                         target.clear();
-                        for i in first..end {
-                            for l in 0..16 {
-                                if lanes >> l & 1 == 0 {
-                                    continue;
-                                }
+                        for l in 0..16 {
+                            if lanes >> l & 1 == 0 {
+                                continue;
+                            }
+                            for i in first..end {
                                 let (x, y) = (x0 + at[l].0, by0 + at[l].1);
                                 let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                                 let [ox, oy] = offsets[l].at(u64::from(i));

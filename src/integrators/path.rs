@@ -20,6 +20,7 @@ use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
 use crate::scene::Scene;
 use crate::settings::Nee;
+use glam::Vec3A;
 
 /// Scenes of at most this many primitives trace even incoherent bounce and shadow rays as
 /// packets: their BVHs are so shallow that the rays visit the same nodes anyway (measured on
@@ -45,8 +46,8 @@ fn last_bounce_counts(scene: &Scene) -> bool {
 struct Path {
     ray: Ray,
     sampler: Sampler,
-    radiance: Vec3,
-    beta: Vec3,
+    radiance: Vec3A,
+    beta: Vec3A,
     /// The density of the BSDF sample that made `ray` (for MIS), and where it left from.
     prev_pdf: f32,
     prev_p: Vec3,
@@ -58,8 +59,8 @@ impl Path {
         Path {
             ray,
             sampler,
-            radiance: Vec3::ZERO,
-            beta: Vec3::ONE,
+            radiance: Vec3A::ZERO,
+            beta: Vec3A::ONE,
             prev_pdf: 0.0,
             prev_p: ray.origin,
             prev_delta: false,
@@ -121,8 +122,8 @@ impl PathTracer {
         let of = |i: usize| chunk[i.min(m - 1)] as usize;
         let mut rays: [Ray; 16] = std::array::from_fn(|i| paths[of(i)].ray);
         let mut samplers: [Sampler; 16] = std::array::from_fn(|i| paths[of(i)].sampler.clone());
-        let mut radiance: [Vec3; 16] = std::array::from_fn(|i| paths[of(i)].radiance);
-        let mut beta: [Vec3; 16] = std::array::from_fn(|i| paths[of(i)].beta);
+        let mut radiance: [Vec3A; 16] = std::array::from_fn(|i| paths[of(i)].radiance);
+        let mut beta: [Vec3A; 16] = std::array::from_fn(|i| paths[of(i)].beta);
         let mut prev_pdf: [f32; 16] = std::array::from_fn(|i| paths[of(i)].prev_pdf);
         let mut prev_p: [Vec3; 16] = std::array::from_fn(|i| paths[of(i)].prev_p);
         let mut prev_delta: [bool; 16] = std::array::from_fn(|i| paths[of(i)].prev_delta);
@@ -168,7 +169,7 @@ impl PathTracer {
             };
             let s = Shading::new(scene, &rays[i], hit);
             // Through an absorbing object's inside, the path keeps exp(−σ d) of its light.
-            beta[i] *= s.absorbed;
+            beta[i] *= Vec3A::from(s.absorbed);
             if s.emitted != Vec3::ZERO {
                 // A light reached through a mirror-like (delta) bounce no light sample could
                 // have found counts in full.
@@ -180,7 +181,7 @@ impl PathTracer {
                         power_heuristic(1.0, prev_pdf[i], n_light, pl)
                     }
                 };
-                radiance[i] += beta[i] * s.emitted * weight;
+                radiance[i] += beta[i] * Vec3A::from(s.emitted) * weight;
             }
             if s.bsdf.is_black() {
                 alive &= !(1 << i);
@@ -215,7 +216,7 @@ impl PathTracer {
             );
             for i in 0..16 {
                 if lit >> i & 1 == 1 {
-                    radiance[i] += beta[i] * d[i];
+                    radiance[i] += beta[i] * Vec3A::from(d[i]);
                 }
             }
         }
@@ -253,22 +254,22 @@ impl PathTracer {
                     alive &= !(1 << i);
                     continue;
                 }
-                beta[i] *= wide.weight[i];
+                beta[i] *= Vec3A::from(wide.weight[i]);
                 (wide.wi[i], wide.pdf[i])
             } else if bsdf.is_delta() {
                 let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe[i]);
-                beta[i] *= weight;
+                beta[i] *= Vec3A::from(weight);
                 (wi, f32::INFINITY)
             } else {
                 let Some((wi, pdf)) = bsdf.sample(s.wo, st.importance, u_lobe[i], u[i]) else {
                     alive &= !(1 << i);
                     continue;
                 };
-                beta[i] *= bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf);
+                beta[i] *= Vec3A::from(bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf));
                 (wi, pdf)
             };
             prev_delta[i] = bsdf.is_delta();
-            if beta[i] == Vec3::ZERO || !beta[i].is_finite() {
+            if beta[i] == Vec3A::ZERO || !beta[i].is_finite() {
                 alive &= !(1 << i);
                 continue;
             }
@@ -343,7 +344,7 @@ impl SampleIntegrator for PathTracer {
             .collect();
         self.trace(scene, &mut paths, c);
         for ((p, s), o) in paths.iter().zip(samplers.iter_mut()).zip(out.iter_mut()) {
-            *o = p.radiance;
+            *o = Vec3::from(p.radiance);
             *s = p.sampler.clone();
         }
     }
