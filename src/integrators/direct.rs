@@ -4,6 +4,7 @@
 //! material's BRDF; plus what the hit emits. No indirect light.
 
 use super::mc::{direct_light16, Shading};
+use super::wide::Points;
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
 use crate::sampling::Sampler;
@@ -48,6 +49,7 @@ impl SampleIntegrator for Direct {
         let d = direct_light16(
             scene,
             &shading,
+            &Points::new(&shading),
             lit,
             st.light_samples,
             st.light_stratify,

@@ -246,6 +246,7 @@ impl ShadowPacket {
 pub(super) fn direct_light16(
     scene: &Scene,
     s: &[Shading; 16],
+    pts: &super::wide::Points,
     lanes: u16,
     samples: u32,
     stratify: bool,
@@ -294,7 +295,7 @@ pub(super) fn direct_light16(
             }
             // The Phong and GGX lanes together in SIMD lanes, their shadow rays made there;
             // the others one by one.
-            let wide = super::wide::phong_quad_terms(scene, q, s, lanes, &us, samples, mis);
+            let wide = super::wide::phong_quad_terms(scene, q, pts, lanes, &us, samples, mis);
             let mut packet = ShadowPacket {
                 o: wide.p,
                 d: wide.dir,

@@ -15,6 +15,7 @@
 //! so that packets stay full; Phong and GGX vertices are shaded in SIMD lanes (`wide.rs`).
 
 use super::mc::{direct_light16, Shading};
+use super::wide::Points;
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
@@ -194,7 +195,10 @@ impl PathTracer {
             alive = 0;
             have = 0;
         }
-        if st.nee != Nee::Off && have != 0 {
+        // The shading points as rows for the SIMD lanes, once for the light samples and the
+        // bounce.
+        let points = (have != 0).then(|| Points::new(&shading));
+        if let (true, Some(points)) = (st.nee != Nee::Off, &points) {
             let mis = (st.nee == Nee::Mis).then_some(st.importance);
             // No light sample can pass through a delta (glass) vertex.
             let mut lit = have;
@@ -206,6 +210,7 @@ impl PathTracer {
             let d = direct_light16(
                 scene,
                 &shading,
+                points,
                 lit,
                 st.light_samples,
                 st.light_stratify,
@@ -238,10 +243,11 @@ impl PathTracer {
             u[i] = samplers[i].next_2d();
             go |= 1 << i;
         }
-        let wide = if go != 0 {
-            super::wide::phong_bounces(scene, &shading, go, &u_lobe, &u, st.importance)
-        } else {
-            super::wide::Bounces::NONE
+        let wide = match &points {
+            Some(points) if go != 0 => {
+                super::wide::phong_bounces(scene, points, go, &u_lobe, &u, st.importance)
+            }
+            _ => super::wide::Bounces::NONE,
         };
         for i in 0..16 {
             if go >> i & 1 == 0 {

@@ -30,18 +30,13 @@ impl<L: Lanes> V<L> {
         }
     }
 
-    /// Lane `i` from `f(i)`.
+    /// The x, y and z rows `r`.
     #[inline(always)]
-    fn gather(cpu: L::Cpu, f: impl Fn(usize) -> Vec3) -> Self {
-        let (mut x, mut y, mut z) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
-        for i in 0..16 {
-            let v = f(i);
-            (x[i], y[i], z[i]) = (v.x, v.y, v.z);
-        }
+    fn load(cpu: L::Cpu, r: &[[f32; 16]; 3]) -> Self {
         V {
-            x: L::load(cpu, &x),
-            y: L::load(cpu, &y),
-            z: L::load(cpu, &z),
+            x: L::load(cpu, &r[0]),
+            y: L::load(cpu, &r[1]),
+            z: L::load(cpu, &r[2]),
         }
     }
 
@@ -141,13 +136,13 @@ pub(super) struct LightTerms {
     pub ok: u16,
 }
 
-/// Sample `u[i]` of quad light `q` from shading point `s[i]`, for the Phong lanes of `lanes`
+/// Sample `u[i]` of quad light `q` from shading point `i` of `s`, for the Phong lanes of `lanes`
 /// (`mis`: weighted by the power heuristic against that BSDF strategy, `samples` light samples
 /// being taken). Lanes outside, or of other BRDFs, answer not ok.
 pub(super) fn phong_quad_terms(
     scene: &Scene,
     q: &QuadLight,
-    s: &[Shading; 16],
+    s: &Points,
     lanes: u16,
     u: &[[f32; 2]; 16],
     samples: u32,
@@ -168,25 +163,74 @@ pub(super) fn phong_quad_terms(
 
 struct QuadTerms<'a> {
     q: &'a QuadLight,
-    s: &'a [Shading; 16],
+    s: &'a Points,
     lanes: u16,
     u: &'a [[f32; 2]; 16],
     samples: u32,
     mis: Option<Importance>,
 }
 
-/// The lanes of `lanes` these kernels take (Phong and GGX surfaces), and the GGX ones.
-#[inline(always)]
-fn wide_lanes(s: &[Shading; 16], lanes: u16) -> (u16, u16) {
-    let (mut ours, mut ggx) = (lanes, 0u16);
-    for (i, s) in s.iter().enumerate() {
-        if s.bsdf.is_ggx() {
-            ggx |= 1 << i;
-        } else if !s.bsdf.is_phong() {
-            ours &= !(1 << i);
+/// Sixteen shading points as the SIMD lanes read them: the fields of each lane's `Shading`
+/// as rows, laid out once for all of a vertex's light samples and its bounce (reading them
+/// lane by lane in each call was a fifth of the lanes' time).
+pub(super) struct Points {
+    p: [[f32; 16]; 3],
+    n: [[f32; 16]; 3],
+    wo: [[f32; 16]; 3],
+    diffuse: [[f32; 16]; 3],
+    specular: [[f32; 16]; 3],
+    shininess: [f32; 16],
+    alpha: [f32; 16],
+    share: [f32; 16],
+    /// The lanes these kernels take (Phong and GGX surfaces), and the GGX ones.
+    wide: u16,
+    ggx: u16,
+}
+
+impl Points {
+    /// The rows of `s`, every lane.
+    pub fn new(s: &[Shading; 16]) -> Points {
+        let mut out = Points {
+            p: [[0.0; 16]; 3],
+            n: [[0.0; 16]; 3],
+            wo: [[0.0; 16]; 3],
+            diffuse: [[0.0; 16]; 3],
+            specular: [[0.0; 16]; 3],
+            shininess: [0.0; 16],
+            alpha: [0.0; 16],
+            share: [0.0; 16],
+            wide: 0,
+            ggx: 0,
+        };
+        for (i, s) in s.iter().enumerate() {
+            let b = &s.bsdf;
+            let (diffuse, specular) = (b.diffuse(), b.specular());
+            for k in 0..3 {
+                out.p[k][i] = s.p[k];
+                out.n[k][i] = s.n[k];
+                out.wo[k][i] = s.wo[k];
+                out.diffuse[k][i] = diffuse[k];
+                out.specular[k][i] = specular[k];
+            }
+            out.shininess[i] = b.shininess();
+            out.alpha[i] = b.alpha();
+            out.share[i] = b.specular_share();
+            if b.is_ggx() {
+                out.ggx |= 1 << i;
+            }
+            if b.is_ggx() || b.is_phong() {
+                out.wide |= 1 << i;
+            }
         }
+        out
     }
-    (ours, ggx & ours)
+
+    /// The lanes of `lanes` these kernels take, and the GGX ones among them.
+    #[inline(always)]
+    fn lanes(&self, lanes: u16) -> (u16, u16) {
+        let ours = lanes & self.wide;
+        (ours, ours & self.ggx)
+    }
 }
 
 /// Lane `i` from `f(i)`.
@@ -255,12 +299,12 @@ impl LaneFn for QuadTerms<'_> {
     #[inline(always)]
     fn call<L: Lanes>(self, cpu: L::Cpu) -> LightTerms {
         let (q, s) = (self.q, self.s);
-        let (lanes, ggx) = wide_lanes(s, self.lanes);
+        let (lanes, ggx) = s.lanes(self.lanes);
         let zero = L::splat(cpu, 0.0);
         let one = L::splat(cpu, 1.0);
-        let p = V::<L>::gather(cpu, |i| s[i].p);
-        let n = V::<L>::gather(cpu, |i| s[i].n);
-        let wo = V::<L>::gather(cpu, |i| s[i].wo);
+        let p = V::<L>::load(cpu, &s.p);
+        let n = V::<L>::load(cpu, &s.n);
+        let wo = V::<L>::load(cpu, &s.wo);
         let u0 = gather::<L>(cpu, |i| self.u[i][0]);
         let u1 = gather::<L>(cpu, |i| self.u[i][1]);
         // The point on the light and the way to it (`QuadLight::sample`).
@@ -288,7 +332,7 @@ impl LaneFn for QuadTerms<'_> {
                     Importance::Hemisphere => L::splat(cpu, 1.0 / (2.0 * PI)),
                     Importance::Cosine => cos.max(zero).div(pi),
                     Importance::Brdf => {
-                        let t = gather::<L>(cpu, |i| s[i].bsdf.specular_share());
+                        let t = L::load(cpu, &s.share);
                         one.sub(t).mul(cos.max(zero).div(pi)).add(t.mul(spec_pdf))
                     }
                 };
@@ -404,7 +448,7 @@ fn ggx_terms<L: Lanes>(cpu: L::Cpu, n: V<L>, wo: V<L>, wi: V<L>, co: L, ci: L, a
 #[inline(always)]
 fn brdf<L: Lanes>(
     cpu: L::Cpu,
-    s: &[Shading; 16],
+    s: &Points,
     lanes: u16,
     ggx: u16,
     n: V<L>,
@@ -416,9 +460,9 @@ fn brdf<L: Lanes>(
     let (zero, one, two) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0), L::splat(cpu, 2.0));
     let (pi, two_pi) = (L::splat(cpu, PI), L::splat(cpu, 2.0 * PI));
     let rdl = wo.neg().reflect(n, two).dot(wi);
-    let shin = gather::<L>(cpu, |i| s[i].bsdf.shininess());
-    let diffuse = V::<L>::gather(cpu, |i| s[i].bsdf.diffuse());
-    let specular = V::<L>::gather(cpu, |i| s[i].bsdf.specular());
+    let shin = L::load(cpu, &s.shininess);
+    let diffuse = V::<L>::load(cpu, &s.diffuse);
+    let specular = V::<L>::load(cpu, &s.specular);
     let shiny = L::and(L::mask(cpu, lanes), specular.nonzero(zero));
     let lobe = L::select(shiny, pow(cpu, rdl.max(zero), shin), zero);
     let dpi = V {
@@ -430,7 +474,7 @@ fn brdf<L: Lanes>(
     let mut f = dpi.add(specular.scale(coef));
     let mut spec_pdf = L::select(rdl.gt(zero), shin.add(one).div(two_pi).mul(lobe), zero);
     if ggx != 0 {
-        let alpha = gather::<L>(cpu, |i| s[i].bsdf.alpha());
+        let alpha = L::load(cpu, &s.alpha);
         let g = ggx_terms(cpu, n, wo, wi, co, ci, alpha);
         let fg = dpi.add(g.fresnel(cpu, specular).scale(g.gd_over));
         // No specular colour, no lobe (as `Bsdf::eval` has it, whatever Schlick says).
@@ -473,7 +517,7 @@ impl Bounces {
 /// numbers `u_lobe[i]` and `u[i]` (lanes outside, or of other BRDFs, answer not ok).
 pub(super) fn phong_bounces(
     scene: &Scene,
-    s: &[Shading; 16],
+    s: &Points,
     lanes: u16,
     u_lobe: &[f32; 16],
     u: &[[f32; 2]; 16],
@@ -492,7 +536,7 @@ pub(super) fn phong_bounces(
 }
 
 struct BounceFn<'a> {
-    s: &'a [Shading; 16],
+    s: &'a Points,
     lanes: u16,
     u_lobe: &'a [f32; 16],
     u: &'a [[f32; 2]; 16],
@@ -534,18 +578,18 @@ impl LaneFn for BounceFn<'_> {
     #[inline(always)]
     fn call<L: Lanes>(self, cpu: L::Cpu) -> Bounces {
         let s = self.s;
-        let (lanes, ggx) = wide_lanes(s, self.lanes);
+        let (lanes, ggx) = s.lanes(self.lanes);
         let zero = L::splat(cpu, 0.0);
         let one = L::splat(cpu, 1.0);
         let two = L::splat(cpu, 2.0);
         let pi = L::splat(cpu, PI);
-        let alpha = gather::<L>(cpu, |i| s[i].bsdf.alpha());
+        let alpha = L::load(cpu, &s.alpha);
         // The lanes whose direction is a GGX half vector (then mirrored about it).
         let mut half = 0u16;
-        let n = V::<L>::gather(cpu, |i| s[i].n);
-        let wo = V::<L>::gather(cpu, |i| s[i].wo);
+        let n = V::<L>::load(cpu, &s.n);
+        let wo = V::<L>::load(cpu, &s.wo);
         let r = wo.neg().reflect(n, two);
-        let share = gather::<L>(cpu, |i| s[i].bsdf.specular_share());
+        let share = L::load(cpu, &s.share);
         let u0 = gather::<L>(cpu, |i| self.u[i][0]);
         let u1 = gather::<L>(cpu, |i| self.u[i][1]);
         // The direction in the frame of its lobe's axis: sin θ, cos θ, and the axis.
@@ -558,7 +602,7 @@ impl LaneFn for BounceFn<'_> {
             Importance::Brdf => {
                 let spec = L::bits(gather::<L>(cpu, |i| self.u_lobe[i]).lt(share)) & lanes;
                 half = spec & ggx;
-                let shin = gather::<L>(cpu, |i| s[i].bsdf.shininess());
+                let shin = L::load(cpu, &s.shininess);
                 let phong = L::mask(cpu, spec & !ggx);
                 let c = L::select(phong, pow(cpu, u0, one.div(shin.add(one))), zero);
                 let sin_lobe = one.sub(c.mul(c)).max(zero).sqrt();
@@ -732,7 +776,7 @@ mod tests {
                 for round in 0..40 {
                     let s = points(&mut g, &surfaces, round);
                     let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
-                    let wide = phong_quad_terms(&scene, &q, &s, 0xFFFF, &u, 3, mis);
+                    let wide = phong_quad_terms(&scene, &q, &Points::new(&s), 0xFFFF, &u, 3, mis);
                     for i in 0..16 {
                         let t = super::super::mc::quad_term_for_tests(&q, &s[i], u[i], 3, mis);
                         let what = format!("{kernel:?} {mis:?} lane {i}");
@@ -775,7 +819,7 @@ mod tests {
                     let s = points(&mut g, &surfaces, round);
                     let ul: [f32; 16] = std::array::from_fn(|_| g.uniform());
                     let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
-                    let wide = phong_bounces(&scene, &s, 0xFFFF, &ul, &u, mode);
+                    let wide = phong_bounces(&scene, &Points::new(&s), 0xFFFF, &ul, &u, mode);
                     for i in 0..16 {
                         let b = &s[i].bsdf;
                         let one = b.sample(s[i].wo, mode, ul[i], u[i]).map(|(wi, pdf)| {
