@@ -60,7 +60,7 @@ impl SampleIntegrator for Direct {
         );
         for i in 0..16 {
             if lit >> i & 1 == 1 {
-                color[i] += d[i];
+                color[i] += Vec3::new(d[0][i], d[1][i], d[2][i]);
             }
             color[i] *= kept[i];
         }

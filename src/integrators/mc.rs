@@ -181,7 +181,9 @@ struct ShadowPacket {
     o: [[f32; 16]; 3],
     d: [[f32; 16]; 3],
     t_max: [f32; 16],
-    value: [Vec3; 16],
+    /// The values, as rows (summed lane by lane, component by component, from the SIMD
+    /// lanes' stores without waiting on them).
+    value: [[f32; 16]; 3],
     need: u16,
 }
 
@@ -191,7 +193,7 @@ impl ShadowPacket {
             o: [[0.0; 16]; 3],
             d: [[0.0; 16]; 3],
             t_max: [0.0; 16],
-            value: [Vec3::ZERO; 16],
+            value: [[0.0; 16]; 3],
             need: 0,
         }
     }
@@ -200,9 +202,9 @@ impl ShadowPacket {
         for k in 0..3 {
             self.o[k][lane] = p[k];
             self.d[k][lane] = dir[k];
+            self.value[k][lane] = value[k];
         }
         self.t_max[lane] = shadow_t_max(distance);
-        self.value[lane] = value;
         self.need |= 1 << lane;
     }
 
@@ -241,7 +243,7 @@ impl ShadowPacket {
 /// bounce ray hits the light. The Phong lanes' light samples are computed together in SIMD
 /// lanes (`wide.rs`), the others one by one; the shadow rays of each light sample are traced
 /// as one packet. A lane's value depends on its own shading point and numbers only.
-/// `coherent`: the points are a pixel block's camera hits.
+/// `coherent`: the points are a pixel block's camera hits. The values come as rows (x, y, z).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn direct_light16(
     scene: &Scene,
@@ -254,8 +256,8 @@ pub(super) fn direct_light16(
     samplers: &mut [Sampler; 16],
     coherent: bool,
     c: &mut RayCounters,
-) -> [Vec3; 16] {
-    let mut sum = [Vec3::ZERO; 16];
+) -> [[f32; 16]; 3] {
+    let mut sum = [[0.0f32; 16]; 3];
     for light in &scene.lights {
         let mut packet = ShadowPacket::new();
         for (i, s) in s.iter().enumerate() {
@@ -278,14 +280,10 @@ pub(super) fn direct_light16(
             packet.push(i, s.p, ls.dir, distance, f * ls.intensity * cos);
         }
         let open = packet.open(scene, coherent, c);
-        for (i, v) in sum.iter_mut().enumerate() {
-            if open >> i & 1 == 1 {
-                *v += packet.value[i];
-            }
-        }
+        add_rows(&mut sum, &packet.value, open);
     }
     for q in &scene.quads {
-        let mut light = [Vec3::ZERO; 16];
+        let mut light = [[0.0f32; 16]; 3];
         for k in 0..samples {
             let mut us = [[0.0f32; 2]; 16];
             for (i, u) in us.iter_mut().enumerate() {
@@ -303,29 +301,36 @@ pub(super) fn direct_light16(
                 value: wide.value,
                 need: wide.ok,
             };
-            for i in 0..16 {
-                if lanes >> i & 1 == 0 {
-                    continue;
-                }
-                if !(s[i].bsdf.is_phong() || s[i].bsdf.is_ggx()) {
-                    let t = quad_term(q, &s[i], us[i], samples, mis);
-                    if t.ok {
-                        packet.push(i, s[i].p, t.dir, t.distance, t.value);
-                    }
+            let mut rest = lanes & !pts.wide();
+            while rest != 0 {
+                let i = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                let t = quad_term(q, &s[i], us[i], samples, mis);
+                if t.ok {
+                    packet.push(i, s[i].p, t.dir, t.distance, t.value);
                 }
             }
             let open = packet.open(scene, coherent, c);
-            for (i, l) in light.iter_mut().enumerate() {
-                if open >> i & 1 == 1 {
-                    *l += packet.value[i];
-                }
+            add_rows(&mut light, &packet.value, open);
+        }
+        for row in &mut light {
+            for v in row.iter_mut() {
+                *v /= samples as f32;
             }
         }
-        for (i, v) in sum.iter_mut().enumerate() {
+        add_rows(&mut sum, &light, lanes);
+    }
+    sum
+}
+
+/// Adds the lanes `lanes` of rows `v` to `sum`.
+#[inline(always)]
+fn add_rows(sum: &mut [[f32; 16]; 3], v: &[[f32; 16]; 3], lanes: u16) {
+    for (s, v) in sum.iter_mut().zip(v) {
+        for i in 0..16 {
             if lanes >> i & 1 == 1 {
-                *v += light[i] / samples as f32;
+                s[i] += v[i];
             }
         }
     }
-    sum
 }

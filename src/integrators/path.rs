@@ -221,7 +221,7 @@ impl PathTracer {
             );
             for i in 0..16 {
                 if lit >> i & 1 == 1 {
-                    radiance[i] += beta[i] * Vec3A::from(d[i]);
+                    radiance[i] += beta[i] * Vec3A::new(d[0][i], d[1][i], d[2][i]);
                 }
             }
         }

@@ -131,7 +131,8 @@ pub(super) struct LightTerms {
     pub p: [[f32; 16]; 3],
     pub dir: [[f32; 16]; 3],
     pub distance: [f32; 16],
-    pub value: [Vec3; 16],
+    /// Its value, as rows.
+    pub value: [[f32; 16]; 3],
     /// The lanes where it can add anything (the light faces the point, the BRDF is not zero).
     pub ok: u16,
 }
@@ -223,6 +224,12 @@ impl Points {
             }
         }
         out
+    }
+
+    /// The lanes whose surface these kernels take (Phong and GGX).
+    #[inline(always)]
+    pub fn wide(&self) -> u16 {
+        self.wide
     }
 
     /// The lanes of `lanes` these kernels take, and the GGX ones among them.
@@ -356,7 +363,7 @@ impl LaneFn for QuadTerms<'_> {
             p: p.rows(),
             dir: dir.rows(),
             distance: dist,
-            value: value.store(),
+            value: value.rows(),
             ok,
         }
     }
@@ -785,7 +792,8 @@ mod tests {
                             continue;
                         }
                         compared += 1;
-                        let (a, b) = (wide.value[i], t.1);
+                        let v = &wide.value;
+                        let (a, b) = (Vec3::new(v[0][i], v[1][i], v[2][i]), t.1);
                         let err = (a - b).abs().max_element();
                         assert!(
                             err <= 2e-5 * b.abs().max_element() + 1e-12,
