@@ -51,15 +51,6 @@ impl<L: Lanes> V<L> {
     }
 
     #[inline(always)]
-    fn store(self) -> [Vec3; 16] {
-        let (mut x, mut y, mut z) = ([0.0f32; 16], [0.0f32; 16], [0.0f32; 16]);
-        self.x.store(&mut x);
-        self.y.store(&mut y);
-        self.z.store(&mut z);
-        std::array::from_fn(|i| Vec3::new(x[i], y[i], z[i]))
-    }
-
-    #[inline(always)]
     fn add(self, o: Self) -> Self {
         V {
             x: self.x.add(o.x),
@@ -501,11 +492,13 @@ fn brdf<L: Lanes>(
 }
 
 /// The bounce of each of sixteen path vertices: its direction, density, and the factor
-/// f · cos θ / pdf the path's throughput takes.
+/// f · cos θ / pdf the path's throughput takes. Vectors are kept as the lanes stored them,
+/// in rows, and read lane by lane (a lane's 12-byte vector read straight after the SIMD
+/// stores would wait on them).
 pub(super) struct Bounces {
-    pub wi: [Vec3; 16],
+    wi: [[f32; 16]; 3],
     pub pdf: [f32; 16],
-    pub weight: [Vec3; 16],
+    weight: [[f32; 16]; 3],
     /// The lanes that have one (the sample fell above the surface).
     pub ok: u16,
 }
@@ -513,11 +506,24 @@ pub(super) struct Bounces {
 impl Bounces {
     /// No lane has one.
     pub const NONE: Bounces = Bounces {
-        wi: [Vec3::Z; 16],
+        wi: [[0.0; 16]; 3],
         pdf: [0.0; 16],
-        weight: [Vec3::ZERO; 16],
+        weight: [[0.0; 16]; 3],
         ok: 0,
     };
+
+    /// Lane `i`'s direction.
+    #[inline(always)]
+    pub fn wi(&self, i: usize) -> Vec3 {
+        Vec3::new(self.wi[0][i], self.wi[1][i], self.wi[2][i])
+    }
+
+    /// Lane `i`'s throughput factor.
+    #[inline(always)]
+    pub fn weight(&self, i: usize) -> Vec3 {
+        let w = &self.weight;
+        Vec3::new(w[0][i], w[1][i], w[2][i])
+    }
 }
 
 /// `Bsdf::sample` and the throughput factor at the Phong and GGX lanes of `lanes`, from the
@@ -681,9 +687,9 @@ impl LaneFn for BounceFn<'_> {
         let mut p = [0.0f32; 16];
         pdf.store(&mut p);
         Bounces {
-            wi: wi.store(),
+            wi: wi.rows(),
             pdf: p,
-            weight: weight.store(),
+            weight: weight.rows(),
             ok: L::bits(ok) & lanes,
         }
     }
@@ -835,13 +841,13 @@ mod tests {
                         });
                         let one = one.filter(|o| o.2 != Vec3::ZERO);
                         let what = format!("{kernel:?} {mode:?} lane {i}");
-                        let lane = wide.ok >> i & 1 == 1 && wide.weight[i] != Vec3::ZERO;
+                        let lane = wide.ok >> i & 1 == 1 && wide.weight(i) != Vec3::ZERO;
                         assert_eq!(lane, one.is_some(), "{what}: {one:?}");
                         let Some((wi, pdf, w)) = one else { continue };
                         compared += 1;
-                        assert!((wide.wi[i] - wi).length() < 1e-5, "{what}: {wi}");
+                        assert!((wide.wi(i) - wi).length() < 1e-5, "{what}: {wi}");
                         assert!((wide.pdf[i] - pdf).abs() <= 1e-4 * pdf, "{what}: pdf {pdf}");
-                        let err = (wide.weight[i] - w).abs().max_element();
+                        let err = (wide.weight(i) - w).abs().max_element();
                         assert!(err <= 1e-4 * w.abs().max_element(), "{what}: {w}");
                     }
                 }

@@ -81,7 +81,10 @@ impl PixelOffsets {
         const A2: f64 = 0.569_840_290_998_053_3;
         let [r1, r2] = self.0;
         let i = index as f64;
-        [(r1 + i * A1).fract() as f32, (r2 + i * A2).fract() as f32]
+        // `fract` of a non-negative number below 2^53, without its library call: the
+        // conversion to an integer truncates exactly there.
+        let fract = |x: f64| x - (x as u64) as f64;
+        [fract(r1 + i * A1) as f32, fract(r2 + i * A2) as f32]
     }
 }
 
@@ -159,5 +162,28 @@ mod tests {
             cells[(x * 4.0) as usize + 4 * (y * 4.0) as usize] += 1;
         }
         assert!(cells.iter().all(|&c| (2..=6).contains(&c)), "{cells:?}");
+    }
+
+    /// The offsets' fractional part without the library call is `f64::fract`, bit for bit,
+    /// for every sample index a render can ask for.
+    #[test]
+    fn pixel_offsets_are_the_fractional_parts() {
+        let o = PixelOffsets::new(3, 77);
+        let [r1, r2] = o.0;
+        let mut indices: Vec<u64> = (1..5000).collect();
+        indices.extend([
+            1 << 20,
+            1 << 31,
+            u64::from(u32::MAX) - 1,
+            u64::from(u32::MAX),
+        ]);
+        for i in indices {
+            let x = i as f64;
+            let want = [
+                (r1 + x * 0.754_877_666_246_692_7).fract() as f32,
+                (r2 + x * 0.569_840_290_998_053_3).fract() as f32,
+            ];
+            assert_eq!(o.at(i), want, "index {i}");
+        }
     }
 }
