@@ -48,7 +48,7 @@ impl Shading {
         bsdf: Bsdf::BLACK,
     };
 
-    #[inline]
+    #[inline(always)]
     pub fn new(scene: &Scene, ray: &Ray, hit: &Hit) -> Shading {
         let sp = scene.surface(ray, hit);
         let wo = -ray.dir;

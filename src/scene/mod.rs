@@ -296,7 +296,7 @@ impl Scene {
     }
 
     /// The shading frame at a hit found by `closest_hit` for `ray`.
-    #[inline]
+    #[inline(always)]
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let p = ray.at(hit.t);
         let i = hit.index as usize;
