@@ -6,7 +6,7 @@
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
-use crate::sampling::{PixelOffsets, Sampler};
+use crate::sampling::{PixelKey, PixelOffsets, Sampler};
 use crate::scene::Scene;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -451,9 +451,9 @@ fn sample_passes(
                             let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                             PixelOffsets::new(range.seed, pixel)
                         });
-                        // Every sample of the pass for the block's pixels, sample by
-                        // sample (so each run of sixteen is one camera packet), traced as
-                        // one batch.
+                        // Every sample of the pass for the block's pixels, pixel by pixel
+                        // (so that once a pass has sixteen samples or more, a packet holds
+                        // one pixel's, whose rays are the most alike), traced as one batch.
                         rays.clear();
                         samplers.clear();
                         target.clear();
@@ -461,9 +461,10 @@ fn sample_passes(
                             if lanes >> l & 1 == 0 {
                                 continue;
                             }
+                            let (x, y) = (x0 + at[l].0, by0 + at[l].1);
+                            let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+                            let key = PixelKey::new(range.seed, pixel);
                             for i in first..end {
-                                let (x, y) = (x0 + at[l].0, by0 + at[l].1);
-                                let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                                 let [ox, oy] = offsets[l].at(u64::from(i));
                                 // The lens has its own numbers, apart from the integrator's.
                                 let lens = if scene.camera.aperture > 0.0 {
@@ -479,7 +480,7 @@ fn sample_passes(
                                     height,
                                     lens,
                                 ));
-                                samplers.push(Sampler::new(range.seed, pixel, u64::from(i)));
+                                samplers.push(key.sampler(u64::from(i)));
                                 target.push((at[l].1 * cw + at[l].0) as usize);
                             }
                         }

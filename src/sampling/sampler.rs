@@ -21,9 +21,7 @@ impl Sampler {
     /// The sampler of sample `index` of pixel `pixel` (its index in the image) under `seed`.
     #[inline]
     pub fn new(seed: u64, pixel: u64, index: u64) -> Sampler {
-        let key =
-            mix(mix(mix(seed ^ 0x5851_F42D_4C95_7F2D).wrapping_add(pixel)).wrapping_add(index));
-        Sampler { key, dim: 0 }
+        PixelKey::new(seed, pixel).sampler(index)
     }
 
     /// The next number, uniform in [0, 1) with 24 random bits.
@@ -49,6 +47,28 @@ impl Sampler {
             (bits >> 40) as f32 * scale,
             ((bits >> 16) & 0xFF_FFFF) as f32 * scale,
         ]
+    }
+}
+
+/// The part of a sampler's key that depends on the seed and the pixel only, drawn once for
+/// all of a pixel's samples.
+#[derive(Clone, Copy, Debug)]
+pub struct PixelKey(u64);
+
+impl PixelKey {
+    /// The key of pixel `pixel` under `seed`.
+    #[inline]
+    pub fn new(seed: u64, pixel: u64) -> PixelKey {
+        PixelKey(mix(mix(seed ^ 0x5851_F42D_4C95_7F2D).wrapping_add(pixel)))
+    }
+
+    /// `Sampler::new(seed, pixel, index)`.
+    #[inline]
+    pub fn sampler(self, index: u64) -> Sampler {
+        Sampler {
+            key: mix(self.0.wrapping_add(index)),
+            dim: 0,
+        }
     }
 }
 
