@@ -49,7 +49,7 @@ impl SampleIntegrator for Direct {
         let d = direct_light16(
             scene,
             &shading,
-            &Points::new(&shading),
+            &Points::new(&shading, false),
             lit,
             st.light_samples,
             st.light_stratify,

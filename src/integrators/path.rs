@@ -20,7 +20,7 @@ use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
 use crate::scene::Scene;
-use crate::settings::Nee;
+use crate::settings::{Importance, Nee};
 use glam::Vec3A;
 
 /// Scenes of at most this many primitives trace even incoherent bounce and shadow rays as
@@ -197,7 +197,7 @@ impl PathTracer {
         }
         // The shading points as rows for the SIMD lanes, once for the light samples and the
         // bounce.
-        let points = (have != 0).then(|| Points::new(&shading));
+        let points = (have != 0).then(|| Points::new(&shading, st.importance == Importance::Brdf));
         if let (true, Some(points)) = (st.nee != Nee::Off, &points) {
             let mis = (st.nee == Nee::Mis).then_some(st.importance);
             // No light sample can pass through a delta (glass) vertex.

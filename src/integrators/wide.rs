@@ -180,8 +180,9 @@ pub(super) struct Points {
 }
 
 impl Points {
-    /// The rows of `s`, every lane.
-    pub fn new(s: &[Shading; 16]) -> Points {
+    /// The rows of `s`, every lane; the lobes' odds (`Bsdf::specular_share`, a division a
+    /// lane) only with `odds`, for BRDF sampling (`Importance::Brdf`), which alone reads them.
+    pub fn new(s: &[Shading; 16], odds: bool) -> Points {
         let mut out = Points {
             p: [[0.0; 16]; 3],
             n: [[0.0; 16]; 3],
@@ -206,7 +207,9 @@ impl Points {
             }
             out.shininess[i] = b.shininess();
             out.alpha[i] = b.alpha();
-            out.share[i] = b.specular_share();
+            if odds {
+                out.share[i] = b.specular_share();
+            }
             if b.is_ggx() {
                 out.ggx |= 1 << i;
             }
@@ -789,7 +792,8 @@ mod tests {
                 for round in 0..40 {
                     let s = points(&mut g, &surfaces, round);
                     let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
-                    let wide = phong_quad_terms(&scene, &q, &Points::new(&s), 0xFFFF, &u, 3, mis);
+                    let wide =
+                        phong_quad_terms(&scene, &q, &Points::new(&s, true), 0xFFFF, &u, 3, mis);
                     for i in 0..16 {
                         let t = super::super::mc::quad_term_for_tests(&q, &s[i], u[i], 3, mis);
                         let what = format!("{kernel:?} {mis:?} lane {i}");
@@ -833,7 +837,14 @@ mod tests {
                     let s = points(&mut g, &surfaces, round);
                     let ul: [f32; 16] = std::array::from_fn(|_| g.uniform());
                     let u: [[f32; 2]; 16] = std::array::from_fn(|_| [g.uniform(), g.uniform()]);
-                    let wide = phong_bounces(&scene, &Points::new(&s), 0xFFFF, &ul, &u, mode);
+                    let wide = phong_bounces(
+                        &scene,
+                        &Points::new(&s, mode == Importance::Brdf),
+                        0xFFFF,
+                        &ul,
+                        &u,
+                        mode,
+                    );
                     for i in 0..16 {
                         let b = &s[i].bsdf;
                         let one = b.sample(s[i].wo, mode, ul[i], u[i]).map(|(wi, pdf)| {
