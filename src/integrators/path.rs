@@ -157,9 +157,15 @@ impl PathTracer {
                     .flatten()
             })
         };
-        // The lanes whose path goes on from a shading point in `shading`.
+        // The lanes whose path goes on from a shading point: in rows for the SIMD lanes
+        // (`points`), and whole in `shading` for the lanes the general code takes (every lane
+        // when the scene has point or directional lights, which it samples for all of them).
+        // Copying every point whole was the path step's top spot in the profile.
+        let odds = st.importance == Importance::Brdf;
+        let whole = !scene.lights.is_empty();
         let mut shading = [Shading::NONE; 16];
-        let mut have = 0u16;
+        let mut points = Points::EMPTY;
+        let (mut have, mut delta) = (0u16, 0u16);
         for i in 0..16 {
             if alive >> i & 1 == 0 {
                 continue;
@@ -188,29 +194,27 @@ impl PathTracer {
                 alive &= !(1 << i);
                 continue;
             }
-            shading[i] = s;
+            points.set(i, &s, odds);
+            if whole || points.wide() >> i & 1 == 0 {
+                shading[i] = s;
+            }
+            if s.bsdf.is_delta() {
+                delta |= 1 << i;
+            }
             have |= 1 << i;
         }
         if depth == scene.path_bounces {
             alive = 0;
             have = 0;
         }
-        // The shading points as rows for the SIMD lanes, once for the light samples and the
-        // bounce.
-        let points = (have != 0).then(|| Points::new(&shading, st.importance == Importance::Brdf));
-        if let (true, Some(points)) = (st.nee != Nee::Off, &points) {
+        if st.nee != Nee::Off && have != 0 {
             let mis = (st.nee == Nee::Mis).then_some(st.importance);
             // No light sample can pass through a delta (glass) vertex.
-            let mut lit = have;
-            for (i, s) in shading.iter().enumerate() {
-                if s.bsdf.is_delta() {
-                    lit &= !(1 << i);
-                }
-            }
+            let lit = have & !delta;
             let d = direct_light16(
                 scene,
                 &shading,
-                points,
+                &points,
                 lit,
                 st.light_samples,
                 st.light_stratify,
@@ -232,10 +236,7 @@ impl PathTracer {
             if have >> i & 1 == 0 {
                 continue;
             }
-            if depth + 1 == scene.path_bounces
-                && !ctx.last_bounce_counts
-                && !shading[i].bsdf.is_delta()
-            {
+            if depth + 1 == scene.path_bounces && !ctx.last_bounce_counts && delta >> i & 1 == 0 {
                 alive &= !(1 << i);
                 continue;
             }
@@ -243,11 +244,10 @@ impl PathTracer {
             u[i] = samplers[i].next_2d();
             go |= 1 << i;
         }
-        let wide = match &points {
-            Some(points) if go != 0 => {
-                super::wide::phong_bounces(scene, points, go, &u_lobe, &u, st.importance)
-            }
-            _ => super::wide::Bounces::NONE,
+        let wide = if go != 0 {
+            super::wide::phong_bounces(scene, &points, go, &u_lobe, &u, st.importance)
+        } else {
+            super::wide::Bounces::NONE
         };
         for i in 0..16 {
             if go >> i & 1 == 0 {
@@ -255,7 +255,7 @@ impl PathTracer {
             }
             let s = &shading[i];
             let bsdf = s.bsdf();
-            let (wi, pdf) = if bsdf.is_phong() || bsdf.is_ggx() {
+            let (wi, pdf) = if points.wide() >> i & 1 == 1 {
                 if wide.ok >> i & 1 == 0 {
                     alive &= !(1 << i);
                     continue;
@@ -275,7 +275,7 @@ impl PathTracer {
                 beta[i] *= Vec3A::from(bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf));
                 (wi, pdf)
             };
-            prev_delta[i] = bsdf.is_delta();
+            prev_delta[i] = delta >> i & 1 == 1;
             if beta[i] == Vec3A::ZERO || !beta[i].is_finite() {
                 alive &= !(1 << i);
                 continue;
@@ -288,9 +288,10 @@ impl PathTracer {
                 }
                 beta[i] /= q;
             }
+            let p = points.p(i);
             prev_pdf[i] = pdf;
-            prev_p[i] = s.p;
-            rays[i] = Ray::new(s.p, wi);
+            prev_p[i] = p;
+            rays[i] = Ray::new(p, wi);
         }
         for (i, &k) in chunk.iter().enumerate() {
             paths[k as usize] = Path {

@@ -183,19 +183,32 @@ impl Points {
     /// The rows of `s`, every lane; the lobes' odds (`Bsdf::specular_share`, a division a
     /// lane) only with `odds`, for BRDF sampling (`Importance::Brdf`), which alone reads them.
     pub fn new(s: &[Shading; 16], odds: bool) -> Points {
-        let mut out = Points {
-            p: [[0.0; 16]; 3],
-            n: [[0.0; 16]; 3],
-            wo: [[0.0; 16]; 3],
-            diffuse: [[0.0; 16]; 3],
-            specular: [[0.0; 16]; 3],
-            shininess: [0.0; 16],
-            alpha: [0.0; 16],
-            share: [0.0; 16],
-            wide: 0,
-            ggx: 0,
-        };
+        let mut out = Points::EMPTY;
         for (i, s) in s.iter().enumerate() {
+            out.set(i, s, odds);
+        }
+        out
+    }
+
+    /// No lane (all rows zero).
+    pub const EMPTY: Points = Points {
+        p: [[0.0; 16]; 3],
+        n: [[0.0; 16]; 3],
+        wo: [[0.0; 16]; 3],
+        diffuse: [[0.0; 16]; 3],
+        specular: [[0.0; 16]; 3],
+        shininess: [0.0; 16],
+        alpha: [0.0; 16],
+        share: [0.0; 16],
+        wide: 0,
+        ggx: 0,
+    };
+
+    /// Lane `i` from shading point `s` (the odds as in `new`).
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, s: &Shading, odds: bool) {
+        let out = self;
+        {
             let b = &s.bsdf;
             let (diffuse, specular) = (b.diffuse(), b.specular());
             for k in 0..3 {
@@ -217,7 +230,12 @@ impl Points {
                 out.wide |= 1 << i;
             }
         }
-        out
+    }
+
+    /// Lane `i`'s point.
+    #[inline(always)]
+    pub fn p(&self, i: usize) -> Vec3 {
+        Vec3::new(self.p[0][i], self.p[1][i], self.p[2][i])
     }
 
     /// The lanes whose surface these kernels take (Phong and GGX).
