@@ -4,7 +4,7 @@
 //! material's BRDF; plus what the hit emits. No indirect light.
 
 use super::mc::{direct_light16, Shading};
-use super::wide::Points;
+use super::wide::{lane, Points};
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
 use crate::sampling::Sampler;
@@ -60,7 +60,7 @@ impl SampleIntegrator for Direct {
         );
         for i in 0..16 {
             if lit >> i & 1 == 1 {
-                color[i] += Vec3::new(d[0][i], d[1][i], d[2][i]);
+                color[i] += lane(&d, i);
             }
             color[i] *= kept[i];
         }

@@ -2,6 +2,7 @@
 //! the viewer: surfaces reflect on both sides), emitted radiance, and next-event estimation
 //! (every light sampled from a point, with shadow rays).
 
+use super::wide::lane;
 use super::RayCounters;
 use crate::accel::packet16::RayPacket;
 use crate::lights::{Light, QuadLight};
@@ -224,8 +225,7 @@ impl ShadowPacket {
         let mut open = 0u16;
         for i in 0..16 {
             if self.need >> i & 1 == 1 {
-                let o = Vec3::new(self.o[0][i], self.o[1][i], self.o[2][i]);
-                let d = Vec3::new(self.d[0][i], self.d[1][i], self.d[2][i]);
+                let (o, d) = (lane(&self.o, i), lane(&self.d, i));
                 let range = Interval::new(RAY_EPSILON, self.t_max[i]);
                 if !scene.occluded(&Ray::new(o, d), range) {
                     open |= 1 << i;
@@ -236,6 +236,13 @@ impl ShadowPacket {
     }
 }
 
+/// Whether `direct_light16` reads the whole shading point of every lane, not only of those the
+/// SIMD lanes leave to the general code: it does when the scene has point or directional
+/// lights, which it samples through the general BSDF code for all lanes.
+pub(super) fn reads_every_point(scene: &Scene) -> bool {
+    !scene.lights.is_empty()
+}
+
 /// Direct light at up to sixteen shading points (the lanes in `lanes`): every point and
 /// directional light (delta lights, sampled by next-event estimation only), and `samples`
 /// points on each quad light. With `mis`, each quad-light sample is weighted by the power
@@ -244,6 +251,8 @@ impl ShadowPacket {
 /// lanes (`wide.rs`), the others one by one; the shadow rays of each light sample are traced
 /// as one packet. A lane's value depends on its own shading point and numbers only.
 /// `coherent`: the points are a pixel block's camera hits. The values come as rows (x, y, z).
+/// `s` must hold the whole shading point of every lane outside `pts.wide()`, and of every lane
+/// when `reads_every_point(scene)`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn direct_light16(
     scene: &Scene,

@@ -14,8 +14,8 @@
 //! Paths go depth by depth, sixteen at a time (`PathTracer::trace`), regrouped at each depth
 //! so that packets stay full; Phong and GGX vertices are shaded in SIMD lanes (`wide.rs`).
 
-use super::mc::{direct_light16, Shading};
-use super::wide::Points;
+use super::mc::{direct_light16, reads_every_point, Shading};
+use super::wide::{lane, Points};
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
@@ -159,10 +159,10 @@ impl PathTracer {
         };
         // The lanes whose path goes on from a shading point: in rows for the SIMD lanes
         // (`points`), and whole in `shading` for the lanes the general code takes (every lane
-        // when the scene has point or directional lights, which it samples for all of them).
-        // Copying every point whole was the path step's top spot in the profile.
+        // where direct lighting reads them all). Copying every point whole was the path
+        // step's top spot in the profile.
         let odds = st.importance == Importance::Brdf;
-        let whole = !scene.lights.is_empty();
+        let whole = reads_every_point(scene);
         let mut shading = [Shading::NONE; 16];
         let mut points = Points::EMPTY;
         let (mut have, mut delta) = (0u16, 0u16);
@@ -225,7 +225,7 @@ impl PathTracer {
             );
             for i in 0..16 {
                 if lit >> i & 1 == 1 {
-                    radiance[i] += beta[i] * Vec3A::new(d[0][i], d[1][i], d[2][i]);
+                    radiance[i] += beta[i] * Vec3A::from(lane(&d, i));
                 }
             }
         }

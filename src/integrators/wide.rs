@@ -162,6 +162,13 @@ struct QuadTerms<'a> {
     mis: Option<Importance>,
 }
 
+/// Lane `i` of rows `r` (x, y, z) as a vector: how the SIMD code's outputs are read back, a
+/// component at a time (a 12-byte load straight after the lanes' stores would wait on them).
+#[inline(always)]
+pub(super) fn lane(r: &[[f32; 16]; 3], i: usize) -> Vec3 {
+    Vec3::new(r[0][i], r[1][i], r[2][i])
+}
+
 /// Sixteen shading points as the SIMD lanes read them: the fields of each lane's `Shading`
 /// as rows, laid out once for all of a vertex's light samples and its bounce (reading them
 /// lane by lane in each call was a fifth of the lanes' time).
@@ -207,35 +214,32 @@ impl Points {
     /// Lane `i` from shading point `s` (the odds as in `new`).
     #[inline(always)]
     pub fn set(&mut self, i: usize, s: &Shading, odds: bool) {
-        let out = self;
-        {
-            let b = &s.bsdf;
-            let (diffuse, specular) = (b.diffuse(), b.specular());
-            for k in 0..3 {
-                out.p[k][i] = s.p[k];
-                out.n[k][i] = s.n[k];
-                out.wo[k][i] = s.wo[k];
-                out.diffuse[k][i] = diffuse[k];
-                out.specular[k][i] = specular[k];
-            }
-            out.shininess[i] = b.shininess();
-            out.alpha[i] = b.alpha();
-            if odds {
-                out.share[i] = b.specular_share();
-            }
-            if b.is_ggx() {
-                out.ggx |= 1 << i;
-            }
-            if b.is_ggx() || b.is_phong() {
-                out.wide |= 1 << i;
-            }
+        let b = &s.bsdf;
+        let (diffuse, specular) = (b.diffuse(), b.specular());
+        for k in 0..3 {
+            self.p[k][i] = s.p[k];
+            self.n[k][i] = s.n[k];
+            self.wo[k][i] = s.wo[k];
+            self.diffuse[k][i] = diffuse[k];
+            self.specular[k][i] = specular[k];
+        }
+        self.shininess[i] = b.shininess();
+        self.alpha[i] = b.alpha();
+        if odds {
+            self.share[i] = b.specular_share();
+        }
+        if b.is_ggx() {
+            self.ggx |= 1 << i;
+        }
+        if b.is_ggx() || b.is_phong() {
+            self.wide |= 1 << i;
         }
     }
 
     /// Lane `i`'s point.
     #[inline(always)]
     pub fn p(&self, i: usize) -> Vec3 {
-        Vec3::new(self.p[0][i], self.p[1][i], self.p[2][i])
+        lane(&self.p, i)
     }
 
     /// The lanes whose surface these kernels take (Phong and GGX).
@@ -536,14 +540,13 @@ impl Bounces {
     /// Lane `i`'s direction.
     #[inline(always)]
     pub fn wi(&self, i: usize) -> Vec3 {
-        Vec3::new(self.wi[0][i], self.wi[1][i], self.wi[2][i])
+        lane(&self.wi, i)
     }
 
     /// Lane `i`'s throughput factor.
     #[inline(always)]
     pub fn weight(&self, i: usize) -> Vec3 {
-        let w = &self.weight;
-        Vec3::new(w[0][i], w[1][i], w[2][i])
+        lane(&self.weight, i)
     }
 }
 
@@ -820,16 +823,15 @@ mod tests {
                             continue;
                         }
                         compared += 1;
-                        let v = &wide.value;
-                        let (a, b) = (Vec3::new(v[0][i], v[1][i], v[2][i]), t.1);
+                        let (a, b) = (lane(&wide.value, i), t.1);
                         let err = (a - b).abs().max_element();
                         assert!(
                             err <= 2e-5 * b.abs().max_element() + 1e-12,
                             "{what}: {a} vs {b}"
                         );
-                        let dir = Vec3::new(wide.dir[0][i], wide.dir[1][i], wide.dir[2][i]);
+                        let dir = lane(&wide.dir, i);
                         assert!((dir - t.0).length() < 1e-6, "{what}: direction");
-                        let p = Vec3::new(wide.p[0][i], wide.p[1][i], wide.p[2][i]);
+                        let p = lane(&wide.p, i);
                         assert_eq!(p, s[i].p, "{what}: shadow ray origin");
                     }
                 }
