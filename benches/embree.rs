@@ -3,7 +3,8 @@
 //! Needs Embree 3 (Debian: `apt-get install libembree-dev`, 3.13.5). Loads scene7 (from the course
 //! scenes, found as the tests find them) through Glint, hands the same world-space triangles to
 //! Embree, and traces the scene7 camera's 307,200 primary rays and the shadow rays from their hits
-//! toward the light through both, on the same thread count. Prints Glint's throughput as a
+//! toward the light through both, on the same thread count; then, on the CSE 168 dragon, scattered
+//! rays from its camera hits, one at a time (nearest and any hit). Prints Glint's throughput as a
 //! multiple of Embree's. Bindings are our own: the few functions used are declared below.
 
 use glint::accel::packet16::Kernel;
@@ -205,9 +206,9 @@ impl Embree {
         }
     }
 
-    fn intersect(&self, r: &Ray, tfar: f32) -> Option<f32> {
+    fn intersect(&self, r: &Ray, tnear: f32, tfar: f32) -> Option<f32> {
         let mut rh = RTCRayHit {
-            ray: RTCRay::new(r, 0.0, tfar),
+            ray: RTCRay::new(r, tnear, tfar),
             hit: RTCHit {
                 ng: [0.0; 3],
                 u: 0.0,
@@ -307,7 +308,7 @@ fn main() {
     let mut hits = Vec::new();
     for r in &rays {
         let g = scene.closest_hit(r, Interval::POSITIVE).map(|h| h.t);
-        let e = embree.intersect(r, f32::INFINITY);
+        let e = embree.intersect(r, 0.0, f32::INFINITY);
         if g.is_some() == e.is_some() {
             agree += 1;
         }
@@ -334,7 +335,7 @@ fn main() {
         usize::from(scene.closest_hit(r, Interval::POSITIVE).is_some())
     });
     let e_cam = time_items(&pool, 7, &rays, |r| {
-        usize::from(embree.intersect(r, f32::INFINITY).is_some())
+        usize::from(embree.intersect(r, 0.0, f32::INFINITY).is_some())
     });
     // 16-wide packets of 4x4 pixel blocks, the coherent layout packets want.
     let packets = camera_packets(&rays, w, h);
@@ -413,5 +414,82 @@ fn main() {
         mrays(n_sh16, e_sh1b),
         mrays(n_sh16, e_sh16),
         n_sh16
+    );
+    incoherent(&dir, threads);
+}
+
+/// Incoherent rays on the CSE 168 dragon (100k triangles and a ground plane), the rays a path
+/// tracer spends its time on: from each camera hit, one ray in a random direction on the
+/// camera's side, traced alone for the nearest hit and for any hit.
+fn incoherent(dir: &std::path::Path, threads: usize) {
+    use glint::math::Vec3;
+    let path = dir.join("cse168/hw3/dragon.test");
+    let Ok(bytes) = std::fs::read(&path) else {
+        println!("\n{} not found", path.display());
+        return;
+    };
+    let pool = pool(threads);
+    let scene = glint::load("dragon", bytes, BuildOptions::default(), |_, _| {})
+        .scene
+        .expect("the dragon builds");
+    let vertices: Vec<[f32; 3]> = scene
+        .triangles
+        .iter()
+        .flat_map(|(_, t)| t.vertices().map(Into::into))
+        .collect();
+    let embree = Embree::new(threads, &vertices, true);
+    let mut g = glint::sampling::Rng::new(7);
+    let rays: Vec<Ray> = camera_rays(&scene)
+        .iter()
+        .filter_map(|r| {
+            let t = scene.closest_hit(r, Interval::POSITIVE)?.t;
+            let mut d = loop {
+                let v = Vec3::new(g.range(-1.0, 1.0), g.range(-1.0, 1.0), g.range(-1.0, 1.0));
+                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                    break v.normalize();
+                }
+            };
+            if d.dot(r.dir) > 0.0 {
+                d = -d;
+            }
+            Some(Ray::new(r.at(t), d))
+        })
+        .collect();
+    let agree = rays
+        .iter()
+        .filter(|r| {
+            let a = scene.closest_hit(r, Interval::new(RAY_EPSILON, f32::INFINITY));
+            let b = embree.intersect(r, RAY_EPSILON, f32::INFINITY);
+            a.is_some() == b.is_some()
+        })
+        .count();
+    println!(
+        "\nhw3/dragon: {} triangles, {} incoherent rays from the camera hits ({agree} agree on hit or miss), {threads} threads",
+        vertices.len() / 3,
+        rays.len()
+    );
+    let mrays = |t: f64| rays.len() as f64 / t / 1e6;
+    let g_near = time_items(&pool, 7, &rays, |r| {
+        usize::from(
+            scene
+                .closest_hit(r, Interval::new(RAY_EPSILON, f32::INFINITY))
+                .is_some(),
+        )
+    });
+    let e_near = time_items(&pool, 7, &rays, |r| {
+        usize::from(embree.intersect(r, RAY_EPSILON, f32::INFINITY).is_some())
+    });
+    let g_any = time_items(&pool, 7, &rays, |r| {
+        usize::from(scene.occluded(r, Interval::new(RAY_EPSILON, f32::INFINITY)))
+    });
+    let e_any = time_items(&pool, 7, &rays, |r| {
+        usize::from(embree.occluded(r, RAY_EPSILON, f32::INFINITY))
+    });
+    println!("nearest hit:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(g_near), mrays(e_near), e_near / g_near);
+    println!(
+        "any hit:         Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x",
+        mrays(g_any),
+        mrays(e_any),
+        e_any / g_any
     );
 }
