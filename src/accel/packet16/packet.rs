@@ -39,9 +39,15 @@ impl<L: Lanes> Packet<L> {
     pub fn new(cpu: L::Cpu, rows: &Rows) -> Packet<L> {
         let first = (rows.lanes.trailing_zeros() as usize).min(15);
         let inside = L::mask(cpu, rows.lanes);
-        let fill = |r: &[f32; 16]| L::select(inside, L::load(cpu, r), L::splat(cpu, r[first]));
-        let o = [fill(&rows.o[0]), fill(&rows.o[1]), fill(&rows.o[2])];
-        let d = [fill(&rows.d[0]), fill(&rows.d[1]), fill(&rows.d[2])];
+        // A function, not a closure, so that it is inlined for every kernel (as a closure the
+        // AVX2 kernel called it, and took its two registers back through memory).
+        #[inline(always)]
+        fn fill<L: Lanes>(cpu: L::Cpu, inside: L::M, first: usize, r: &[f32; 16]) -> L {
+            L::select(inside, L::load(cpu, r), L::splat(cpu, r[first]))
+        }
+        let f = |r| fill::<L>(cpu, inside, first, r);
+        let o = [f(&rows.o[0]), f(&rows.o[1]), f(&rows.o[2])];
+        let d = [f(&rows.d[0]), f(&rows.d[1]), f(&rows.d[2])];
         let (zero, one, tiny) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0), L::splat(cpu, 1e-20));
         let mut inv = [zero; 3];
         let mut oi = [zero; 3];
