@@ -9,6 +9,14 @@ pub struct Sampler {
     dim: u64,
 }
 
+/// 24 random bits as a number in [0, 1). They are converted as an `i32`, which is exact below
+/// 2^24 and one instruction, where a `u64` takes several on x86-64.
+#[inline(always)]
+fn unit24(bits: u64) -> f32 {
+    debug_assert!(bits < 1 << 24);
+    bits as i32 as f32 * (1.0 / (1u64 << 24) as f32)
+}
+
 /// A strong 64-bit mix (the SplitMix64 finaliser).
 #[inline]
 fn mix(mut z: u64) -> u64 {
@@ -31,7 +39,7 @@ impl Sampler {
         let bits = mix(self
             .key
             .wrapping_add(self.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
-        (bits >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+        unit24(bits >> 40)
     }
 
     /// The next two numbers: one dimension's 64 hashed bits give both (the top 24 and the 24
@@ -42,11 +50,7 @@ impl Sampler {
         let bits = mix(self
             .key
             .wrapping_add(self.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
-        let scale = 1.0 / (1u64 << 24) as f32;
-        [
-            (bits >> 40) as f32 * scale,
-            ((bits >> 16) & 0xFF_FFFF) as f32 * scale,
-        ]
+        [unit24(bits >> 40), unit24((bits >> 16) & 0xFF_FFFF)]
     }
 }
 
@@ -102,8 +106,9 @@ impl PixelOffsets {
         let [r1, r2] = self.0;
         let i = index as f64;
         // `fract` of a non-negative number below 2^53, without its library call: the
-        // conversion to an integer truncates exactly there.
-        let fract = |x: f64| x - (x as u64) as f64;
+        // conversion to an integer truncates exactly there (as an `i64`, a single instruction
+        // each way on x86-64, where a `u64` takes several).
+        let fract = |x: f64| x - (x as i64) as f64;
         [fract(r1 + i * A1) as f32, fract(r2 + i * A2) as f32]
     }
 }
