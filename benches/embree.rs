@@ -262,6 +262,20 @@ impl Drop for Embree {
     }
 }
 
+/// A scene built by Glint, and its triangles' world-space vertices (three a triangle) for
+/// Embree.
+fn load(name: &str, bytes: Vec<u8>) -> (glint::Scene, Vec<[f32; 3]>) {
+    let scene = glint::load(name, bytes, BuildOptions::default(), |_, _| {})
+        .scene
+        .unwrap_or_else(|| panic!("{name} builds"));
+    let vertices = scene
+        .triangles
+        .iter()
+        .flat_map(|(_, t)| t.vertices().map(Into::into))
+        .collect();
+    (scene, vertices)
+}
+
 fn main() {
     let Some(dir) = testscenes() else {
         println!("the course scenes were not found (set GLINT_TESTSCENES)");
@@ -270,14 +284,7 @@ fn main() {
     let bytes = std::fs::read(dir.join("scene7.test")).expect("scene7.test");
     let threads = 2;
     let pool = pool(threads);
-    let scene = glint::load("scene7", bytes.clone(), BuildOptions::default(), |_, _| {})
-        .scene
-        .expect("scene7 builds");
-    let vertices: Vec<[f32; 3]> = scene
-        .triangles
-        .iter()
-        .flat_map(|(_, t)| t.vertices().map(Into::into))
-        .collect();
+    let (scene, vertices) = load("scene7", bytes.clone());
     println!(
         "scene7: {} triangles, {threads} threads, median of 7 runs",
         vertices.len() / 3
@@ -429,14 +436,7 @@ fn incoherent(dir: &std::path::Path, threads: usize) {
         return;
     };
     let pool = pool(threads);
-    let scene = glint::load("dragon", bytes, BuildOptions::default(), |_, _| {})
-        .scene
-        .expect("the dragon builds");
-    let vertices: Vec<[f32; 3]> = scene
-        .triangles
-        .iter()
-        .flat_map(|(_, t)| t.vertices().map(Into::into))
-        .collect();
+    let (scene, vertices) = load("dragon", bytes);
     let embree = Embree::new(threads, &vertices, true);
     let mut g = glint::sampling::Rng::new(7);
     let rays: Vec<Ray> = camera_rays(&scene)
