@@ -446,26 +446,22 @@ fn sample_passes(
                                 lanes |= 1 << l;
                             }
                         }
-                        let offsets: [PixelOffsets; 16] = std::array::from_fn(|l| {
-                            let (x, y) = (x0 + at[l].0, by0 + at[l].1);
-                            let pixel = u64::from(y) * u64::from(width) + u64::from(x);
-                            PixelOffsets::new(range.seed, pixel)
-                        });
                         // Every sample of the pass for the block's pixels, pixel by pixel
                         // (so that once a pass has sixteen samples or more, a packet holds
                         // one pixel's, whose rays are the most alike), traced as one batch.
                         rays.clear();
                         samplers.clear();
                         target.clear();
-                        for l in 0..16 {
+                        for (l, &(ax, ay)) in at.iter().enumerate() {
                             if lanes >> l & 1 == 0 {
                                 continue;
                             }
-                            let (x, y) = (x0 + at[l].0, by0 + at[l].1);
+                            let (x, y) = (x0 + ax, by0 + ay);
                             let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                             let key = PixelKey::new(range.seed, pixel);
+                            let offsets = PixelOffsets::new(range.seed, pixel);
                             for i in first..end {
-                                let [ox, oy] = offsets[l].at(u64::from(i));
+                                let [ox, oy] = offsets.at(u64::from(i));
                                 // The lens has its own numbers, apart from the integrator's.
                                 let lens = if scene.camera.aperture > 0.0 {
                                     Sampler::new(range.seed ^ LENS_STREAM, pixel, u64::from(i))
@@ -481,7 +477,7 @@ fn sample_passes(
                                     lens,
                                 ));
                                 samplers.push(key.sampler(u64::from(i)));
-                                target.push((at[l].1 * cw + at[l].0) as usize);
+                                target.push((ay * cw + ax) as usize);
                             }
                         }
                         values.clear();

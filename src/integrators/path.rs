@@ -260,9 +260,8 @@ impl PathTracer {
                     alive &= !(1 << i);
                     continue;
                 }
-                let w = &wide;
-                beta[i] *= Vec3A::from(w.weight(i));
-                (w.wi(i), w.pdf[i])
+                beta[i] *= Vec3A::from(wide.weight(i));
+                (wide.wi(i), wide.pdf[i])
             } else if bsdf.is_delta() {
                 let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe[i]);
                 beta[i] *= Vec3A::from(weight);

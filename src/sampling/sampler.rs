@@ -83,6 +83,9 @@ pub fn pixel_offset(seed: u64, pixel: u64, index: u64) -> [f32; 2] {
     PixelOffsets::new(seed, pixel).at(index)
 }
 
+/// The R2 sequence's steps: 1/φ₂ and 1/φ₂², φ₂ the plastic number.
+const R2: [f64; 2] = [0.754_877_666_246_692_7, 0.569_840_290_998_053_3];
+
 /// `pixel_offset` for one pixel, its per-pixel rotation drawn once for all its samples.
 #[derive(Clone, Copy, Debug)]
 pub struct PixelOffsets([f64; 2]);
@@ -101,15 +104,13 @@ impl PixelOffsets {
         if index == 0 {
             return [0.5, 0.5];
         }
-        const A1: f64 = 0.754_877_666_246_692_7;
-        const A2: f64 = 0.569_840_290_998_053_3;
         let [r1, r2] = self.0;
         let i = index as f64;
         // `fract` of a non-negative number below 2^53, without its library call: the
         // conversion to an integer truncates exactly there (as an `i64`, a single instruction
         // each way on x86-64, where a `u64` takes several).
         let fract = |x: f64| x - (x as i64) as f64;
-        [fract(r1 + i * A1) as f32, fract(r2 + i * A2) as f32]
+        [fract(r1 + i * R2[0]) as f32, fract(r2 + i * R2[1]) as f32]
     }
 }
 
@@ -205,8 +206,8 @@ mod tests {
         for i in indices {
             let x = i as f64;
             let want = [
-                (r1 + x * 0.754_877_666_246_692_7).fract() as f32,
-                (r2 + x * 0.569_840_290_998_053_3).fract() as f32,
+                (r1 + x * R2[0]).fract() as f32,
+                (r2 + x * R2[1]).fract() as f32,
             ];
             assert_eq!(o.at(i), want, "index {i}");
         }

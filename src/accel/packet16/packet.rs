@@ -42,12 +42,15 @@ impl<L: Lanes> Packet<L> {
         // A function, not a closure, so that it is inlined for every kernel (as a closure the
         // AVX2 kernel called it, and took its two registers back through memory).
         #[inline(always)]
-        fn fill<L: Lanes>(cpu: L::Cpu, inside: L::M, first: usize, r: &[f32; 16]) -> L {
-            L::select(inside, L::load(cpu, r), L::splat(cpu, r[first]))
+        fn fill<L: Lanes>(cpu: L::Cpu, inside: L::M, first: usize, r: &[[f32; 16]; 3]) -> [L; 3] {
+            let mut out = [L::splat(cpu, 0.0); 3];
+            for (o, r) in out.iter_mut().zip(r) {
+                *o = L::select(inside, L::load(cpu, r), L::splat(cpu, r[first]));
+            }
+            out
         }
-        let f = |r| fill::<L>(cpu, inside, first, r);
-        let o = [f(&rows.o[0]), f(&rows.o[1]), f(&rows.o[2])];
-        let d = [f(&rows.d[0]), f(&rows.d[1]), f(&rows.d[2])];
+        let o = fill::<L>(cpu, inside, first, &rows.o);
+        let d = fill::<L>(cpu, inside, first, &rows.d);
         let (zero, one, tiny) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0), L::splat(cpu, 1e-20));
         let mut inv = [zero; 3];
         let mut oi = [zero; 3];
