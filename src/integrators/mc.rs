@@ -3,7 +3,7 @@
 //! (every light sampled from a point, with shadow rays).
 
 use super::wide::lane;
-use super::RayCounters;
+use super::{ones, RayCounters};
 use crate::accel::packet16::RayPacket;
 use crate::lights::{Light, QuadLight};
 use crate::materials::Bsdf;
@@ -223,13 +223,11 @@ impl ShadowPacket {
             return self.need & !scene.occluded_of(&packet, RAY_EPSILON, &self.t_max);
         }
         let mut open = 0u16;
-        for i in 0..16 {
-            if self.need >> i & 1 == 1 {
-                let (o, d) = (lane(&self.o, i), lane(&self.d, i));
-                let range = Interval::new(RAY_EPSILON, self.t_max[i]);
-                if !scene.occluded(&Ray::new(o, d), range) {
-                    open |= 1 << i;
-                }
+        for i in ones(self.need) {
+            let (o, d) = (lane(&self.o, i), lane(&self.d, i));
+            let range = Interval::new(RAY_EPSILON, self.t_max[i]);
+            if !scene.occluded(&Ray::new(o, d), range) {
+                open |= 1 << i;
             }
         }
         open
@@ -269,10 +267,8 @@ pub(super) fn direct_light16(
     let mut sum = [[0.0f32; 16]; 3];
     for light in &scene.lights {
         let mut packet = ShadowPacket::new();
-        for (i, s) in s.iter().enumerate() {
-            if lanes >> i & 1 == 0 {
-                continue;
-            }
+        for i in ones(lanes) {
+            let s = &s[i];
             let ls = light.sample(s.p);
             let cos = s.n.dot(ls.dir);
             if cos <= 0.0 || ls.intensity == Vec3::ZERO {
@@ -295,10 +291,8 @@ pub(super) fn direct_light16(
         let mut light = [[0.0f32; 16]; 3];
         for k in 0..samples {
             let mut us = [[0.0f32; 2]; 16];
-            for (i, u) in us.iter_mut().enumerate() {
-                if lanes >> i & 1 == 1 {
-                    *u = light_point(k, samples, stratify, &mut samplers[i]);
-                }
+            for i in ones(lanes) {
+                us[i] = light_point(k, samples, stratify, &mut samplers[i]);
             }
             // The Phong and GGX lanes together in SIMD lanes, their shadow rays made there;
             // the others one by one.
@@ -310,10 +304,7 @@ pub(super) fn direct_light16(
                 value: wide.value,
                 need: wide.ok,
             };
-            let mut rest = lanes & !pts.wide();
-            while rest != 0 {
-                let i = rest.trailing_zeros() as usize;
-                rest &= rest - 1;
+            for i in ones(lanes & !pts.wide()) {
                 let t = quad_term(q, &s[i], us[i], samples, mis);
                 if t.ok {
                     packet.push(i, s[i].p, t.dir, t.distance, t.value);
@@ -332,14 +323,14 @@ pub(super) fn direct_light16(
     sum
 }
 
-/// Adds the lanes `lanes` of rows `v` to `sum`.
+/// Adds the lanes `lanes` of rows `v` to `sum`, whose lanes start at +0. The other lanes add
+/// +0, which leaves them as they are (no lane of such a sum holds −0: x + (−x) is +0), so no
+/// lane takes a branch of its own.
 #[inline(always)]
 fn add_rows(sum: &mut [[f32; 16]; 3], v: &[[f32; 16]; 3], lanes: u16) {
     for (s, v) in sum.iter_mut().zip(v) {
         for i in 0..16 {
-            if lanes >> i & 1 == 1 {
-                s[i] += v[i];
-            }
+            s[i] += if lanes >> i & 1 == 1 { v[i] } else { 0.0 };
         }
     }
 }

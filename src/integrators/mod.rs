@@ -180,3 +180,40 @@ pub fn for_scene(scene: &Scene, whitted: Whitted) -> Box<dyn SampleIntegrator> {
         K::PathTracer => Box::new(PathTracer),
     }
 }
+
+/// The lanes set in `mask`, lowest first. Loops over a block's live lanes go through these
+/// rather than test each of the sixteen bits: lanes drop out at random as paths end, and a
+/// test per bit is a branch no predictor can learn.
+#[inline(always)]
+fn ones(mask: u16) -> Ones {
+    Ones(mask)
+}
+
+/// The iterator of `ones`.
+struct Ones(u16);
+
+impl Iterator for Ones {
+    type Item = usize;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        if self.0 == 0 {
+            return None;
+        }
+        let i = self.0.trailing_zeros() as usize;
+        self.0 &= self.0 - 1;
+        Some(i)
+    }
+}
+
+#[cfg(test)]
+mod ones_tests {
+    /// `ones` gives exactly the set bits, in order, for every mask.
+    #[test]
+    fn ones_lists_the_set_lanes_in_order() {
+        for mask in 0..=u16::MAX {
+            let want: Vec<usize> = (0..16).filter(|i| mask >> i & 1 == 1).collect();
+            assert_eq!(super::ones(mask).collect::<Vec<_>>(), want, "{mask:#06x}");
+        }
+    }
+}

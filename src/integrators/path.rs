@@ -16,7 +16,7 @@
 
 use super::mc::{direct_light16, reads_every_point, Shading};
 use super::wide::{lane, Points};
-use super::{RayCounters, SampleIntegrator};
+use super::{ones, RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
 use crate::scene::Scene;
@@ -166,10 +166,7 @@ impl PathTracer {
         let mut shading = [Shading::NONE; 16];
         let mut points = Points::EMPTY;
         let (mut have, mut delta) = (0u16, 0u16);
-        for i in 0..16 {
-            if alive >> i & 1 == 0 {
-                continue;
-            }
+        for i in ones(alive) {
             let Some(hit) = &hits[i] else {
                 alive &= !(1 << i);
                 continue;
@@ -223,19 +220,14 @@ impl PathTracer {
                 coherent,
                 c,
             );
-            for i in 0..16 {
-                if lit >> i & 1 == 1 {
-                    radiance[i] += beta[i] * Vec3A::from(lane(&d, i));
-                }
+            for i in ones(lit) {
+                radiance[i] += beta[i] * Vec3A::from(lane(&d, i));
             }
         }
         // Each lane's numbers for its bounce, then the Phong and GGX lanes' bounces together.
         let (mut u_lobe, mut u) = ([0.0f32; 16], [[0.0f32; 2]; 16]);
         let mut go = 0u16;
-        for i in 0..16 {
-            if have >> i & 1 == 0 {
-                continue;
-            }
+        for i in ones(have) {
             if depth + 1 == scene.path_bounces && !ctx.last_bounce_counts && delta >> i & 1 == 0 {
                 alive &= !(1 << i);
                 continue;
@@ -249,10 +241,7 @@ impl PathTracer {
         } else {
             super::wide::Bounces::NONE
         };
-        for i in 0..16 {
-            if go >> i & 1 == 0 {
-                continue;
-            }
+        for i in ones(go) {
             let s = &shading[i];
             let bsdf = s.bsdf();
             let (wi, pdf) = if points.wide() >> i & 1 == 1 {
@@ -302,10 +291,8 @@ impl PathTracer {
                 prev_p: prev_p[i],
                 prev_delta: prev_delta[i],
             };
-            if alive >> i & 1 == 1 {
-                next.push(k);
-            }
         }
+        next.extend(ones(alive).map(|i| chunk[i]));
     }
 }
 

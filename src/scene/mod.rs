@@ -210,18 +210,16 @@ impl Scene {
             range.min,
             &[range.max; 16],
         );
+        // Every lane's hit made, and kept where the lane hit: no branch per lane.
         std::array::from_fn(|i| {
-            (h.hit >> i & 1 == 1).then(|| Hit {
+            let hit = Hit {
                 t: h.t[i],
-                kind: if h.sphere >> i & 1 == 1 {
-                    Kind::Sphere
-                } else {
-                    Kind::Triangle
-                },
+                kind: [Kind::Triangle, Kind::Sphere][usize::from(h.sphere >> i & 1 == 1)],
                 index: h.index[i],
                 u: h.u[i],
                 v: h.v[i],
-            })
+            };
+            (h.hit >> i & 1 == 1).then_some(hit)
         })
     }
 

@@ -200,14 +200,15 @@ fn dot<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> L {
     a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]))
 }
 
-/// Lane `lane` of a `Triangle4` row, in all sixteen lanes.
+/// Lane `lane` of a `Triangle4` row, in all sixteen lanes. Read through the rows as arrays:
+/// `Vec4`'s own indexing is a `match`, which compiles to a jump through a table for each
+/// triangle a leaf tests.
 #[inline(always)]
 fn splat3<L: Lanes>(p: &Packet<L>, c: &[crate::math::Vec4; 3], lane: usize) -> [L; 3] {
-    [
-        p.splat(c[0][lane]),
-        p.splat(c[1][lane]),
-        p.splat(c[2][lane]),
-    ]
+    c.map(|row| {
+        let row: &[f32; 4] = row.as_ref();
+        p.splat(row[lane])
+    })
 }
 
 /// A column of a matrix, each component in all sixteen lanes.

@@ -162,8 +162,6 @@ struct Entry<L> {
     count: u32,
     /// The rays that enter it.
     rays: u16,
-    /// Where the first of them enters it: the key children are visited in.
-    t: f32,
     /// Where each ray enters it: at a pop, rays whose nearest hit has since come closer than
     /// that are dropped, lane by lane, as a single ray's walk drops the entry.
     tnear: L,
@@ -275,7 +273,6 @@ fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
         child: 0,
         count: 0,
         rays: lanes,
-        t: t_min,
         tnear: t_lo,
     };
     loop {
@@ -283,41 +280,46 @@ fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
             prims.nearest(cur.child, cur.count, cur.rays, p, t_lo, best);
         } else {
             let n = &nodes[cur.child as usize];
-            let mut hits = [cur; 4];
+            // The entered children's entry rows, and a key per child (where its first ray
+            // enters it, the slot, its rays) sorted nearest first: the rows stay put while the
+            // keys move (sorting whole entries moved their rows).
+            let mut near = [t_lo; 4];
+            let mut keys = [(0.0f32, 0usize, 0u16); 4];
             let mut k = 0;
             let t_far = best.t.mul(slack);
             let active = p.mask(cur.rays);
-            for slot in 0..4 {
+            for (slot, near) in near.iter_mut().enumerate() {
                 if !n.is_used(slot) {
                     continue;
                 }
                 let (tnear, tfar) = slab::<L, MIXED>(p, n, slot, t_lo, t_far);
                 let bits = L::bits(L::and(tnear.le(tfar), active));
                 if bits != 0 {
-                    hits[k] = Entry {
-                        child: n.child[slot],
-                        count: n.count[slot],
-                        rays: bits,
-                        t: tnear.lane(bits.trailing_zeros() as usize),
-                        tnear,
-                    };
+                    *near = tnear;
+                    keys[k] = (tnear.lane(bits.trailing_zeros() as usize), slot, bits);
                     k += 1;
                 }
             }
             if k > 0 {
                 for i in 1..k {
                     let mut j = i;
-                    while j > 0 && hits[j - 1].t > hits[j].t {
-                        hits.swap(j - 1, j);
+                    while j > 0 && keys[j - 1].0 > keys[j].0 {
+                        keys.swap(j - 1, j);
                         j -= 1;
                     }
                 }
-                for e in hits[1..k].iter().rev() {
+                let entry = |(_, slot, rays): (f32, usize, u16)| Entry {
+                    child: n.child[slot],
+                    count: n.count[slot],
+                    rays,
+                    tnear: near[slot],
+                };
+                for &key in keys[1..k].iter().rev() {
                     debug_assert!(sp < STACK, "traversal stack overflow");
-                    stack[sp] = MaybeUninit::new(*e);
+                    stack[sp] = MaybeUninit::new(entry(key));
                     sp += 1;
                 }
-                cur = hits[0];
+                cur = entry(keys[0]);
                 continue;
             }
         }
