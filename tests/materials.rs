@@ -159,6 +159,35 @@ fn glass_in_a_furnace_neither_creates_nor_loses_energy() {
     }
 }
 
+/// The glass furnace with rough glass. Nearly smooth (α 0.001), it keeps the energy as smooth
+/// glass does: its single-scattering loss is far below 0.1% a crossing (the unit tests bound it
+/// by 2% at α 0.05, and it vanishes with α), so the mean is within 0.5% plus five standard
+/// errors. Rough (α 0.3), it may lose light between its facets, but never makes any.
+#[test]
+fn rough_glass_in_a_furnace_never_creates_energy() {
+    let walls = common::inward_cube();
+    for alpha in [0.001, 0.3] {
+        for nee in ["off", "mis"] {
+            let text = format!(
+                "size 16 16\ncamera 0 0 0.9 0 0 0 0 1 0 70\nintegrator pathtracer\nmaxdepth 64\n\
+                 nexteventestimation {nee}\nimportancesampling brdf\nambient 0 0 0\ndiffuse 0 0 0\n\
+                 emission 0.5 0.5 0.5\n{walls}emission 0 0 0\nbrdf dielectric\nroughness {alpha}\n\
+                 ior 1.5\nsphere 0 0 0 0.5\n"
+            );
+            let (m, se2) = render_mean(&text, 16, 1);
+            let se = se2.sqrt();
+            eprintln!("rough glass furnace, α {alpha}, nee {nee}: {m:.6} ± {se:.6}");
+            assert!(m < 0.5 + 5.0 * se, "α {alpha}, nee {nee}: {m} ± {se}");
+            if alpha < 0.01 {
+                assert!(
+                    m > 0.5 * (1.0 - 0.005) - 5.0 * se,
+                    "α {alpha}, nee {nee}: {m} ± {se}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn a_quad_is_its_two_triangles_and_a_plane_is_a_floor() {
     let head = "size 24 16\ncamera 0 2 6 0 0 0 0 1 0 50\npoint 2 4 3 1 1 1\ndiffuse 0.7 0.3 0.2\n";

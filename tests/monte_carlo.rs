@@ -170,6 +170,33 @@ fn next_event_estimation_and_sampling_strategies_converge_to_the_same_image() {
     }
 }
 
+/// A rough glass ball in the air of the Cornell box: light reaches it and leaves it on both
+/// sides of its surface, through light samples (with |cos| on the far side), bounces and their
+/// MIS weights; without next-event estimation, through bounces alone. All converge to the
+/// same image.
+#[test]
+fn a_rough_dielectric_converges_alike_with_and_without_light_samples() {
+    if common::testscenes().is_none() {
+        return;
+    }
+    let ball = "brdf dielectric\nroughness 0.3\nior 1.5\nsphere -0.45 1.2 0.3 0.25";
+    let scene = |settings: &str| format!("{}\n{ball}\n", cornell(settings));
+    let base = "integrator pathtracer\nmaxdepth 4\nnexteventestimation off";
+    let reference = estimate(&scene(base), 64, 8);
+    for variant in [
+        "integrator pathtracer\nmaxdepth 4\nnexteventestimation on",
+        "integrator pathtracer\nmaxdepth 4\nnexteventestimation mis\nimportancesampling brdf",
+    ] {
+        let other = estimate(&scene(variant), 64, 8);
+        agree(
+            &format!("rough glass, {}", variant.replace('\n', ", ")),
+            &reference,
+            &other,
+            8,
+        );
+    }
+}
+
 #[test]
 fn the_path_tracer_at_one_bounce_is_direct_lighting() {
     if common::testscenes().is_none() {
@@ -377,6 +404,7 @@ fn packet_paths_are_the_single_ray_paths() {
                 diffuse 0.5 0.4 0.3\nspecular 0.3 0.3 0.3\nshininess 40\ntri 0 1 2\ntri 1 3 2\n\
                 brdf ggx\nroughness 0.2\nsphere 0 -0.3 0 0.6\nemission 0.2 0 0\nsphere 1.2 0 0.5 0.3\n\
                 emission 0 0 0\nbrdf dielectric\nior 1.5\nsphere -1.2 0 0 0.4\n\
+                roughness 0.3\nsphere 0.3 0.7 -0.9 0.3\n\
                 point 0 3 -2 0.5 0.5 0.5\ndirectional 1 1 -1 0.2 0.2 0.2\n\
                 quadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
     let modes = [

@@ -57,9 +57,9 @@ impl Shading {
         let n = if outside { sp.n } else { -sp.n };
         let m = &scene.materials[sp.material as usize];
         let bsdf = if m.texture.is_some() {
-            Bsdf::new(&scene.material_at(hit, &sp), n)
+            Bsdf::new(&scene.material_at(hit, &sp), n, outside)
         } else {
-            Bsdf::new(m, n)
+            Bsdf::new(m, n, outside)
         };
         let emitted = match m.light {
             Some(i) => {
@@ -142,7 +142,8 @@ fn quad_term(
     mis: Option<Importance>,
 ) -> QuadTerm {
     let ls = q.sample(s.p, u);
-    let cos = s.n.dot(ls.dir);
+    // |cos|: a rough dielectric is lit from its far side too (every other BSDF is zero there).
+    let cos = s.n.dot(ls.dir).abs();
     if cos <= 0.0 || ls.radiance == Vec3::ZERO || !ls.pdf.is_finite() {
         return QuadTerm::NONE;
     }
@@ -270,7 +271,7 @@ pub(super) fn direct_light16(
         for i in ones(lanes) {
             let s = &s[i];
             let ls = light.sample(s.p);
-            let cos = s.n.dot(ls.dir);
+            let cos = s.n.dot(ls.dir).abs();
             if cos <= 0.0 || ls.intensity == Vec3::ZERO {
                 continue;
             }

@@ -260,7 +260,7 @@ impl PathTracer {
                     alive &= !(1 << i);
                     continue;
                 };
-                beta[i] *= Vec3A::from(bsdf.eval(s.wo, wi) * (s.n.dot(wi) / pdf));
+                beta[i] *= Vec3A::from(bsdf.eval(s.wo, wi) * (s.n.dot(wi).abs() / pdf));
                 (wi, pdf)
             };
             prev_delta[i] = delta >> i & 1 == 1;

@@ -785,7 +785,7 @@ mod tests {
                 light: None,
                 emitted: Vec3::ZERO,
                 absorbed: Vec3::ONE,
-                bsdf: Bsdf::new(m, n),
+                bsdf: Bsdf::new(m, n, true),
             }
         })
     }

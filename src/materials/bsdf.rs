@@ -8,9 +8,20 @@
 //!   Smith's G = G1(ω_i) G1(ω_o) with G1 = 2 / (1 + √(1 + α² tan²θ)), Schlick's
 //!   F = k_s + (1 − k_s)(1 − ω_i·h)⁵.
 //!
+//! - Rough dielectric (`brdf dielectric` with `roughness` α > 0): GGX microfacets between the
+//!   indices η_o (the side of ω_o) and η_i (the other side), after Walter et al. 2007. It
+//!   reflects f_r = F D G / (4 |n·ω_i| |n·ω_o|) around h = normalize(ω_o + ω_i) and transmits
+//!   f_t = (1 − F) D G |ω_i·h| |ω_o·h| η_o² / (|n·ω_i| |n·ω_o| (η_o ω_o·h + η_i ω_i·h)²) around
+//!   h ∝ η_o ω_o + η_i ω_i (radiance is compressed by (η_o/η_i)² into a denser medium, as the
+//!   smooth dielectric's refraction is), F the exact Fresnel term at ω_o·h. A facet scatters
+//!   only light that meets its front, toward the side of it `ω_i` is on.
+//!
 //! Sampling by `importancesampling`: uniform over the hemisphere, cosine-weighted, or by the
 //! BRDF: the specular lobe with probability t (avg k_s over avg k_s + avg k_d; for GGX at least
-//! 1/4), else the cosine lobe, the density always the mixture of both.
+//! 1/4), else the cosine lobe, the density always the mixture of both. A rough dielectric
+//! always samples its own lobes (no other strategy reaches the far side): a facet normal h
+//! among those ω_o sees (Heitz 2018), then reflection with probability F(ω_o·h), else
+//! refraction.
 
 use super::{BrdfKind, Material};
 use crate::math::fast::pow;
@@ -35,6 +46,8 @@ pub struct Bsdf {
     brdf: BrdfKind,
     light: bool,
     n: Vec3,
+    /// Whether the side of `n` is the surface's outward side (air, index 1).
+    outside: bool,
 }
 
 fn avg(v: Vec3) -> f32 {
@@ -52,6 +65,7 @@ impl Bsdf {
         brdf: BrdfKind::Phong,
         light: false,
         n: Vec3::Z,
+        outside: true,
     };
 
     /// The Lambertian colour k_d.
@@ -72,9 +86,10 @@ impl Bsdf {
         self.shininess
     }
 
-    /// The BRDF of `m` around unit normal `n`.
+    /// The BSDF of `m` around unit normal `n`; `outside`: `n` is on the surface's outward side
+    /// (which only a dielectric reads, for its indices).
     #[inline]
-    pub fn new(m: &Material, n: Vec3) -> Self {
+    pub fn new(m: &Material, n: Vec3, outside: bool) -> Self {
         Bsdf {
             diffuse: m.diffuse,
             specular: m.specular,
@@ -84,6 +99,7 @@ impl Bsdf {
             brdf: m.brdf,
             light: m.light.is_some(),
             n,
+            outside,
         }
     }
 
@@ -121,7 +137,110 @@ impl Bsdf {
     /// Whether the BSDF is a delta distribution (a smooth dielectric): it scatters into single
     /// directions that only `sample_delta` gives, and is zero for every other direction.
     pub fn is_delta(&self) -> bool {
-        self.brdf == BrdfKind::Dielectric
+        self.brdf == BrdfKind::Dielectric && self.roughness <= 0.0
+    }
+
+    /// Whether this is a rough dielectric, which scatters to both sides of the surface.
+    #[inline]
+    fn is_rough_dielectric(&self) -> bool {
+        self.brdf == BrdfKind::Dielectric && self.roughness > 0.0 && !self.light
+    }
+
+    /// The indices of refraction on the side of `n` (where `wo` is) and on the other side.
+    #[inline]
+    fn etas(&self) -> (f32, f32) {
+        if self.outside {
+            (1.0, self.ior)
+        } else {
+            (self.ior, 1.0)
+        }
+    }
+
+    /// The facet normal (on the side of `n`) that scatters light from `wi` toward `wo`, and
+    /// whether that is a reflection; `None` where no facet does.
+    fn facet(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, bool)> {
+        let n = self.n;
+        let (co, ci) = (n.dot(wo), n.dot(wi));
+        if co <= 0.0 || ci == 0.0 || !ci.is_finite() {
+            return None;
+        }
+        let reflection = ci > 0.0;
+        let (eta_o, eta_i) = self.etas();
+        let h = if reflection {
+            wo + wi
+        } else {
+            wo * eta_o + wi * eta_i
+        }
+        .normalize_or_zero();
+        let h = if h.dot(n) < 0.0 { -h } else { h };
+        (h != Vec3::ZERO && wo.dot(h) > 0.0 && wi.dot(h) * ci > 0.0).then_some((h, reflection))
+    }
+
+    /// A rough dielectric's value (module docs).
+    fn rough_eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        let Some((h, reflection)) = self.facet(wo, wi) else {
+            return Vec3::ZERO;
+        };
+        let n = self.n;
+        let (co, ci) = (n.dot(wo), n.dot(wi).abs());
+        let alpha = self.alpha();
+        let dg = warp::ggx_d(n.dot(h), alpha) * smith_g1(co, alpha) * smith_g1(ci, alpha);
+        let (eta_o, eta_i) = self.etas();
+        let (oh, ih) = (wo.dot(h), wi.dot(h));
+        let f = super::optics::fresnel(oh, eta_o, eta_i);
+        Vec3::splat(if reflection {
+            f * dg / (4.0 * co * ci)
+        } else {
+            let denom = eta_o * oh + eta_i * ih;
+            (1.0 - f) * dg * oh * ih.abs() * eta_o * eta_o / (co * ci * denom * denom)
+        })
+    }
+
+    /// The density with which `rough_sample` gives `wi`.
+    fn rough_pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let Some((h, reflection)) = self.facet(wo, wi) else {
+            return 0.0;
+        };
+        let (alpha, co) = (self.alpha(), self.n.dot(wo));
+        let (eta_o, eta_i) = self.etas();
+        let (oh, ih) = (wo.dot(h), wi.dot(h));
+        // The visible facets' density (`warp::ggx_visible_normal`).
+        let facet = smith_g1(co, alpha) * oh * warp::ggx_d(self.n.dot(h), alpha) / co;
+        let f = super::optics::fresnel(oh, eta_o, eta_i);
+        if reflection {
+            facet * f / (4.0 * oh)
+        } else {
+            let denom = eta_o * oh + eta_i * ih;
+            facet * (1.0 - f) * eta_i * eta_i * ih.abs() / (denom * denom)
+        }
+    }
+
+    /// A rough dielectric's sample: a facet normal among those `wo` sees, then the mirror
+    /// direction about it with probability F, else the refracted one.
+    fn rough_sample(&self, wo: Vec3, u_lobe: f32, u: [f32; 2]) -> Option<(Vec3, f32)> {
+        if self.n.dot(wo) <= 0.0 {
+            return None;
+        }
+        let h = warp::ggx_visible_normal(self.n, wo, self.alpha(), u);
+        let oh = wo.dot(h);
+        if oh <= 0.0 {
+            return None;
+        }
+        let (eta_o, eta_i) = self.etas();
+        let reflection = u_lobe < super::optics::fresnel(oh, eta_o, eta_i);
+        let wi = if reflection {
+            reflect(-wo, h)
+        } else {
+            super::optics::refract(-wo, h, eta_o / eta_i)?
+        };
+        // A facet can send light to the wrong side of the surface (a reflection below it, a
+        // refraction above): no sample then, as the density of such a direction counts only
+        // the facet that sends it there properly.
+        if (self.n.dot(wi) > 0.0) != reflection {
+            return None;
+        }
+        let pdf = self.rough_pdf(wo, wi);
+        (pdf > 0.0 && pdf.is_finite()).then_some((wi, pdf))
     }
 
     /// A smooth dielectric's scattering of light arriving toward `wo`: the mirror direction
@@ -148,6 +267,9 @@ impl Bsdf {
 
     /// The BRDF value for light arriving from `wi` and leaving toward `wo`.
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+        if self.is_rough_dielectric() {
+            return self.rough_eval(wo, wi);
+        }
         let n = self.n;
         let (co, ci) = (n.dot(wo), n.dot(wi));
         if co <= 0.0 || ci <= 0.0 || self.light || self.is_delta() {
@@ -197,6 +319,9 @@ impl Bsdf {
         u_lobe: f32,
         u: [f32; 2],
     ) -> Option<(Vec3, f32)> {
+        if self.is_rough_dielectric() {
+            return self.rough_sample(wo, u_lobe, u);
+        }
         let n = self.n;
         let wi = match mode {
             Importance::Hemisphere => warp::uniform_hemisphere(n, u),
@@ -223,6 +348,9 @@ impl Bsdf {
 
     /// The density (per unit solid angle) with which `sample` gives `wi`.
     pub fn pdf(&self, wo: Vec3, wi: Vec3, mode: Importance) -> f32 {
+        if self.is_rough_dielectric() {
+            return self.rough_pdf(wo, wi);
+        }
         let n = self.n;
         let ci = n.dot(wi);
         if ci <= 0.0 {
@@ -346,7 +474,7 @@ mod tests {
         let wo = Vec3::new(0.4, 0.1, 0.9).normalize();
         let mut g = Rng::new(4);
         for (name, m) in materials() {
-            let b = Bsdf::new(&m, Vec3::Z);
+            let b = Bsdf::new(&m, Vec3::Z, true);
             for mode in [Importance::Hemisphere, Importance::Cosine, Importance::Brdf] {
                 let i = quadrature(|wi| f64::from(b.pdf(wo, wi, mode)));
                 let k = 100_000;
@@ -376,7 +504,7 @@ mod tests {
         let wo = Vec3::new(0.4, 0.1, 0.9).normalize();
         let mut g = Rng::new(9);
         for (name, m) in materials() {
-            let b = Bsdf::new(&m, Vec3::Z);
+            let b = Bsdf::new(&m, Vec3::Z, true);
             let exact = quadrature(|wi| f64::from(b.eval(wo, wi).x * wi.z));
             for mode in [Importance::Hemisphere, Importance::Cosine, Importance::Brdf] {
                 let k = 200_000;
@@ -399,13 +527,240 @@ mod tests {
         }
     }
 
+    fn rough_glass(alpha: f32) -> Material {
+        Material {
+            diffuse: Vec3::ZERO,
+            specular: Vec3::ZERO,
+            brdf: BrdfKind::Dielectric,
+            roughness: alpha,
+            ior: 1.5,
+            ..Material::default()
+        }
+    }
+
+    /// ∫ g dω over the whole sphere by the midpoint rule in (cos θ, φ).
+    fn sphere_quadrature(g: impl Fn(Vec3) -> f64) -> f64 {
+        let (nc, np) = (4000, 720);
+        let mut sum = 0.0;
+        for i in 0..nc {
+            let c = -1.0 + 2.0 * (i as f64 + 0.5) / nc as f64;
+            let s = (1.0 - c * c).sqrt();
+            for j in 0..np {
+                let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
+                sum += g(Vec3::new(
+                    (s * phi.cos()) as f32,
+                    (s * phi.sin()) as f32,
+                    c as f32,
+                ));
+            }
+        }
+        sum * (2.0 / nc as f64) * (2.0 * std::f64::consts::PI / np as f64)
+    }
+
+    /// The rough dielectrics the tests take: (name, BSDF, view), from outside and from inside
+    /// the glass (where total internal reflection sets in beyond 41.8°).
+    fn rough_cases() -> Vec<(String, Bsdf, Vec3)> {
+        let mut out = Vec::new();
+        for alpha in [0.2, 0.5] {
+            for outside in [true, false] {
+                for wo in [Vec3::new(0.4, 0.1, 0.9), Vec3::new(0.8, 0.0, 0.35)] {
+                    let b = Bsdf::new(&rough_glass(alpha), Vec3::Z, outside);
+                    let name = format!("α {alpha}, outside {outside}, wo {wo}");
+                    out.push((name, b, wo.normalize()));
+                }
+            }
+        }
+        out
+    }
+
+    /// The rough dielectric's density over the whole sphere integrates to the probability that
+    /// `sample` gives a direction (facets facing away from `wo` give none); that probability
+    /// is measured by sampling, the tolerance five standard errors plus the quadrature's.
+    #[test]
+    fn rough_dielectric_pdf_integrates_to_its_sampling_probability() {
+        let mut g = Rng::new(21);
+        for (name, b, wo) in rough_cases() {
+            let i = sphere_quadrature(|wi| f64::from(b.pdf(wo, wi, Importance::Brdf)));
+            let k = 100_000;
+            let hits = (0..k)
+                .filter(|_| {
+                    b.sample(
+                        wo,
+                        Importance::Hemisphere,
+                        g.uniform(),
+                        [g.uniform(), g.uniform()],
+                    )
+                    .is_some()
+                })
+                .count();
+            let p = hits as f64 / k as f64;
+            let se = (p * (1.0 - p) / k as f64).sqrt();
+            assert!(
+                (i - p).abs() < 5.0 * se + 3e-3,
+                "{name}: ∫pdf = {i:.4}, P(sample) = {p:.4}"
+            );
+            // Only reflections that would go below the surface (or refractions above it) give
+            // no sample: the light that would scatter again between facets, a few percent
+            // from outside, up to a fifth from inside at α 0.5.
+            assert!(p > 0.75, "{name}: {p}");
+        }
+    }
+
+    /// The estimator's mean of f |cos| / pdf from the rough dielectric's own samples against
+    /// the quadrature of ∫ f |cos| dω over the whole sphere; five standard errors.
+    #[test]
+    fn rough_dielectric_sampled_value_matches_quadrature() {
+        let mut g = Rng::new(22);
+        for (name, b, wo) in rough_cases() {
+            let exact = sphere_quadrature(|wi| f64::from(b.eval(wo, wi).x * wi.z.abs()));
+            let k = 200_000;
+            let v: Vec<f64> = (0..k)
+                .map(|_| {
+                    match b.sample(
+                        wo,
+                        Importance::Cosine,
+                        g.uniform(),
+                        [g.uniform(), g.uniform()],
+                    ) {
+                        Some((wi, pdf)) => f64::from(b.eval(wo, wi).x * wi.z.abs() / pdf),
+                        None => 0.0,
+                    }
+                })
+                .collect();
+            let mean = v.iter().sum::<f64>() / k as f64;
+            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / k as f64).sqrt();
+            let se = sd / (k as f64).sqrt();
+            assert!(
+                (mean - exact).abs() < 5.0 * se + 2e-3 * exact,
+                "{name}: sampled {mean:.5} ± {se:.5}, quadrature {exact:.5}"
+            );
+        }
+    }
+
+    /// Energy: the light reflected plus the light transmitted (its radiance taken back out of
+    /// the (η_o/η_i)² compression) is never more than what arrives. A single-scattering
+    /// microfacet model loses the light that would scatter between facets, a loss that
+    /// vanishes as α → 0 (at most 2% at α = 0.05) and grows with α and grazing views (inside
+    /// the glass, beyond the critical angle, it is largest). Either lobe lost, or the
+    /// transmission off by the factor η², fails one of the bounds.
+    #[test]
+    fn rough_dielectric_keeps_energy() {
+        for alpha in [0.05, 0.2, 0.5] {
+            for outside in [true, false] {
+                for wo in [Vec3::new(0.4, 0.1, 0.9), Vec3::new(0.8, 0.0, 0.35)] {
+                    let (b, wo) = (
+                        Bsdf::new(&rough_glass(alpha), Vec3::Z, outside),
+                        wo.normalize(),
+                    );
+                    let (eta_o, eta_i) = b.etas();
+                    let squeeze = f64::from(eta_i / eta_o).powi(2);
+                    let e = sphere_quadrature(|wi| {
+                        let v = f64::from(b.eval(wo, wi).x * wi.z.abs());
+                        if wi.z > 0.0 {
+                            v
+                        } else {
+                            v * squeeze
+                        }
+                    });
+                    let floor = if alpha < 0.1 { 0.98 } else { 0.5 };
+                    assert!(
+                        e < 1.003 && e > floor,
+                        "α {alpha}, outside {outside}, wo {wo}: {e:.4}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Toward the smooth limit (α = 0.001) the samples go to the mirror direction with the
+    /// Fresnel probability and to the refracted direction otherwise, with the smooth
+    /// dielectric's weights (1 and (η_o/η_i)²).
+    #[test]
+    fn rough_dielectric_tends_to_the_smooth_one() {
+        let mut g = Rng::new(23);
+        for outside in [true, false] {
+            let b = Bsdf::new(&rough_glass(0.001), Vec3::Z, outside);
+            let (eta_o, eta_i) = b.etas();
+            let wo = Vec3::new(0.3, 0.0, 0.95).normalize();
+            let f = super::super::optics::fresnel(wo.z, eta_o, eta_i);
+            let mirror = reflect(-wo, Vec3::Z);
+            let refracted = super::super::optics::refract(-wo, Vec3::Z, eta_o / eta_i).unwrap();
+            let k = 20_000;
+            let (mut reflected, mut astray) = (0, 0);
+            for _ in 0..k {
+                let u = [g.uniform(), g.uniform()];
+                let Some((wi, pdf)) = b.sample(wo, Importance::Brdf, g.uniform(), u) else {
+                    astray += 1;
+                    continue;
+                };
+                let w = b.eval(wo, wi).x * wi.z.abs() / pdf;
+                let (want, weight) = if wi.z > 0.0 {
+                    reflected += 1;
+                    (mirror, 1.0)
+                } else {
+                    (refracted, (eta_o / eta_i).powi(2))
+                };
+                if (wi - want).length() > 0.02 || (w / weight - 1.0).abs() > 0.02 {
+                    astray += 1;
+                }
+            }
+            // GGX has a long tail: a facet tilted by more than t comes with probability
+            // α² / (α² + t²), 1% for the 0.01 that turns a mirror direction by 0.02; the
+            // refraction turns by less than the tilt. So at most 2% go astray.
+            assert!(astray < k / 50, "outside {outside}: {astray} of {k} astray");
+            // The mirror's share: binomial, five standard errors.
+            let p = f64::from(reflected) / f64::from(k);
+            let se = (f64::from(f) * (1.0 - f64::from(f)) / f64::from(k)).sqrt();
+            assert!(
+                (p - f64::from(f)).abs() < 5.0 * se,
+                "outside {outside}: {p} vs {f}"
+            );
+        }
+    }
+
+    /// Reciprocity with refraction (Veach): f(ω_o → ω_i) / η_o² = f(ω_i → ω_o) / η_i², the
+    /// reversed BSDF seen from `wi`'s side; for reflection plain symmetry.
+    #[test]
+    fn rough_dielectric_is_reciprocal() {
+        let mut g = Rng::new(24);
+        let mut checked = 0;
+        for _ in 0..4000 {
+            let outside = g.uniform() < 0.5;
+            let b = Bsdf::new(&rough_glass(0.3), Vec3::Z, outside);
+            let wo = warp::uniform_hemisphere(Vec3::Z, [g.uniform(), g.uniform()]);
+            let wi = warp::uniform_hemisphere(Vec3::Z, [g.uniform(), g.uniform()]);
+            let wi = if g.uniform() < 0.5 { -wi } else { wi };
+            let there = b.eval(wo, wi).x;
+            let (back, scale) = if wi.z > 0.0 {
+                (b, 1.0)
+            } else {
+                let (eta_o, eta_i) = b.etas();
+                (
+                    Bsdf::new(&rough_glass(0.3), -Vec3::Z, !outside),
+                    (eta_i / eta_o).powi(2),
+                )
+            };
+            let back = back.eval(wi, wo).x;
+            if there > 1e-3 {
+                checked += 1;
+                assert!(
+                    (back / (there * scale) - 1.0).abs() < 1e-3,
+                    "{wo} -> {wi}, outside {outside}: {there} · {scale} vs {back}"
+                );
+            } else {
+                assert!(back < 1e-3 * scale.max(1.0) + 1e-6, "{back} vs {there}");
+            }
+        }
+        assert!(checked > 1000, "{checked}");
+    }
+
     #[test]
     fn lambertian_reflectance_is_the_albedo() {
         let m = Material {
             diffuse: Vec3::splat(0.6),
             ..Material::default()
         };
-        let b = Bsdf::new(&m, Vec3::Z);
+        let b = Bsdf::new(&m, Vec3::Z, true);
         let r = quadrature(|wi| f64::from(b.eval(Vec3::Z, wi).x * wi.z));
         assert!((r - 0.6).abs() < 1e-3, "{r}");
     }

@@ -33,6 +33,12 @@ impl Frame {
     pub fn to_world(&self, v: Vec3) -> Vec3 {
         self.s * v.x + self.t * v.y + self.n * v.z
     }
+
+    /// A world direction in the frame's coordinates `(x, y, z)`.
+    #[inline]
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(self.s.dot(v), self.t.dot(v), self.n.dot(v))
+    }
 }
 
 #[cfg(test)]

@@ -100,6 +100,33 @@ pub fn ggx_half_vector(n: Vec3, alpha: f32, u: [f32; 2]) -> Vec3 {
     Frame::new(n).to_world(Vec3::new(sin * cp, sin * sp, cos))
 }
 
+/// A GGX facet normal around `n` (roughness `alpha`) drawn from the facets that `wo` (above
+/// the surface) sees, each as much as it is seen: density G1(ω_o) max(0, ω_o·h) D(h) / (n·ω_o),
+/// G1 Smith's masking term (Heitz 2018, "Sampling the GGX distribution of visible normals").
+/// Unlike D(h) (n·h) it never gives a facet that faces away from `wo`.
+pub fn ggx_visible_normal(n: Vec3, wo: Vec3, alpha: f32, u: [f32; 2]) -> Vec3 {
+    let frame = Frame::new(n);
+    let o = frame.to_local(wo);
+    // The view where the facets are stretched to α = 1, and a frame around it.
+    let v = Vec3::new(alpha * o.x, alpha * o.y, o.z).normalize();
+    let len2 = v.x * v.x + v.y * v.y;
+    let t1 = if len2 > 0.0 {
+        Vec3::new(-v.y, v.x, 0.0) / len2.sqrt()
+    } else {
+        Vec3::X
+    };
+    let t2 = v.cross(t1);
+    // A point on the disk the view projects the hemisphere to, half of it squashed by the
+    // tilt, lifted onto the hemisphere.
+    let r = u[0].sqrt();
+    let (c, s) = cos_sin_turns(u[1]);
+    let p1 = r * c;
+    let blend = 0.5 * (1.0 + v.z);
+    let p2 = (1.0 - blend) * (1.0 - p1 * p1).max(0.0).sqrt() + blend * r * s;
+    let h = t1 * p1 + t2 * p2 + v * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
+    frame.to_world(Vec3::new(alpha * h.x, alpha * h.y, h.z.max(0.0)).normalize())
+}
+
 /// The GGX normal distribution D(h) at cos θ_h = `cos` (zero below the surface).
 #[inline]
 pub fn ggx_d(cos: f32, alpha: f32) -> f32 {
