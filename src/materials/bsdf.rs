@@ -34,6 +34,10 @@ use std::f32::consts::PI;
 /// is a delta, which these densities cannot represent.
 const MIN_ALPHA: f32 = 1e-3;
 
+/// GGX roughness above this is taken as this (beyond it every view sees the same: facets at
+/// all angles), so that α² and its products stay finite.
+const MAX_ALPHA: f32 = 1e4;
+
 /// A material's BRDF at a shading point: the few parameters it reads, copied out of the
 /// material (so that a shading point is small to keep and pass around), and the normal.
 #[derive(Clone, Copy, Debug)]
@@ -109,10 +113,10 @@ impl Bsdf {
         self.n
     }
 
-    /// The GGX α it uses (the roughness, at least `MIN_ALPHA`).
+    /// The GGX α it uses (the roughness, at least `MIN_ALPHA`, at most `MAX_ALPHA`).
     #[inline]
     pub fn alpha(&self) -> f32 {
-        self.roughness.max(MIN_ALPHA)
+        self.roughness.clamp(MIN_ALPHA, MAX_ALPHA)
     }
 
     /// The probability of sampling the specular lobe under `Importance::Brdf`.
@@ -191,8 +195,9 @@ impl Bsdf {
         Vec3::splat(if reflection {
             f * dg / (4.0 * co * ci)
         } else {
-            let denom = eta_o * oh + eta_i * ih;
-            (1.0 - f) * dg * oh * ih.abs() * eta_o * eta_o / (co * ci * denom * denom)
+            // (η_o / denom)² rather than η_o² / denom²: no overflow for any index.
+            let r = eta_o / (eta_o * oh + eta_i * ih);
+            (1.0 - f) * dg * oh * ih.abs() * (r * r) / (co * ci)
         })
     }
 
@@ -210,8 +215,8 @@ impl Bsdf {
         if reflection {
             facet * f / (4.0 * oh)
         } else {
-            let denom = eta_o * oh + eta_i * ih;
-            facet * (1.0 - f) * eta_i * eta_i * ih.abs() / (denom * denom)
+            let r = eta_i / (eta_o * oh + eta_i * ih);
+            facet * (1.0 - f) * ih.abs() * (r * r)
         }
     }
 
@@ -752,6 +757,46 @@ mod tests {
             }
         }
         assert!(checked > 1000, "{checked}");
+    }
+
+    /// Any index the reader lets through (any positive one) and any roughness give finite,
+    /// non-negative values and densities, and samples that are either finite or none, for
+    /// rough glass and for the GGX BRDF.
+    #[test]
+    fn rough_dielectric_is_finite_for_any_index_and_roughness() {
+        let mut g = Rng::new(25);
+        for (ior, brdf) in [1e-30, 0.5, 1.0, 1.0001, 1.5, 1e30]
+            .into_iter()
+            .map(|i| (i, BrdfKind::Dielectric))
+            .chain([(1.5, BrdfKind::Ggx)])
+        {
+            for alpha in [1e-30, 1e-3, 1.0, 100.0, 1e30, f32::INFINITY] {
+                for outside in [true, false] {
+                    let m = Material {
+                        ior,
+                        brdf,
+                        diffuse: Vec3::splat(0.3),
+                        specular: Vec3::splat(0.5),
+                        ..rough_glass(alpha)
+                    };
+                    let b = Bsdf::new(&m, Vec3::Z, outside);
+                    for _ in 0..200 {
+                        let wo = warp::uniform_hemisphere(Vec3::Z, [g.uniform(), g.uniform()]);
+                        let wi = warp::uniform_hemisphere(Vec3::Z, [g.uniform(), g.uniform()]);
+                        let wi = if g.uniform() < 0.5 { -wi } else { wi };
+                        let (f, pdf) = (b.eval(wo, wi), b.pdf(wo, wi, Importance::Brdf));
+                        let at = format!("ior {ior}, α {alpha}, outside {outside}, {wo} -> {wi}");
+                        assert!(f.is_finite() && f.min_element() >= 0.0, "{at}: f {f}");
+                        assert!(pdf.is_finite() && pdf >= 0.0, "{at}: pdf {pdf}");
+                        let u = [g.uniform(), g.uniform()];
+                        if let Some((wi, pdf)) = b.sample(wo, Importance::Brdf, g.uniform(), u) {
+                            assert!(wi.is_finite() && pdf.is_finite() && pdf > 0.0, "{at}");
+                            assert!(b.eval(wo, wi).is_finite(), "{at}");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
