@@ -205,10 +205,9 @@ fn dot<L: Lanes>(a: &[L; 3], b: &[L; 3]) -> L {
 /// triangle a leaf tests.
 #[inline(always)]
 fn splat3<L: Lanes>(p: &Packet<L>, c: &[crate::math::Vec4; 3], lane: usize) -> [L; 3] {
-    c.map(|row| {
-        let row: &[f32; 4] = row.as_ref();
-        p.splat(row[lane])
-    })
+    // Written out: through `c.map` with a closure the AVX2 kernel ran 3% more instructions.
+    let [x, y, z]: [&[f32; 4]; 3] = [c[0].as_ref(), c[1].as_ref(), c[2].as_ref()];
+    [p.splat(x[lane]), p.splat(y[lane]), p.splat(z[lane])]
 }
 
 /// A column of a matrix, each component in all sixteen lanes.
