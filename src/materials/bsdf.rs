@@ -451,13 +451,13 @@ mod tests {
         ]
     }
 
-    /// ∫ g dω over the upper hemisphere around +z by a fine (θ, φ) midpoint rule, θ spaced by
-    /// cos so that sharp lobes near the normal get resolved.
-    fn quadrature(g: impl Fn(Vec3) -> f64) -> f64 {
-        let (nc, np) = (2000, 600);
+    /// ∫ g dω over the directions around +z with cos θ from `lo` to 1, by a midpoint rule in
+    /// (cos θ, φ) with `nc` x `np` cells: θ spaced by cos, so that sharp lobes near the normal
+    /// get resolved.
+    fn quadrature_from(lo: f64, (nc, np): (usize, usize), g: impl Fn(Vec3) -> f64) -> f64 {
         let mut sum = 0.0;
         for i in 0..nc {
-            let c = (i as f64 + 0.5) / nc as f64;
+            let c = lo + (1.0 - lo) * (i as f64 + 0.5) / nc as f64;
             let s = (1.0 - c * c).sqrt();
             for j in 0..np {
                 let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
@@ -468,7 +468,42 @@ mod tests {
                 ));
             }
         }
-        sum * (1.0 / nc as f64) * (2.0 * std::f64::consts::PI / np as f64)
+        sum * ((1.0 - lo) / nc as f64) * (2.0 * std::f64::consts::PI / np as f64)
+    }
+
+    /// ∫ g dω over the upper hemisphere.
+    fn quadrature(g: impl Fn(Vec3) -> f64) -> f64 {
+        quadrature_from(0.0, (2000, 600), g)
+    }
+
+    /// The share of 100,000 tries of `mode` that give a sample, and its standard error.
+    fn sampling_probability(b: &Bsdf, wo: Vec3, mode: Importance, g: &mut Rng) -> (f64, f64) {
+        let k = 100_000;
+        let hits = (0..k)
+            .filter(|_| {
+                b.sample(wo, mode, g.uniform(), [g.uniform(), g.uniform()])
+                    .is_some()
+            })
+            .count();
+        let p = hits as f64 / k as f64;
+        (p, (p * (1.0 - p) / k as f64).sqrt())
+    }
+
+    /// The estimator's mean of f |cos| / pdf over 200,000 samples of `mode` (no sample counts
+    /// as zero), and its standard error.
+    fn sampled_value(b: &Bsdf, wo: Vec3, mode: Importance, g: &mut Rng) -> (f64, f64) {
+        let k = 200_000;
+        let v: Vec<f64> = (0..k)
+            .map(
+                |_| match b.sample(wo, mode, g.uniform(), [g.uniform(), g.uniform()]) {
+                    Some((wi, pdf)) => f64::from(b.eval(wo, wi).x * wi.z.abs() / pdf),
+                    None => 0.0,
+                },
+            )
+            .collect();
+        let mean = v.iter().sum::<f64>() / k as f64;
+        let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / k as f64).sqrt();
+        (mean, sd / (k as f64).sqrt())
     }
 
     /// The density integrates to the probability that `sample` gives a direction at all: one,
@@ -482,15 +517,7 @@ mod tests {
             let b = Bsdf::new(&m, Vec3::Z, true);
             for mode in [Importance::Hemisphere, Importance::Cosine, Importance::Brdf] {
                 let i = quadrature(|wi| f64::from(b.pdf(wo, wi, mode)));
-                let k = 100_000;
-                let hits = (0..k)
-                    .filter(|_| {
-                        b.sample(wo, mode, g.uniform(), [g.uniform(), g.uniform()])
-                            .is_some()
-                    })
-                    .count();
-                let p = hits as f64 / k as f64;
-                let se = (p * (1.0 - p) / k as f64).sqrt();
+                let (p, se) = sampling_probability(&b, wo, mode, &mut g);
                 assert!(
                     (i - p).abs() < 5.0 * se + 3e-3,
                     "{name} {mode:?}: ∫pdf = {i:.4}, P(sample) = {p:.4}"
@@ -512,18 +539,7 @@ mod tests {
             let b = Bsdf::new(&m, Vec3::Z, true);
             let exact = quadrature(|wi| f64::from(b.eval(wo, wi).x * wi.z));
             for mode in [Importance::Hemisphere, Importance::Cosine, Importance::Brdf] {
-                let k = 200_000;
-                let v: Vec<f64> = (0..k)
-                    .map(
-                        |_| match b.sample(wo, mode, g.uniform(), [g.uniform(), g.uniform()]) {
-                            Some((wi, pdf)) => f64::from(b.eval(wo, wi).x * wi.z / pdf),
-                            None => 0.0,
-                        },
-                    )
-                    .collect();
-                let mean = v.iter().sum::<f64>() / k as f64;
-                let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / k as f64).sqrt();
-                let se = sd / (k as f64).sqrt();
+                let (mean, se) = sampled_value(&b, wo, mode, &mut g);
                 assert!(
                     (mean - exact).abs() < 5.0 * se + 2e-3 * exact,
                     "{name} {mode:?}: sampled {mean:.5} ± {se:.5}, quadrature {exact:.5}"
@@ -543,23 +559,9 @@ mod tests {
         }
     }
 
-    /// ∫ g dω over the whole sphere by the midpoint rule in (cos θ, φ).
+    /// ∫ g dω over the whole sphere.
     fn sphere_quadrature(g: impl Fn(Vec3) -> f64) -> f64 {
-        let (nc, np) = (4000, 720);
-        let mut sum = 0.0;
-        for i in 0..nc {
-            let c = -1.0 + 2.0 * (i as f64 + 0.5) / nc as f64;
-            let s = (1.0 - c * c).sqrt();
-            for j in 0..np {
-                let phi = (j as f64 + 0.5) / np as f64 * 2.0 * std::f64::consts::PI;
-                sum += g(Vec3::new(
-                    (s * phi.cos()) as f32,
-                    (s * phi.sin()) as f32,
-                    c as f32,
-                ));
-            }
-        }
-        sum * (2.0 / nc as f64) * (2.0 * std::f64::consts::PI / np as f64)
+        quadrature_from(-1.0, (4000, 720), g)
     }
 
     /// The rough dielectrics the tests take: (name, BSDF, view), from outside and from inside
@@ -586,20 +588,7 @@ mod tests {
         let mut g = Rng::new(21);
         for (name, b, wo) in rough_cases() {
             let i = sphere_quadrature(|wi| f64::from(b.pdf(wo, wi, Importance::Brdf)));
-            let k = 100_000;
-            let hits = (0..k)
-                .filter(|_| {
-                    b.sample(
-                        wo,
-                        Importance::Hemisphere,
-                        g.uniform(),
-                        [g.uniform(), g.uniform()],
-                    )
-                    .is_some()
-                })
-                .count();
-            let p = hits as f64 / k as f64;
-            let se = (p * (1.0 - p) / k as f64).sqrt();
+            let (p, se) = sampling_probability(&b, wo, Importance::Hemisphere, &mut g);
             assert!(
                 (i - p).abs() < 5.0 * se + 3e-3,
                 "{name}: ∫pdf = {i:.4}, P(sample) = {p:.4}"
@@ -618,23 +607,7 @@ mod tests {
         let mut g = Rng::new(22);
         for (name, b, wo) in rough_cases() {
             let exact = sphere_quadrature(|wi| f64::from(b.eval(wo, wi).x * wi.z.abs()));
-            let k = 200_000;
-            let v: Vec<f64> = (0..k)
-                .map(|_| {
-                    match b.sample(
-                        wo,
-                        Importance::Cosine,
-                        g.uniform(),
-                        [g.uniform(), g.uniform()],
-                    ) {
-                        Some((wi, pdf)) => f64::from(b.eval(wo, wi).x * wi.z.abs() / pdf),
-                        None => 0.0,
-                    }
-                })
-                .collect();
-            let mean = v.iter().sum::<f64>() / k as f64;
-            let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / k as f64).sqrt();
-            let se = sd / (k as f64).sqrt();
+            let (mean, se) = sampled_value(&b, wo, Importance::Cosine, &mut g);
             assert!(
                 (mean - exact).abs() < 5.0 * se + 2e-3 * exact,
                 "{name}: sampled {mean:.5} ± {se:.5}, quadrature {exact:.5}"
