@@ -182,8 +182,9 @@ pub fn for_scene(scene: &Scene, whitted: Whitted) -> Box<dyn SampleIntegrator> {
 }
 
 /// The lanes set in `mask`, lowest first. Loops over a block's live lanes go through these
-/// rather than test each of the sixteen bits: lanes drop out at random as paths end, and a
-/// test per bit is a branch no predictor can learn.
+/// rather than test each of the sixteen bits: one branch a live lane instead of one a bit,
+/// whose outcome is random as paths end (cachegrind's simple model mispredicts many of them;
+/// this machine's predictor was measured to cope with either form).
 #[inline(always)]
 fn ones(mask: u16) -> Ones {
     Ones(mask)
