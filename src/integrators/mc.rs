@@ -22,8 +22,6 @@ pub(super) struct Shading {
     pub n: Vec3,
     /// Toward where the ray came from.
     pub wo: Vec3,
-    /// Whether `wo` is on the surface's outward side (for dielectrics: entering, not leaving).
-    pub outside: bool,
     /// The quad light whose surface this is, if any.
     pub light: Option<u32>,
     /// Radiance emitted toward `wo`: a quad light's from its front side only, a surface's
@@ -42,7 +40,6 @@ impl Shading {
         p: Vec3::ZERO,
         n: Vec3::Z,
         wo: Vec3::Z,
-        outside: true,
         light: None,
         emitted: Vec3::ZERO,
         absorbed: Vec3::ONE,
@@ -76,7 +73,6 @@ impl Shading {
             p: sp.p,
             n,
             wo,
-            outside,
             light: m.light,
             emitted,
             absorbed: m.transmittance(!outside, hit.t, ray.dir),

@@ -252,7 +252,7 @@ impl PathTracer {
                 beta[i] *= Vec3A::from(wide.weight(i));
                 (wide.wi(i), wide.pdf[i])
             } else if bsdf.is_delta() {
-                let (wi, weight) = bsdf.sample_delta(s.wo, s.outside, u_lobe[i]);
+                let (wi, weight) = bsdf.sample_delta(s.wo, u_lobe[i]);
                 beta[i] *= Vec3A::from(weight);
                 (wi, f32::INFINITY)
             } else {

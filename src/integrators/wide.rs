@@ -781,7 +781,6 @@ mod tests {
                 p: Vec3::new(4.0 * g.uniform() - 2.0, 0.0, 4.0 * g.uniform() - 2.0),
                 n,
                 wo,
-                outside: true,
                 light: None,
                 emitted: Vec3::ZERO,
                 absorbed: Vec3::ONE,

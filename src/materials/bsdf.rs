@@ -54,6 +54,21 @@ pub struct Bsdf {
     outside: bool,
 }
 
+/// What a rough dielectric's value and density read of the facet between `wo` and `wi`:
+/// cosines with the normal (`co`, |`ci`|, `nh`) and with the facet (`oh`, `ih`), the indices
+/// on `wo`'s side and the other, and the Fresnel reflectance at `oh`.
+struct RoughFacet {
+    reflection: bool,
+    co: f32,
+    ci: f32,
+    nh: f32,
+    oh: f32,
+    ih: f32,
+    eta_o: f32,
+    eta_i: f32,
+    f: f32,
+}
+
 fn avg(v: Vec3) -> f32 {
     (v.x + v.y + v.z) / 3.0
 }
@@ -160,9 +175,9 @@ impl Bsdf {
         }
     }
 
-    /// The facet normal (on the side of `n`) that scatters light from `wi` toward `wo`, and
-    /// whether that is a reflection; `None` where no facet does.
-    fn facet(&self, wo: Vec3, wi: Vec3) -> Option<(Vec3, bool)> {
+    /// The facet (normal on the side of `n`) that scatters light from `wi` toward `wo`, with
+    /// the terms the value and the density both read; `None` where no facet does.
+    fn facet(&self, wo: Vec3, wi: Vec3) -> Option<RoughFacet> {
         let n = self.n;
         let (co, ci) = (n.dot(wo), n.dot(wi));
         if co <= 0.0 || ci == 0.0 || !ci.is_finite() {
@@ -177,46 +192,52 @@ impl Bsdf {
         }
         .normalize_or_zero();
         let h = if h.dot(n) < 0.0 { -h } else { h };
-        (h != Vec3::ZERO && wo.dot(h) > 0.0 && wi.dot(h) * ci > 0.0).then_some((h, reflection))
+        let (oh, ih) = (wo.dot(h), wi.dot(h));
+        if h == Vec3::ZERO || oh <= 0.0 || ih * ci <= 0.0 {
+            return None;
+        }
+        Some(RoughFacet {
+            reflection,
+            co,
+            ci: ci.abs(),
+            nh: n.dot(h),
+            oh,
+            ih,
+            eta_o,
+            eta_i,
+            f: super::optics::fresnel(oh, eta_o, eta_i),
+        })
     }
 
     /// A rough dielectric's value (module docs).
     fn rough_eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
-        let Some((h, reflection)) = self.facet(wo, wi) else {
+        let Some(t) = self.facet(wo, wi) else {
             return Vec3::ZERO;
         };
-        let n = self.n;
-        let (co, ci) = (n.dot(wo), n.dot(wi).abs());
         let alpha = self.alpha();
-        let dg = warp::ggx_d(n.dot(h), alpha) * smith_g1(co, alpha) * smith_g1(ci, alpha);
-        let (eta_o, eta_i) = self.etas();
-        let (oh, ih) = (wo.dot(h), wi.dot(h));
-        let f = super::optics::fresnel(oh, eta_o, eta_i);
-        Vec3::splat(if reflection {
-            f * dg / (4.0 * co * ci)
+        let dg = warp::ggx_d(t.nh, alpha) * smith_g1(t.co, alpha) * smith_g1(t.ci, alpha);
+        Vec3::splat(if t.reflection {
+            t.f * dg / (4.0 * t.co * t.ci)
         } else {
             // (η_o / denom)² rather than η_o² / denom²: no overflow for any index.
-            let r = eta_o / (eta_o * oh + eta_i * ih);
-            (1.0 - f) * dg * oh * ih.abs() * (r * r) / (co * ci)
+            let r = t.eta_o / (t.eta_o * t.oh + t.eta_i * t.ih);
+            (1.0 - t.f) * dg * t.oh * t.ih.abs() * (r * r) / (t.co * t.ci)
         })
     }
 
     /// The density with which `rough_sample` gives `wi`.
     fn rough_pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
-        let Some((h, reflection)) = self.facet(wo, wi) else {
+        let Some(t) = self.facet(wo, wi) else {
             return 0.0;
         };
-        let (alpha, co) = (self.alpha(), self.n.dot(wo));
-        let (eta_o, eta_i) = self.etas();
-        let (oh, ih) = (wo.dot(h), wi.dot(h));
+        let alpha = self.alpha();
         // The visible facets' density (`warp::ggx_visible_normal`).
-        let facet = smith_g1(co, alpha) * oh * warp::ggx_d(self.n.dot(h), alpha) / co;
-        let f = super::optics::fresnel(oh, eta_o, eta_i);
-        if reflection {
-            facet * f / (4.0 * oh)
+        let facet = smith_g1(t.co, alpha) * t.oh * warp::ggx_d(t.nh, alpha) / t.co;
+        if t.reflection {
+            facet * t.f / (4.0 * t.oh)
         } else {
-            let r = eta_i / (eta_o * oh + eta_i * ih);
-            facet * (1.0 - f) * ih.abs() * (r * r)
+            let r = t.eta_i / (t.eta_o * t.oh + t.eta_i * t.ih);
+            facet * (1.0 - t.f) * t.ih.abs() * (r * r)
         }
     }
 
@@ -251,14 +272,10 @@ impl Bsdf {
     /// A smooth dielectric's scattering of light arriving toward `wo`: the mirror direction
     /// with probability F (Fresnel), else the refracted one, and the path's weight for it (1
     /// for the mirror; (η_o/η_i)² for the refraction, radiance being compressed into the denser
-    /// medium). `outside`: `wo` is on the surface's outward side.
-    pub fn sample_delta(&self, wo: Vec3, outside: bool, u: f32) -> (Vec3, Vec3) {
+    /// medium).
+    pub fn sample_delta(&self, wo: Vec3, u: f32) -> (Vec3, Vec3) {
         let n = self.n;
-        let (eta_o, eta_i) = if outside {
-            (1.0, self.ior)
-        } else {
-            (self.ior, 1.0)
-        };
+        let (eta_o, eta_i) = self.etas();
         let cos = n.dot(wo);
         let f = super::optics::fresnel(cos, eta_o, eta_i);
         if u < f {
