@@ -66,6 +66,16 @@ fn degenerate() {
     );
 }
 
+/// A triangle whose edges' cross product overflows `f32` has an infinite area and no normal:
+/// skipped like a flat one, with the reason said.
+#[test]
+fn overflowing_triangle() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 0 0 4 1 1 1\nvertex 0 0 0\nvertex 1e38 1e38 0\nvertex -3e38 0 0\ntri 0 1 2\nsphere 0 0 0 1\n",
+        "bad.test:7:1: warning: degenerate triangle (too large for single precision: its area overflows) skipped\n 7 | tri 0 1 2\n   | ^^^\n=> builds\n",
+    );
+}
+
 #[test]
 fn empty() {
     check(

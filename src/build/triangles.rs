@@ -187,9 +187,20 @@ impl Builder<'_> {
                 Triangle::new(a, b, c)
             })
             .collect();
-        let keep: Vec<bool> = tris
+        // Why a triangle is skipped, if it is: no area, or a size past single precision (its
+        // edges' cross product overflows, so it has no normal).
+        let skip: Vec<Option<&str>> = tris
             .par_iter()
-            .map(|t| t.double_area() > 0.0 && t.normal().is_finite())
+            .map(|t| {
+                let area = t.double_area();
+                if area.is_finite() && t.normal().is_finite() && area > 0.0 {
+                    None
+                } else if area == 0.0 {
+                    Some("degenerate triangle (zero area) skipped")
+                } else {
+                    Some("degenerate triangle (too large for single precision: its area overflows) skipped")
+                }
+            })
             .collect();
         let normal_matrices: Vec<Mat3> = transforms
             .iter()
@@ -201,11 +212,11 @@ impl Builder<'_> {
             .map(|m| glam::Affine3A::from_mat4(m.as_dmat4().inverse().as_mat4()))
             .collect();
         let mut infos = Vec::with_capacity(tris.len());
-        for (p, &ok) in pending.iter().zip(&keep) {
-            if !ok {
+        for (p, &why) in pending.iter().zip(&skip) {
+            if let Some(why) = why {
                 self.degenerate += 1;
                 if self.degenerate <= 10 {
-                    self.warn_at(p.loc, 0, "degenerate triangle (zero area) skipped");
+                    self.warn_at(p.loc, 0, why);
                 }
                 continue;
             }
@@ -241,8 +252,8 @@ impl Builder<'_> {
                 tex,
             });
         }
-        let mut flags = keep.iter();
-        tris.retain(|_| *flags.next().unwrap_or(&false));
+        let mut flags = skip.iter();
+        tris.retain(|_| flags.next().is_some_and(Option::is_none));
         self.geo.triangles = tris;
         self.geo.triangle_infos = infos;
     }
