@@ -273,9 +273,11 @@ pub fn render_str(text: &str) -> Result<film::Film, String> {
 }
 
 /// What the fuzz target runs on arbitrary bytes, and the tests that replay its corpus: the
-/// pipeline with BVH validation, every diagnostic rendered, and a 5x4 image rendered when the
-/// scene builds (one 4x4 packet block and an edge column of single rays), once with each packet
-/// kernel this CPU runs. Nothing in it may panic or hang. Returns whether the scene built.
+/// pipeline with BVH validation, every diagnostic rendered, and when the scene builds a 5x4
+/// image (one 4x4 packet block and an edge column of single rays) rendered twice, by the Whitted
+/// loop and by the scene's own integrator at up to two samples a pixel, once with each packet
+/// kernel this CPU runs, every kernel giving the same bits. Nothing in it may panic or hang.
+/// Returns whether the scene built.
 pub fn exercise(data: &[u8]) -> bool {
     let options = BuildOptions {
         validate_bvh: true,
@@ -292,17 +294,26 @@ pub fn exercise(data: &[u8]) -> bool {
         "a scene with errors was built"
     );
     let opts = render::RenderOptions::new(5, 4, 1);
-    let mut first: Option<Vec<math::Vec3>> = None;
+    // The Whitted loop, and the scene's own integrator through the sample loop (two samples a
+    // pixel, so that the Monte Carlo integrators' code is reached too), with every kernel.
+    let integrator = integrators::for_scene(&scene, integrators::Whitted::default());
+    let range = render::SampleRange::all(scene.settings.spp.min(2), 0);
+    let mut first: Option<[Vec<math::Vec3>; 2]> = None;
     for kernel in accel::packet16::Kernel::available() {
         scene.kernel = kernel;
-        let out = render::render(&scene, &integrators::Whitted::default(), &opts)
+        let whitted = render::render(&scene, &integrators::Whitted::default(), &opts)
             .expect("a one-thread pool");
+        let sampled = render::render_samples(&scene, integrator.as_ref(), &opts, range)
+            .expect("a one-thread pool and a 5x4 image");
+        let images = [whitted.film.pixels, sampled.output.film.pixels];
         match &first {
-            None => first = Some(out.film.pixels),
+            None => first = Some(images),
             Some(f) => assert!(
-                f.iter()
-                    .zip(&out.film.pixels)
-                    .all(|(a, b)| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)),
+                f.iter().zip(&images).all(|(f, g)| {
+                    f.iter().zip(g).all(|(a, b)| {
+                        a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)
+                    })
+                }),
                 "the {} kernel renders differently",
                 kernel.name()
             ),

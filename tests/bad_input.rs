@@ -66,6 +66,15 @@ fn degenerate() {
     );
 }
 
+/// A quad light whose area overflows `f32` is refused with that reason, not as a flat one.
+#[test]
+fn overflowing_quad_light() {
+    check(
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nquadLight 0 1 0 1e30 0 0 0 0 1e30 1 1 1\nsphere 0 0 0 1\n",
+        "bad.test:3:1: error: this quad light is too large for single precision: its area overflows\n 3 | quadLight 0 1 0 1e30 0 0 0 0 1e30 1 1 1\n   | ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\n=> refused\n",
+    );
+}
+
 /// A triangle whose edges' cross product overflows `f32` has an infinite area and no normal:
 /// skipped like a flat one, with the reason said.
 #[test]
@@ -303,12 +312,26 @@ fn output_names() {
     );
 }
 
+/// (What `maxdepth` means depends on the integrator, which may come after it, so its warnings
+/// come with the checks at the end of the file, after the lines' own.)
 #[test]
 fn settled_surprises_warn() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth 0\npoint 0 0 4 -1 1 1\nsphere 0 0 0 1\n",
-        "bad.test:3:10: warning: maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)\n 3 | maxdepth 0\n   |          ^\nbad.test:4:13: warning: a negative light colour: this light takes light away from what it reaches\n 4 | point 0 0 4 -1 1 1\n   |             ^^\n=> builds\n",
+        "bad.test:4:13: warning: a negative light colour: this light takes light away from what it reaches\n 4 | point 0 0 4 -1 1 1\n   |             ^^\nbad.test:3:10: warning: maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)\n 3 | maxdepth 0\n   |          ^\n=> builds\n",
     );
+}
+
+/// Under a Monte Carlo integrator `maxdepth 0` is zero bounces (what the camera sees emit), a
+/// depth like any other: no warning about the ray tracer, wherever `integrator` comes.
+#[test]
+fn maxdepth_zero_is_plain_under_the_path_tracer() {
+    for text in [
+        &b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtracer\nmaxdepth 0\nemission 1 1 1\nsphere 0 0 0 1\n"[..],
+        &b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth 0\nintegrator pathtracer\nemission 1 1 1\nsphere 0 0 0 1\n"[..],
+    ] {
+        check(text, "=> builds\n");
+    }
 }
 
 #[test]

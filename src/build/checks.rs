@@ -121,6 +121,13 @@ impl Builder<'_> {
             Some((d, loc)) => (d, Some(loc)),
             None => (i64::from(DEFAULT_MAX_DEPTH), None),
         };
+        if !mc && d == 0 {
+            if let Some(loc) = loc {
+                // Under the Monte Carlo integrators it is zero bounces: what the camera sees
+                // emit, which needs no warning.
+                self.warn_at(loc, 1, "maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)");
+            }
+        }
         let rays = if !mc && (d == -1 || d > i64::from(MAX_DEPTH_CAP)) {
             if let Some(loc) = loc {
                 let what = if d == -1 {

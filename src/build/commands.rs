@@ -37,9 +37,6 @@ impl Builder<'_> {
                 if d < -1 {
                     self.error_at(loc, 1, format!("maxdepth must be -1 (unlimited) or more, found {d}"));
                 } else {
-                    if d == 0 {
-                        self.warn_at(loc, 1, "maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)");
-                    }
                     self.max_depth = Some((d, loc));
                 }
             }
@@ -64,7 +61,8 @@ impl Builder<'_> {
                         });
                         self.material_dirty = true;
                     }
-                    None => self.error_line(loc, "this quad light has no area: its edges ab and ac are parallel or zero"),
+                    None if ac.cross(ab).length() == 0.0 => self.error_line(loc, "this quad light has no area: its edges ab and ac are parallel or zero"),
+                    None => self.error_line(loc, "this quad light is too large for single precision: its area overflows"),
                 }
             }
             K::LightSamples(n) => {
