@@ -28,7 +28,8 @@ fn fuzz_corpus_and_artifacts_never_panic() {
     let (artifacts, _) = replay(&root.join("artifacts/parse_build"));
     assert!(corpus > 20, "the fuzz corpus is missing ({corpus} files)");
     // The corpus must reach the renderer too, not only the parser's refusals (most of a
-    // minimised corpus is distinct error paths: 60 of 1,717 inputs built when this was written).
+    // minimised corpus is distinct error paths: 60 of 1,717 inputs built when this was written,
+    // 191 of 1,949 after 15 minutes' fuzzing with the Monte Carlo integrators in the target).
     assert!(
         built >= 20,
         "only {built} of {corpus} corpus inputs build a scene"
