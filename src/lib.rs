@@ -298,6 +298,8 @@ pub fn exercise(data: &[u8]) -> bool {
     // pixel, so that the Monte Carlo integrators' code is reached too), with every kernel.
     let integrator = integrators::for_scene(&scene, integrators::Whitted::default());
     let range = render::SampleRange::all(scene.settings.spp.min(2), 0);
+    // A scene may rightly ask for billions of light samples a pixel; the fuzzer cannot wait.
+    scene.settings.light_samples = scene.settings.light_samples.min(16);
     let mut first: Option<[Vec<math::Vec3>; 2]> = None;
     for kernel in accel::packet16::Kernel::available() {
         scene.kernel = kernel;
