@@ -1,5 +1,6 @@
 //! Every input the fuzzer kept (its minimised corpus) and every crash or hang it ever found
-//! (`fuzz/artifacts/`, if any) replayed through parse, build and a tiny render: none may panic.
+//! (`fuzz/artifacts/`, if any) replayed through parse, build and a tiny render, and the OBJ
+//! target's through the mesh parser: none may panic.
 //! The fuzz target itself is `fuzz/fuzz_targets/parse_build.rs` (run it with
 //! `cargo +nightly fuzz run parse_build`).
 
@@ -36,5 +37,37 @@ fn fuzz_corpus_and_artifacts_never_panic() {
     );
     eprintln!(
         "replayed {corpus} corpus inputs ({built} built and rendered) and {artifacts} artifacts"
+    );
+}
+
+/// The OBJ target's minimised corpus and artifacts (`cargo +nightly fuzz run obj`) through the
+/// mesh parser: none may panic, and the corpus must hold meshes, not only refusals.
+#[test]
+fn obj_fuzz_corpus_never_panics() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
+    let replay_obj = |dir: &Path| -> (usize, usize) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return (0, 0);
+        };
+        let (mut n, mut meshes) = (0, 0);
+        for e in entries.flatten() {
+            let bytes = std::fs::read(e.path()).unwrap();
+            meshes += usize::from(glint::exercise_obj(&bytes) > 0);
+            n += 1;
+        }
+        (n, meshes)
+    };
+    let (corpus, meshes) = replay_obj(&root.join("corpus/obj"));
+    let (artifacts, _) = replay_obj(&root.join("artifacts/obj"));
+    assert!(
+        corpus > 20,
+        "the OBJ fuzz corpus is missing ({corpus} files)"
+    );
+    assert!(
+        meshes >= 20,
+        "only {meshes} of {corpus} OBJ corpus inputs hold a triangle"
+    );
+    eprintln!(
+        "replayed {corpus} OBJ corpus inputs ({meshes} with triangles) and {artifacts} artifacts"
     );
 }
