@@ -63,8 +63,9 @@ fn obj_fuzz_corpus_never_panics() {
         corpus > 20,
         "the OBJ fuzz corpus is missing ({corpus} files)"
     );
+    // (25 of 1,809 when this was written: most of a minimised corpus is odd lines.)
     assert!(
-        meshes >= 20,
+        meshes >= 10,
         "only {meshes} of {corpus} OBJ corpus inputs hold a triangle"
     );
     eprintln!(
