@@ -1,4 +1,5 @@
-//! Property tests over generated scenes: every valid scene parses, builds and renders; no input,
+//! Property tests over generated scenes: every valid scene parses, builds and renders (the Monte
+//! Carlo ones to the same bits on one thread and two); no input,
 //! however mangled, makes parse or build panic. A small deterministic generator keeps the
 //! cases reproducible (the seed is in every failure message).
 
@@ -134,6 +135,78 @@ fn random_valid_scenes_parse_build_and_render() {
             "seed {seed}: {messages}\n{text}"
         );
         glint::render_str(&text).unwrap_or_else(|d| panic!("seed {seed}: {d:?}"));
+    }
+}
+
+/// `valid_scene` under a random Monte Carlo integrator and its settings, with a quad light and
+/// GGX or glass materials among the surfaces (a few samples a pixel, to stay quick).
+fn valid_monte_carlo_scene(rng: &mut Rng) -> String {
+    let pick =
+        |rng: &mut Rng, words: &[&str]| words[rng.below(words.len() as u64) as usize].to_string();
+    let mut s = valid_scene(rng);
+    let integrator = pick(rng, &["analyticdirect", "direct", "pathtracer"]);
+    s.push_str(&format!(
+        "integrator {integrator}\nspp {}\n",
+        1 + rng.below(4)
+    ));
+    s.push_str(&format!("lightsamples {}\n", 1 + rng.below(5)));
+    s.push_str(&format!("lightstratify {}\n", pick(rng, &["on", "off"])));
+    s.push_str(&format!(
+        "nexteventestimation {}\n",
+        pick(rng, &["on", "off", "mis"])
+    ));
+    s.push_str(&format!("russianroulette {}\n", pick(rng, &["on", "off"])));
+    s.push_str(&format!(
+        "importancesampling {}\n",
+        pick(rng, &["hemisphere", "cosine", "brdf"])
+    ));
+    s.push_str(&format!("maxdepth {}\n", rng.below(7)));
+    s.push_str(&format!(
+        "quadLight {} {} 0 0 0 0 {} {}\n",
+        rng.point(),
+        rng.num(0.5, 2.0),
+        rng.num(0.5, 2.0),
+        rng.color()
+    ));
+    for _ in 0..rng.below(4) {
+        let brdf = pick(rng, &["phong", "ggx", "dielectric"]);
+        s.push_str(&format!(
+            "brdf {brdf}\nroughness {}\nior {}\nspecular {}\nsphere {} {}\n",
+            rng.num(0.0, 1.0),
+            rng.num(1.0, 2.5),
+            rng.color(),
+            rng.point(),
+            rng.num(0.1, 1.5)
+        ));
+    }
+    s
+}
+
+/// Random valid Monte Carlo scenes build and render, and give the same image, bit for bit, on
+/// one thread and on two (every random number comes from the pixel and sample, not the thread).
+#[test]
+fn random_monte_carlo_scenes_render_the_same_on_any_thread_count() {
+    for seed in 0..150 {
+        let text = valid_monte_carlo_scene(&mut Rng::new(1000 + seed));
+        let (scene, messages) =
+            glint::load_text("gen.test", text.as_bytes(), glint::BuildOptions::default());
+        let scene = scene.unwrap_or_else(|| panic!("seed {seed}: {messages}\n{text}"));
+        assert!(!messages.contains(": error: "), "seed {seed}: {messages}");
+        let image = |threads| {
+            let opts = glint::render::RenderOptions::new(scene.width, scene.height, threads);
+            glint::render::render_scene(&scene, glint::integrators::Whitted::default(), &opts)
+                .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
+                .film
+                .pixels
+                .iter()
+                .flat_map(|p| p.to_array().map(f32::to_bits))
+                .collect::<Vec<u32>>()
+        };
+        assert_eq!(
+            image(1),
+            image(2),
+            "seed {seed}: the thread count changed the image\n{text}"
+        );
     }
 }
 
