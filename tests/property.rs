@@ -1,7 +1,7 @@
 //! Property tests over generated scenes: every valid scene parses, builds and renders (the Monte
-//! Carlo ones to the same bits on one thread and two); no input,
-//! however mangled, makes parse or build panic. A small deterministic generator keeps the
-//! cases reproducible (the seed is in every failure message).
+//! Carlo ones to the same bits on one thread and two); no input, however mangled, makes parse or
+//! build panic. A small deterministic generator keeps the cases reproducible (the seed is in
+//! every failure message).
 
 mod common;
 
