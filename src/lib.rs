@@ -300,22 +300,25 @@ pub fn exercise(data: &[u8]) -> bool {
     let range = render::SampleRange::all(scene.settings.spp.min(2), 0);
     // A scene may rightly ask for billions of light samples a pixel; the fuzzer cannot wait.
     scene.settings.light_samples = scene.settings.light_samples.min(16);
-    let mut first: Option<[Vec<math::Vec3>; 2]> = None;
+    let mut first: Option<Vec<u32>> = None;
     for kernel in accel::packet16::Kernel::available() {
         scene.kernel = kernel;
         let whitted = render::render(&scene, &integrators::Whitted::default(), &opts)
             .expect("a one-thread pool");
         let sampled = render::render_samples(&scene, integrator.as_ref(), &opts, range)
             .expect("a one-thread pool and a 5x4 image");
-        let images = [whitted.film.pixels, sampled.output.film.pixels];
+        // Both images' bits, one after the other.
+        let bits: Vec<u32> = whitted
+            .film
+            .pixels
+            .iter()
+            .chain(&sampled.output.film.pixels)
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect();
         match &first {
-            None => first = Some(images),
+            None => first = Some(bits),
             Some(f) => assert!(
-                f.iter().zip(&images).all(|(f, g)| {
-                    f.iter().zip(g).all(|(a, b)| {
-                        a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits)
-                    })
-                }),
+                *f == bits,
                 "the {} kernel renders differently",
                 kernel.name()
             ),

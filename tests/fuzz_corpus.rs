@@ -6,27 +6,38 @@
 
 use std::path::Path;
 
-/// Replays every file in `dir`: how many there were, and how many built a scene.
-fn replay(dir: &Path) -> (usize, usize) {
+/// Runs `each` on every file in `dir`: how many there were, and for how many it said yes.
+fn replay(dir: &Path, each: impl Fn(&[u8]) -> bool) -> (usize, usize) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return (0, 0);
     };
-    let (mut n, mut built) = (0, 0);
+    let (mut n, mut yes) = (0, 0);
     for e in entries.flatten() {
         let bytes = std::fs::read(e.path()).unwrap();
-        built += usize::from(glint::exercise(&bytes));
-        // The same bytes as an OBJ file: the mesh parser must not panic either.
-        glint::exercise_obj(&bytes);
+        yes += usize::from(each(&bytes));
         n += 1;
     }
-    (n, built)
+    (n, yes)
+}
+
+/// A scene input through the pipeline (whether it built), and the same bytes as an OBJ file:
+/// the mesh parser must not panic either.
+fn scene_and_obj(bytes: &[u8]) -> bool {
+    let built = glint::exercise(bytes);
+    glint::exercise_obj(bytes);
+    built
+}
+
+/// An OBJ input through the mesh parser: whether it holds a triangle.
+fn obj(bytes: &[u8]) -> bool {
+    glint::exercise_obj(bytes) > 0
 }
 
 #[test]
 fn fuzz_corpus_and_artifacts_never_panic() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
-    let (corpus, built) = replay(&root.join("corpus/parse_build"));
-    let (artifacts, _) = replay(&root.join("artifacts/parse_build"));
+    let (corpus, built) = replay(&root.join("corpus/parse_build"), scene_and_obj);
+    let (artifacts, _) = replay(&root.join("artifacts/parse_build"), scene_and_obj);
     assert!(corpus > 20, "the fuzz corpus is missing ({corpus} files)");
     // The corpus must reach the renderer too, not only the parser's refusals (most of a
     // minimised corpus is distinct error paths: 60 of 1,717 inputs built when this was written,
@@ -45,20 +56,8 @@ fn fuzz_corpus_and_artifacts_never_panic() {
 #[test]
 fn obj_fuzz_corpus_never_panics() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
-    let replay_obj = |dir: &Path| -> (usize, usize) {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            return (0, 0);
-        };
-        let (mut n, mut meshes) = (0, 0);
-        for e in entries.flatten() {
-            let bytes = std::fs::read(e.path()).unwrap();
-            meshes += usize::from(glint::exercise_obj(&bytes) > 0);
-            n += 1;
-        }
-        (n, meshes)
-    };
-    let (corpus, meshes) = replay_obj(&root.join("corpus/obj"));
-    let (artifacts, _) = replay_obj(&root.join("artifacts/obj"));
+    let (corpus, meshes) = replay(&root.join("corpus/obj"), obj);
+    let (artifacts, _) = replay(&root.join("artifacts/obj"), obj);
     assert!(
         corpus > 20,
         "the OBJ fuzz corpus is missing ({corpus} files)"

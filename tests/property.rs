@@ -141,8 +141,9 @@ fn random_valid_scenes_parse_build_and_render() {
 /// `valid_scene` under a random Monte Carlo integrator and its settings, with a quad light and
 /// GGX or glass materials among the surfaces (a few samples a pixel, to stay quick).
 fn valid_monte_carlo_scene(rng: &mut Rng) -> String {
-    let pick =
-        |rng: &mut Rng, words: &[&str]| words[rng.below(words.len() as u64) as usize].to_string();
+    fn pick<'a>(rng: &mut Rng, words: &[&'a str]) -> &'a str {
+        words[rng.below(words.len() as u64) as usize]
+    }
     let mut s = valid_scene(rng);
     let integrator = pick(rng, &["analyticdirect", "direct", "pathtracer"]);
     s.push_str(&format!(
