@@ -322,12 +322,15 @@ pub(super) fn direct_light16(
 
 /// Adds the lanes `lanes` of rows `v` to `sum`, whose lanes start at +0. The other lanes add
 /// +0, which leaves them as they are (no lane of such a sum holds −0: x + (−x) is +0), so no
-/// lane takes a branch of its own.
+/// lane takes a branch of its own: a lane's value is masked by its bits (whatever it holds,
+/// NaN included, an unset lane gives +0), which the compiler turns into SIMD code, where a
+/// `select` per lane had become 48 branches (a fifth of direct lighting's time).
 #[inline(always)]
 fn add_rows(sum: &mut [[f32; 16]; 3], v: &[[f32; 16]; 3], lanes: u16) {
+    let keep: [u32; 16] = std::array::from_fn(|i| 0u32.wrapping_sub(u32::from(lanes) >> i & 1));
     for (s, v) in sum.iter_mut().zip(v) {
         for i in 0..16 {
-            s[i] += if lanes >> i & 1 == 1 { v[i] } else { 0.0 };
+            s[i] += f32::from_bits(v[i].to_bits() & keep[i]);
         }
     }
 }

@@ -191,8 +191,7 @@ impl PathTracer {
                 alive &= !(1 << i);
                 continue;
             }
-            points.set(i, &s, odds);
-            if whole || points.wide() >> i & 1 == 0 {
+            if !points.set(i, &s, odds) || whole {
                 shading[i] = s;
             }
             if s.bsdf.is_delta() {
@@ -241,10 +240,11 @@ impl PathTracer {
         } else {
             super::wide::Bounces::NONE
         };
+        let wide_lanes = points.wide();
         for i in ones(go) {
             let s = &shading[i];
             let bsdf = s.bsdf();
-            let (wi, pdf) = if points.wide() >> i & 1 == 1 {
+            let (wi, pdf) = if wide_lanes >> i & 1 == 1 {
                 if wide.ok >> i & 1 == 0 {
                     alive &= !(1 << i);
                     continue;

@@ -211,9 +211,12 @@ impl Points {
         ggx: 0,
     };
 
-    /// Lane `i` from shading point `s` (the odds as in `new`).
+    /// Lane `i` from shading point `s` (the odds as in `new`); whether these kernels take it
+    /// (a Phong or GGX surface), which the caller reads from here rather than from `wide()`:
+    /// that load, straight after this 16-bit store, would wait for it (a sixth of the path
+    /// step's time in the profile).
     #[inline(always)]
-    pub fn set(&mut self, i: usize, s: &Shading, odds: bool) {
+    pub fn set(&mut self, i: usize, s: &Shading, odds: bool) -> bool {
         let b = &s.bsdf;
         let (diffuse, specular) = (b.diffuse(), b.specular());
         for k in 0..3 {
@@ -231,9 +234,11 @@ impl Points {
         if b.is_ggx() {
             self.ggx |= 1 << i;
         }
-        if b.is_ggx() || b.is_phong() {
+        let wide = b.is_ggx() || b.is_phong();
+        if wide {
             self.wide |= 1 << i;
         }
+        wide
     }
 
     /// Lane `i`'s point.
