@@ -42,6 +42,45 @@ fn last_bounce_counts(scene: &Scene) -> bool {
             .any(|m| m.light.is_none() && m.emission != Vec3::ZERO)
 }
 
+/// Each component of a unit direction quantised to 4 bits over [-1, 1], the bits interleaved
+/// (a Morton code): directions near each other are mostly near in its order.
+#[inline]
+fn direction_key(d: Vec3) -> u32 {
+    // The four bits of a number 0..16 spread out to every third bit.
+    const SPREAD: [u32; 16] = {
+        let mut t = [0u32; 16];
+        let mut v = 0;
+        while v < 16 {
+            let b = v as u32;
+            t[v] = (b & 1) | (b & 2) << 2 | (b & 4) << 4 | (b & 8) << 6;
+            v += 1;
+        }
+        t
+    };
+    let q = |x: f32| SPREAD[(((x + 1.0) * 8.0) as usize).min(15)];
+    q(d.x) | q(d.y) << 1 | q(d.z) << 2
+}
+
+/// Orders the paths `live` (indices into `paths`) by the direction of their rays, so that
+/// each sixteen of them in a row, which go as one packet, mostly go the same way: the
+/// first bounce rays of a batch leave from one pixel block's camera hits, and with alike
+/// directions as well they share more of the tree's nodes. Ties keep the index order, so
+/// the order is the same on every run, and a path's value does not depend on it anyway.
+/// (Measured on hw3/dragon: 5% fewer instructions, 0.94x the time; on the Cornell box,
+/// whose rays all go as packets, no gain at the first bounce, and at every depth more work
+/// than it saves.)
+fn sort_by_direction(live: &mut [u32], paths: &[Path], keys: &mut Vec<u64>) {
+    keys.clear();
+    keys.extend(
+        live.iter()
+            .map(|&k| u64::from(direction_key(paths[k as usize].ray.dir)) << 32 | u64::from(k)),
+    );
+    keys.sort_unstable();
+    for (l, &k) in live.iter_mut().zip(keys.iter()) {
+        *l = k as u32;
+    }
+}
+
 /// A path in flight: where it goes next and what it has gathered.
 #[derive(Clone, Debug)]
 struct Path {
@@ -91,11 +130,15 @@ impl PathTracer {
         };
         let mut live: Vec<u32> = (0..paths.len() as u32).collect();
         let mut next = Vec::with_capacity(live.len());
+        let mut keys = Vec::new();
         for depth in 0..=scene.path_bounces {
             if live.is_empty() {
                 break;
             }
             next.clear();
+            if depth == 1 && !ctx.small {
+                sort_by_direction(&mut live, paths, &mut keys);
+            }
             for chunk in live.chunks(16) {
                 self.step(scene, &ctx, depth, chunk, paths, &mut next, c);
             }
