@@ -66,7 +66,7 @@ fn direction_key(d: Vec3) -> u32 {
 /// first bounce rays of a batch leave from one pixel block's camera hits, and with alike
 /// directions as well they share more of the tree's nodes. Ties keep the index order, so
 /// the order is the same on every run, and a path's value does not depend on it anyway.
-/// (Measured on hw3/dragon: 5% fewer instructions, 0.94x the time; on the Cornell box,
+/// (Measured on hw3/dragon: 5% fewer instructions, 0.94–0.98x the time; on the Cornell box,
 /// whose rays all go as packets, no gain at the first bounce, and at every depth more work
 /// than it saves.)
 fn sort_by_direction(live: &mut [u32], paths: &[Path], keys: &mut Vec<u64>) {
