@@ -452,6 +452,67 @@ fn packet_paths_are_the_single_ray_paths() {
     }
 }
 
+/// On a scene past the size up to which every ray goes as a packet, the path tracer sorts a
+/// batch's first bounce rays by direction and regroups its paths at every depth: each path
+/// must still come out with exactly the value it has alone (bit for bit), in a batch laid out
+/// as the render loop lays one out (a 4x4 pixel block, sixteen samples a pixel, pixel by pixel)
+/// and in one of scattered pixels.
+#[test]
+fn a_path_has_the_same_value_alone_and_in_any_batch() {
+    use glint::math::{Ray, Vec3};
+    use glint::sampling::Sampler;
+    let text = format!(
+        "{}\nintegrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\n\
+         russianroulette on\nmaxdepth 5\nquadLight -3 7 -3 0 0 6 6 0 0 6 6 6\n",
+        glint::generate::terrain(6000)
+    );
+    let scene = common::scene(&text);
+    assert!(scene.primitive_count() > 4096, "a scene past SMALL_SCENE");
+    let integrator = for_scene(&scene, Whitted::default());
+    let (w, h) = (scene.width, scene.height);
+    let block: Vec<(u64, f32, f32)> = (0..16u32)
+        .flat_map(|l| {
+            let (x, y) = (300 + l % 4, 300 + l / 4);
+            (0..16).map(move |i| {
+                let (ox, oy) = ((i % 4) as f32 / 4.0 + 0.1, (i / 4) as f32 / 4.0 + 0.1);
+                (u64::from(y * w + x), x as f32 + ox, y as f32 + oy)
+            })
+        })
+        .collect();
+    let scattered: Vec<(u64, f32, f32)> = (0..300u32)
+        .map(|k| {
+            let (x, y) = (k * 97 % w, (k * 61 + 200) % h);
+            (u64::from(y * w + x), x as f32 + 0.5, y as f32 + 0.5)
+        })
+        .collect();
+    let (mut c_batch, mut c_one) = (Default::default(), Default::default());
+    for (name, batch) in [("block", block), ("scattered", scattered)] {
+        let rays: Vec<Ray> = batch
+            .iter()
+            .map(|&(_, x, y)| scene.camera.ray(x, y, w, h))
+            .collect();
+        let sampler = |k: usize| Sampler::new(9, batch[k].0, k as u64);
+        let mut samplers: Vec<Sampler> = (0..batch.len()).map(sampler).collect();
+        let mut values = vec![Vec3::ZERO; batch.len()];
+        integrator.sample_many(&scene, &rays, &mut samplers, &mut values, &mut c_batch);
+        let mut lit = 0;
+        for (k, ray) in rays.iter().enumerate() {
+            let one = integrator.sample(&scene, ray, &mut sampler(k), &mut c_one);
+            assert_eq!(
+                one.to_array().map(f32::to_bits),
+                values[k].to_array().map(f32::to_bits),
+                "{name}: path {k}"
+            );
+            lit += usize::from(one.max_element() > 0.0);
+        }
+        assert!(
+            lit > batch.len() / 2,
+            "{name}: {lit} lit paths, the test tests little"
+        );
+    }
+    assert_eq!(c_batch, c_one, "the same rays are counted");
+}
+
 /// A PFM file (as `tests/scripts/mitsuba_reference.py` writes them): width, height, and RGB
 /// rows from the top.
 fn read_pfm(path: &std::path::Path) -> (usize, usize, Vec<[f64; 3]>) {
