@@ -183,14 +183,13 @@ fn valid_monte_carlo_scene(rng: &mut Rng) -> String {
     s
 }
 
-/// Random valid Monte Carlo scenes build and render, and give the same image, bit for bit, on
+/// Random valid Monte Carlo scenes build (their BVHs validated) and render, and give the same image, bit for bit, on
 /// one thread and on two (every random number comes from the pixel and sample, not the thread).
 #[test]
 fn random_monte_carlo_scenes_render_the_same_on_any_thread_count() {
     for seed in 0..150 {
         let text = valid_monte_carlo_scene(&mut Rng::new(1000 + seed));
-        let (scene, messages) =
-            glint::load_text("gen.test", text.as_bytes(), glint::BuildOptions::default());
+        let (scene, messages) = glint::load_text("gen.test", text.as_bytes(), common::validating());
         let scene = scene.unwrap_or_else(|| panic!("seed {seed}: {messages}\n{text}"));
         assert!(!messages.contains(": error: "), "seed {seed}: {messages}");
         let image = |threads| {
