@@ -183,8 +183,9 @@ fn valid_monte_carlo_scene(rng: &mut Rng) -> String {
     s
 }
 
-/// Random valid Monte Carlo scenes build (their BVHs validated) and render, and give the same image, bit for bit, on
-/// one thread and on two (every random number comes from the pixel and sample, not the thread).
+/// Random valid Monte Carlo scenes build (their BVHs validated) and render, and give the same
+/// image, bit for bit, on one thread and on two (every random number comes from the pixel and
+/// sample, not the thread).
 #[test]
 fn random_monte_carlo_scenes_render_the_same_on_any_thread_count() {
     for seed in 0..150 {
