@@ -12,7 +12,9 @@
 //! throughput) and is divided by it, and `maxdepth -1` leaves the length to the roulette.
 //!
 //! Paths go depth by depth, sixteen at a time (`PathTracer::trace`), regrouped at each depth
-//! so that packets stay full; Phong and GGX vertices are shaded in SIMD lanes (`wide.rs`).
+//! so that packets stay full (on big scenes the first bounce rays are also put in order of
+//! direction, `sort_by_direction`); Phong and GGX vertices are shaded in SIMD lanes
+//! (`wide.rs`).
 
 use super::mc::{direct_light16, reads_every_point, Shading};
 use super::wide::{lane, Points};
