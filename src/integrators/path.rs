@@ -71,14 +71,13 @@ fn direction_key(d: Vec3) -> u32 {
 /// (Measured on hw3/dragon: 5% fewer instructions, 0.94–0.98x the time; on the Cornell box,
 /// whose rays all go as packets, no gain at the first bounce, and at every depth more work
 /// than it saves.)
-fn sort_by_direction(live: &mut [u32], paths: &[Path], keys: &mut Vec<u64>) {
-    keys.clear();
-    keys.extend(
-        live.iter()
-            .map(|&k| u64::from(direction_key(paths[k as usize].ray.dir)) << 32 | u64::from(k)),
-    );
+fn sort_by_direction(live: &mut [u32], paths: &[Path]) {
+    let mut keys: Vec<u64> = live
+        .iter()
+        .map(|&k| u64::from(direction_key(paths[k as usize].ray.dir)) << 32 | u64::from(k))
+        .collect();
     keys.sort_unstable();
-    for (l, &k) in live.iter_mut().zip(keys.iter()) {
+    for (l, k) in live.iter_mut().zip(keys) {
         *l = k as u32;
     }
 }
@@ -132,14 +131,13 @@ impl PathTracer {
         };
         let mut live: Vec<u32> = (0..paths.len() as u32).collect();
         let mut next = Vec::with_capacity(live.len());
-        let mut keys = Vec::new();
         for depth in 0..=scene.path_bounces {
             if live.is_empty() {
                 break;
             }
             next.clear();
             if depth == 1 && !ctx.small {
-                sort_by_direction(&mut live, paths, &mut keys);
+                sort_by_direction(&mut live, paths);
             }
             for chunk in live.chunks(16) {
                 self.step(scene, &ctx, depth, chunk, paths, &mut next, c);
