@@ -1,6 +1,6 @@
-//! Four triangles in SIMD layout, intersected at once by a 4-wide Möller–Trumbore test. The
-//! arithmetic is the scalar test's, in the same order, so a lane gives bit for bit the answer
-//! `Triangle::intersect` gives for that triangle.
+//! Four triangles in SIMD layout, intersected at once by a 4-wide Möller–Trumbore test (the
+//! form with the face normal stored). The arithmetic is the scalar test's, in the same order, so
+//! a lane gives bit for bit the answer `Triangle::intersect` gives for that triangle.
 
 use super::Triangle;
 use crate::math::{Ray, Vec3, Vec4};
@@ -9,9 +9,14 @@ use crate::math::{Ray, Vec3, Vec4};
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
 pub struct Triangle4 {
+    /// The first vertices.
     pub(crate) p0: [Vec4; 3],
+    /// The first edges, `e1`.
     pub(crate) e1: [Vec4; 3],
-    pub(crate) e2: [Vec4; 3],
+    /// The second edges negated, `-e2` (exact), so that the test needs no negation.
+    pub(crate) ne2: [Vec4; 3],
+    /// The face normals `e2 × e1`, as `Triangle::intersect` computes them.
+    pub(crate) n: [Vec4; 3],
 }
 
 /// Components `(x, y, z)` of four vectors.
@@ -73,7 +78,8 @@ impl Triangle4 {
         Triangle4 {
             p0: v(|t| t.p0),
             e1: v(|t| t.e1),
-            e2: v(|t| t.e2),
+            ne2: v(|t| -t.e2),
+            n: v(|t| t.e2.cross(t.e1)),
         }
     }
 
@@ -83,26 +89,34 @@ impl Triangle4 {
         Triangle {
             p0: v(&self.p0),
             e1: v(&self.e1),
-            e2: v(&self.e2),
+            e2: -v(&self.ne2),
         }
+    }
+
+    /// `Triangle::normal` of the triangle in `lane`, bit for bit, from the stored normal:
+    /// `e1 × e2` is exactly `-(e2 × e1)` (the same products, subtracted the other way round).
+    #[inline]
+    pub fn normal(&self, lane: usize) -> Vec3 {
+        let [x, y, z]: [&[f32; 4]; 3] =
+            [self.n[0].as_ref(), self.n[1].as_ref(), self.n[2].as_ref()];
+        (-Vec3::new(x[lane], y[lane], z[lane])).normalize()
     }
 
     /// Hit distances and barycentrics of the four lanes, and a mask of the lanes hit inside the
     /// open interval `(t_min, t_max)`.
     #[inline(always)]
     pub fn intersect(&self, r: &Ray4, t_min: f32, t_max: f32) -> (u32, Vec4, Vec4, Vec4) {
-        let pvec = cross(&r.d, &self.e2);
-        let det = dot(&self.e1, &pvec);
+        let det = dot(&r.d, &self.n);
         let inv_det = Vec4::ONE / det;
-        let tvec = [
-            r.o[0] - self.p0[0],
-            r.o[1] - self.p0[1],
-            r.o[2] - self.p0[2],
+        let w = [
+            self.p0[0] - r.o[0],
+            self.p0[1] - r.o[1],
+            self.p0[2] - r.o[2],
         ];
-        let u = dot(&tvec, &pvec) * inv_det;
-        let qvec = cross(&tvec, &self.e1);
-        let v = dot(&r.d, &qvec) * inv_det;
-        let t = dot(&self.e2, &qvec) * inv_det;
+        let c = cross(&w, &r.d);
+        let u = dot(&self.ne2, &c) * inv_det;
+        let v = dot(&self.e1, &c) * inv_det;
+        let t = dot(&w, &self.n) * inv_det;
         let zero = Vec4::ZERO;
         let ok = det.cmpne(zero)
             & u.cmpge(zero)
@@ -125,6 +139,25 @@ mod tests {
         g.vec3() * 2.0 - 1.0
     }
     use crate::math::Interval;
+
+    #[test]
+    fn stored_normals_are_the_triangles_normals_bit_for_bit() {
+        let mut g = Rng::new(5);
+        for _ in 0..2000 {
+            let tris: Vec<Triangle> = (0..4)
+                .map(|_| Triangle::new(signed(&mut g), signed(&mut g), signed(&mut g) * 1e-3))
+                .collect();
+            let packed = Triangle4::pack(&tris);
+            for (lane, t) in tris.iter().enumerate() {
+                let expect = t.normal();
+                assert_eq!(
+                    packed.normal(lane).to_array().map(f32::to_bits),
+                    expect.to_array().map(f32::to_bits)
+                );
+                assert_eq!(packed.lane(lane), *t);
+            }
+        }
+    }
 
     #[test]
     fn lanes_match_the_scalar_test_bit_for_bit() {

@@ -299,7 +299,7 @@ impl Scene {
         let p = ray.at(hit.t);
         let i = hit.index as usize;
         let (info, geometric) = match hit.kind {
-            Kind::Triangle => (self.triangles.infos[i], self.triangles.normals[i]),
+            Kind::Triangle => (self.triangles.infos[i], self.triangles.normal(i)),
             Kind::Sphere => (self.spheres.infos[i], self.spheres.shapes[i].normal(p)),
         };
         let n = if info.normals == PrimInfo::FLAT {

@@ -1,7 +1,8 @@
 //! All the triangles of a scene: a 4-wide BVH whose leaves hold up to four triangles packed as
 //! one `Triangle4` (a "pack"), tested at once. Leaf `(pack, count)` holds triangles
 //! `4 * pack ..+ count`; the per-triangle arrays use the same numbering, padded to whole packs.
-//! The packs are the only copy of the geometry: about 64 bytes a triangle in all, with the BVH.
+//! The packs are the only copy of the geometry: about 79 bytes a triangle in all, with the
+//! shading data and the BVH (`glint --stats`).
 
 use crate::accel::packet16::{self, RayPacket};
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy, PrimHit};
@@ -42,8 +43,6 @@ pub struct Triangles {
     pub infos: Vec<PrimInfo>,
     /// The triangles, four to a pack, in the BVH's leaf order.
     pub packs: Vec<Triangle4>,
-    /// Triangle `i`'s geometric normal (`Triangle::normal`).
-    pub normals: Vec<Vec3>,
     /// The 4-wide BVH; its leaves index `packs`.
     pub bvh: Bvh4,
     /// Whether lane `i` holds a real triangle.
@@ -87,11 +86,6 @@ impl Triangles {
             .par_iter()
             .flat_map_iter(|leaf| slots(leaf).map(|i| infos[i]))
             .collect();
-        // Geometric normals, as `Triangle::normal` gives them, once for all hits.
-        let normals: Vec<Vec3> = (0..packs.len() * 4)
-            .into_par_iter()
-            .map(|i| packs[i / 4].lane(i % 4).normal())
-            .collect();
         let used: Vec<bool> = leaves
             .iter()
             .flat_map(|&(_, n)| (0..4).map(move |lane| lane < n))
@@ -100,7 +94,6 @@ impl Triangles {
             count,
             infos,
             packs,
-            normals,
             used,
             bvh,
         }
@@ -120,6 +113,13 @@ impl Triangles {
     #[inline]
     pub fn triangle(&self, i: usize) -> Triangle {
         self.packs[i / 4].lane(i % 4)
+    }
+
+    /// Triangle `i`'s geometric normal, `Triangle::normal` bit for bit (from its pack's
+    /// stored normal, which the hit has just read).
+    #[inline]
+    pub fn normal(&self, i: usize) -> Vec3 {
+        self.packs[i / 4].normal(i % 4)
     }
 
     /// The real triangles with their indices, in storage order (padding skipped).
@@ -144,7 +144,6 @@ impl Triangles {
         use std::mem::size_of;
         self.packs.len() * size_of::<Triangle4>()
             + self.infos.len() * size_of::<PrimInfo>()
-            + self.normals.len() * size_of::<Vec3>()
             + self.used.len()
             + self.bvh.memory_bytes()
     }

@@ -153,7 +153,7 @@ fn sphere_hit<L: Lanes>(s: &Sphere, rays: L::M, p: &Packet<L>, t_lo: L, t_hi: L)
 
 /// Triangle `lane` of `tri` against the rays in `rays`: which of them hit it beyond `t_lo`
 /// with barycentrics inside, and the distances and barycentrics. Lane by lane, exactly the
-/// operations of `Triangle4::intersect` (Möller–Trumbore), in its order.
+/// operations of `Triangle4::intersect` (Möller–Trumbore with the normal stored), in its order.
 #[inline(always)]
 fn triangle_hit<L: Lanes>(
     tri: &Triangle4,
@@ -164,20 +164,20 @@ fn triangle_hit<L: Lanes>(
 ) -> (L::M, L, L, L) {
     let zero = p.splat(0.0);
     let one = p.splat(1.0);
-    let (e1, e2, p0) = (
+    let (n, e1, ne2, p0) = (
+        splat3(p, &tri.n, lane),
         splat3(p, &tri.e1, lane),
-        splat3(p, &tri.e2, lane),
+        splat3(p, &tri.ne2, lane),
         splat3(p, &tri.p0, lane),
     );
     let d = &p.d;
-    let pvec = cross(d, &e2);
-    let det = dot(&e1, &pvec);
+    let det = dot(d, &n);
     let inv_det = one.div(det);
-    let tvec = [p.o[0].sub(p0[0]), p.o[1].sub(p0[1]), p.o[2].sub(p0[2])];
-    let u = dot(&tvec, &pvec).mul(inv_det);
-    let qvec = cross(&tvec, &e1);
-    let v = dot(d, &qvec).mul(inv_det);
-    let t = dot(&e2, &qvec).mul(inv_det);
+    let w = [p0[0].sub(p.o[0]), p0[1].sub(p.o[1]), p0[2].sub(p.o[2])];
+    let c = cross(&w, d);
+    let u = dot(&ne2, &c).mul(inv_det);
+    let v = dot(&e1, &c).mul(inv_det);
+    let t = dot(&w, &n).mul(inv_det);
     let mut ok = L::and(rays, det.ne(zero));
     ok = L::and(ok, L::and(u.ge(zero), u.le(one)));
     ok = L::and(ok, L::and(v.ge(zero), u.add(v).le(one)));
