@@ -118,9 +118,11 @@ impl Triangle4 {
         let v = dot(&self.e1, &c) * inv_det;
         let t = dot(&w, &self.n) * inv_det;
         let zero = Vec4::ZERO;
-        let ok = det.cmpne(zero)
-            & u.cmpge(zero)
-            & u.cmple(Vec4::ONE)
+        // Two of the scalar test's conditions need no lanes of their own. `u <= 1` follows
+        // from `v >= 0` and `u + v <= 1`: adding `v >= 0` and rounding cannot go below `u`.
+        // `det != 0` follows from the rest: with `det = ±0`, `u` is ±∞ or NaN, and no `u`
+        // passes both `u >= 0` and `u + v <= 1` then.
+        let ok = u.cmpge(zero)
             & v.cmpge(zero)
             & (u + v).cmple(Vec4::ONE)
             & t.cmpgt(Vec4::splat(t_min))
@@ -188,5 +190,43 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The cases the 4-wide test leaves to its other conditions: degenerate triangles and rays
+    /// in a triangle's plane (`det = 0`), and hits at the edges and corners (`u = 1`).
+    #[test]
+    fn degenerate_triangles_parallel_rays_and_corners_match_the_scalar_test() {
+        let mut g = Rng::new(11);
+        let mut cases = 0;
+        for _ in 0..4000 {
+            let (a, b) = (signed(&mut g), signed(&mut g));
+            let c = match (g.uniform() * 3.0) as u32 {
+                // On the line through a and b.
+                0 => a + (b - a) * (g.uniform() * 4.0 - 2.0),
+                1 => a,
+                _ => signed(&mut g),
+            };
+            let tri = Triangle::new(a, b, c);
+            let ray = match (g.uniform() * 3.0) as u32 {
+                // In the triangle's plane, or straight at a vertex.
+                0 => Ray::new(a - (b - a), (b - a).normalize()),
+                1 => Ray::new(b + Vec3::Z, -Vec3::Z),
+                _ => Ray::new(signed(&mut g) * 2.0, signed(&mut g).normalize()),
+            };
+            if !ray.dir.is_finite() {
+                continue;
+            }
+            cases += 1;
+            let (mask, t, u, v) =
+                Triangle4::pack(&[tri]).intersect(&Ray4::new(&ray), 0.0, f32::INFINITY);
+            let expect = tri.intersect(&ray, Interval::new(0.0, f32::INFINITY));
+            let got = (mask & 1 == 1).then(|| (t[0], u[0], v[0]));
+            assert_eq!(
+                expect.map(|(a, b, c)| (a.to_bits(), b.to_bits(), c.to_bits())),
+                got.map(|(a, b, c)| (a.to_bits(), b.to_bits(), c.to_bits())),
+                "{tri:?} {ray:?}"
+            );
+        }
+        assert!(cases > 3000);
     }
 }

@@ -178,10 +178,9 @@ fn triangle_hit<L: Lanes>(
     let u = dot(&ne2, &c).mul(inv_det);
     let v = dot(&e1, &c).mul(inv_det);
     let t = dot(&w, &n).mul(inv_det);
-    let mut ok = L::and(rays, det.ne(zero));
-    ok = L::and(ok, L::and(u.ge(zero), u.le(one)));
-    ok = L::and(ok, L::and(v.ge(zero), u.add(v).le(one)));
-    ok = L::and(ok, t.gt(t_lo));
+    // The scalar test's `det != 0` and `u <= 1` are implied here (see `Triangle4::intersect`).
+    let mut ok = L::and(rays, L::and(u.ge(zero), v.ge(zero)));
+    ok = L::and(ok, L::and(u.add(v).le(one), t.gt(t_lo)));
     (ok, t, u, v)
 }
 
