@@ -3,8 +3,8 @@
 //! (every light sampled from a point, with shadow rays).
 
 use super::wide::lane;
+use super::wide::LightTerms;
 use super::{ones, RayCounters};
-use crate::accel::packet16::RayPacket;
 use crate::lights::{Light, QuadLight};
 use crate::materials::Bsdf;
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
@@ -173,37 +173,31 @@ pub(super) fn quad_term_for_tests(
     (t.dir, t.value, t.ok)
 }
 
-/// Shadow rays of up to sixteen shading points, traced as one packet: origins and directions
-/// as rows, as the packet kernel takes them.
-struct ShadowPacket {
-    o: [[f32; 16]; 3],
-    d: [[f32; 16]; 3],
-    t_max: [f32; 16],
-    /// The values, as rows (summed lane by lane, component by component, from the SIMD
-    /// lanes' stores without waiting on them).
-    value: [[f32; 16]; 3],
-    need: u16,
-}
+/// Shadow rays of up to sixteen shading points, traced as one packet: the light terms of the
+/// SIMD lanes (`LightTerms`, origins and directions as rows, as the packet kernel takes them,
+/// and read there where they lie), with the other lanes' terms pushed in beside them.
+type ShadowPacket = LightTerms;
 
-impl ShadowPacket {
+impl LightTerms {
+    /// No lane needs a shadow ray.
     fn new() -> Self {
-        ShadowPacket {
-            o: [[0.0; 16]; 3],
-            d: [[0.0; 16]; 3],
-            t_max: [0.0; 16],
+        LightTerms {
+            p: [[0.0; 16]; 3],
+            dir: [[0.0; 16]; 3],
+            distance: [0.0; 16],
             value: [[0.0; 16]; 3],
-            need: 0,
+            ok: 0,
         }
     }
 
     fn push(&mut self, lane: usize, p: Vec3, dir: Vec3, distance: f32, value: Vec3) {
         for k in 0..3 {
-            self.o[k][lane] = p[k];
-            self.d[k][lane] = dir[k];
+            self.p[k][lane] = p[k];
+            self.dir[k][lane] = dir[k];
             self.value[k][lane] = value[k];
         }
-        self.t_max[lane] = shadow_t_max(distance);
-        self.need |= 1 << lane;
+        self.distance[lane] = distance;
+        self.ok |= 1 << lane;
     }
 
     /// The lanes whose shadow ray is open, after counting the rays: as one packet when the
@@ -211,18 +205,19 @@ impl ShadowPacket {
     /// (rays from scattered bounce points share few BVH nodes, and a packet walks the union
     /// of theirs). Either way the same answers.
     fn open(&self, scene: &Scene, coherent: bool, c: &mut RayCounters) -> u16 {
-        if self.need == 0 {
+        let need = self.ok;
+        if need == 0 {
             return 0;
         }
-        c.shadow += u64::from(self.need.count_ones());
+        c.shadow += u64::from(need.count_ones());
         if coherent {
-            let packet = RayPacket::from_rows(scene.kernel, self.o, self.d, self.need);
-            return self.need & !scene.occluded_of(&packet, RAY_EPSILON, &self.t_max);
+            let t_max = self.distance.map(shadow_t_max);
+            return need & !scene.occluded_rows(&self.p, &self.dir, need, RAY_EPSILON, &t_max);
         }
         let mut open = 0u16;
-        for i in ones(self.need) {
-            let (o, d) = (lane(&self.o, i), lane(&self.d, i));
-            let range = Interval::new(RAY_EPSILON, self.t_max[i]);
+        for i in ones(need) {
+            let (o, d) = (lane(&self.p, i), lane(&self.dir, i));
+            let range = Interval::new(RAY_EPSILON, shadow_t_max(self.distance[i]));
             if !scene.occluded(&Ray::new(o, d), range) {
                 open |= 1 << i;
             }
@@ -293,14 +288,7 @@ pub(super) fn direct_light16(
             }
             // The Phong and GGX lanes together in SIMD lanes, their shadow rays made there;
             // the others one by one.
-            let wide = super::wide::phong_quad_terms(scene, q, pts, lanes, &us, samples, mis);
-            let mut packet = ShadowPacket {
-                o: wide.p,
-                d: wide.dir,
-                t_max: wide.distance.map(shadow_t_max),
-                value: wide.value,
-                need: wide.ok,
-            };
+            let mut packet = super::wide::phong_quad_terms(scene, q, pts, lanes, &us, samples, mis);
             for i in ones(lanes & !pts.wide()) {
                 let t = quad_term(q, &s[i], us[i], samples, mis);
                 if t.ok {

@@ -241,6 +241,28 @@ impl Scene {
         )
     }
 
+    /// `occluded16` for rays given as rows (origin `(o[0][i], o[1][i], o[2][i])`, direction
+    /// `d` likewise), read where they lie.
+    pub fn occluded_rows(
+        &self,
+        o: &[[f32; 16]; 3],
+        d: &[[f32; 16]; 3],
+        lanes: u16,
+        t_min: f32,
+        t_max: &[f32; 16],
+    ) -> u16 {
+        packet16::occluded_scene16_rows(
+            (&self.triangles.bvh, &self.triangles.packs),
+            (&self.spheres.bvh, &self.spheres.shapes),
+            self.kernel,
+            o,
+            d,
+            lanes,
+            t_min,
+            t_max,
+        )
+    }
+
     /// Whether anything blocks the ray inside `range`.
     #[inline]
     pub fn occluded(&self, ray: &Ray, range: Interval) -> bool {

@@ -133,21 +133,28 @@ impl Isa {
 /// test there (`packet::Packet::new`), giving the lanes outside `lanes` a copy of a ray inside.
 pub struct RayPacket {
     isa: Isa,
-    rows: Rows,
+    o: [[f32; 16]; 3],
+    d: [[f32; 16]; 3],
+    lanes: u16,
 }
 
 impl RayPacket {
     /// The rays in `lanes` (bit `i` for ray `i`), traced with `kernel` (or, where this CPU
     /// does not run it, with the portable one).
     pub fn new(kernel: Kernel, rays: &[Ray; 16], lanes: u16) -> RayPacket {
-        let (mut o, mut d) = ([[0.0; 16]; 3], [[0.0; 16]; 3]);
+        let mut packet = RayPacket {
+            isa: Isa::of(kernel),
+            o: [[0.0; 16]; 3],
+            d: [[0.0; 16]; 3],
+            lanes,
+        };
         for (i, r) in rays.iter().enumerate() {
             for k in 0..3 {
-                o[k][i] = r.origin[k];
-                d[k][i] = r.dir[k];
+                packet.o[k][i] = r.origin[k];
+                packet.d[k][i] = r.dir[k];
             }
         }
-        RayPacket::from_rows(kernel, o, d, lanes)
+        packet
     }
 
     /// The rays in `lanes` given as rows: origin `(o[0][i], o[1][i], o[2][i])` and direction
@@ -160,8 +167,18 @@ impl RayPacket {
         lanes: u16,
     ) -> RayPacket {
         RayPacket {
-            rows: Rows { o, d, lanes },
             isa: Isa::of(kernel),
+            o,
+            d,
+            lanes,
+        }
+    }
+
+    fn rows(&self) -> Rows<'_> {
+        Rows {
+            o: &self.o,
+            d: &self.d,
+            lanes: self.lanes,
         }
     }
 
@@ -206,7 +223,7 @@ pub fn closest_scene16(
     t_min: f32,
     t_max: &[f32; 16],
 ) -> SceneHits {
-    let lanes = lanes & packet.rows.lanes;
+    let lanes = lanes & packet.lanes;
     if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
         return SceneHits::NONE;
     }
@@ -215,7 +232,7 @@ pub fn closest_scene16(
         closest_scene_avx512,
         closest_scene_avx2,
         walk::closest_scene16::<Portable>,
-        (tris, balls, &packet.rows, lanes, t_min, t_max)
+        (tris, balls, &packet.rows(), lanes, t_min, t_max)
     )
 }
 
@@ -230,16 +247,47 @@ pub fn occluded_scene16(
     t_min: f32,
     t_max: &[f32; 16],
 ) -> u16 {
-    let lanes = lanes & packet.rows.lanes;
+    occluded_rows(tris, balls, packet.isa, &packet.rows(), lanes, t_min, t_max)
+}
+
+/// `occluded_scene16` for the rays in `lanes` given as rows where they lie (as
+/// `RayPacket::from_rows` takes them, without the copy into a packet), traced with `kernel`.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn occluded_scene16_rows(
+    tris: (&Bvh4, &[Triangle4]),
+    balls: (&Bvh4, &[Sphere]),
+    kernel: Kernel,
+    o: &[[f32; 16]; 3],
+    d: &[[f32; 16]; 3],
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    let rows = Rows { o, d, lanes };
+    occluded_rows(tris, balls, Isa::of(kernel), &rows, lanes, t_min, t_max)
+}
+
+#[inline]
+fn occluded_rows(
+    tris: (&Bvh4, &[Triangle4]),
+    balls: (&Bvh4, &[Sphere]),
+    isa: Isa,
+    rows: &Rows<'_>,
+    lanes: u16,
+    t_min: f32,
+    t_max: &[f32; 16],
+) -> u16 {
+    let lanes = lanes & rows.lanes;
     if lanes == 0 || (tris.0.nodes.is_empty() && balls.0.nodes.is_empty()) {
         return 0;
     }
     dispatch!(
-        packet.isa,
+        isa,
         occluded_scene_avx512,
         occluded_scene_avx2,
         walk::occluded_scene16::<Portable>,
-        (tris, balls, &packet.rows, lanes, t_min, t_max)
+        (tris, balls, rows, lanes, t_min, t_max)
     )
 }
 
@@ -252,7 +300,7 @@ macro_rules! entry_points {
             cpu: $cpu,
             tris: (&Bvh4, &[Triangle4]),
             balls: (&Bvh4, &[Sphere]),
-            rows: &Rows,
+            rows: &Rows<'_>,
             lanes: u16,
             t_min: f32,
             t_max: &[f32; 16],
@@ -266,7 +314,7 @@ macro_rules! entry_points {
             cpu: $cpu,
             tris: (&Bvh4, &[Triangle4]),
             balls: (&Bvh4, &[Sphere]),
-            rows: &Rows,
+            rows: &Rows<'_>,
             lanes: u16,
             t_min: f32,
             t_max: &[f32; 16],

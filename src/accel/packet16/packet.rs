@@ -5,12 +5,13 @@ use super::lanes::Lanes;
 
 /// The packet's rays, a row of sixteen lanes per component, as they were handed over: what
 /// lanes outside `lanes` hold does not matter (`Packet::new` fills them).
-#[derive(Clone, Debug)]
-pub(super) struct Rows {
+/// Borrowed, so that rays already laid out as rows (a shadow packet's) are read where they are.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Rows<'a> {
     /// Origins.
-    pub o: [[f32; 16]; 3],
+    pub o: &'a [[f32; 16]; 3],
     /// Directions.
-    pub d: [[f32; 16]; 3],
+    pub d: &'a [[f32; 16]; 3],
     /// The lanes that hold a ray.
     pub lanes: u16,
 }
@@ -36,7 +37,7 @@ impl<L: Lanes> Packet<L> {
     /// (so that they do not spoil the packet's direction signs), and the slab test's terms:
     /// per lane exactly `safe_recip` and the single ray's products.
     #[inline(always)]
-    pub fn new(cpu: L::Cpu, rows: &Rows) -> Packet<L> {
+    pub fn new(cpu: L::Cpu, rows: &Rows<'_>) -> Packet<L> {
         let first = (rows.lanes.trailing_zeros() as usize).min(15);
         let inside = L::mask(cpu, rows.lanes);
         // A function, not a closure, so that it is inlined for every kernel (as a closure the
@@ -49,8 +50,8 @@ impl<L: Lanes> Packet<L> {
             }
             out
         }
-        let o = fill::<L>(cpu, inside, first, &rows.o);
-        let d = fill::<L>(cpu, inside, first, &rows.d);
+        let o = fill::<L>(cpu, inside, first, rows.o);
+        let d = fill::<L>(cpu, inside, first, rows.d);
         let (zero, one, tiny) = (L::splat(cpu, 0.0), L::splat(cpu, 1.0), L::splat(cpu, 1e-20));
         let mut inv = [zero; 3];
         let mut oi = [zero; 3];
@@ -139,7 +140,7 @@ mod tests {
     use crate::accel::packet16::{run_lanes, Kernel, LaneFn};
 
     /// A packet's prepared lanes, as plain rows.
-    struct Prepared<'a>(&'a Rows);
+    struct Prepared<'a>(&'a Rows<'a>);
 
     type Out = ([[u32; 16]; 3], [[u32; 16]; 3], [usize; 3], bool);
 
@@ -192,7 +193,11 @@ mod tests {
                         o[k][i] = (i as f32 - 7.5) * (k as f32 + 1.0);
                     }
                 }
-                let rows = Rows { o, d, lanes };
+                let rows = Rows {
+                    o: &o,
+                    d: &d,
+                    lanes,
+                };
                 let first = lanes.trailing_zeros() as usize;
                 let lane_of = |i: usize| if lanes >> i & 1 == 1 { i } else { first };
                 let mut want_inv = [[0u32; 16]; 3];
