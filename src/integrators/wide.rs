@@ -116,7 +116,9 @@ impl<L: Lanes> V<L> {
     }
 }
 
-/// One light sample's share at each of sixteen shading points, before its shadow ray.
+/// One light sample's share at each of sixteen shading points, before its shadow ray. It is
+/// also that sample's shadow packet: `mc.rs` gives it `push` (for the lanes the general code
+/// takes) and `open` (the shadow rays traced from these rows where they lie).
 pub(super) struct LightTerms {
     /// The shading points and the unit directions to the light, as rows (a shadow packet's).
     pub p: [[f32; 16]; 3],
