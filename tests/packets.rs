@@ -378,6 +378,15 @@ fn scene_queries_agree_with_brute_force() {
                 scene.kernel = kernel;
                 let got = scene.closest_hits16(&rays, 0xFFFF, range);
                 let any = scene.occluded16(&rays, 0xFFFF, range.min, &t_max);
+                // The same rays as rows read where they lie (as direct lighting hands them over).
+                let o = std::array::from_fn(|k| std::array::from_fn(|i| rays[i].origin[k]));
+                let d = std::array::from_fn(|k| std::array::from_fn(|i| rays[i].dir[k]));
+                let lanes = 0xFFFF >> (k % 16);
+                assert_eq!(
+                    scene.occluded_rows(&o, &d, lanes, range.min, &t_max),
+                    any & lanes,
+                    "{kernel:?}: scene {n}, packet {k}, as rows"
+                );
                 for i in 0..16 {
                     assert_eq!(
                         hit_key(got[i]),

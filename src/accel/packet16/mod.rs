@@ -157,23 +157,7 @@ impl RayPacket {
         packet
     }
 
-    /// The rays in `lanes` given as rows: origin `(o[0][i], o[1][i], o[2][i])` and direction
-    /// `d` likewise for ray `i`; what the other lanes hold does not matter (they take a copy
-    /// of a ray in `lanes`, as in `new`).
-    pub fn from_rows(
-        kernel: Kernel,
-        o: [[f32; 16]; 3],
-        d: [[f32; 16]; 3],
-        lanes: u16,
-    ) -> RayPacket {
-        RayPacket {
-            isa: Isa::of(kernel),
-            o,
-            d,
-            lanes,
-        }
-    }
-
+    /// The rows, borrowed, as the walks read them.
     fn rows(&self) -> Rows<'_> {
         Rows {
             o: &self.o,
@@ -251,7 +235,7 @@ pub fn occluded_scene16(
 }
 
 /// `occluded_scene16` for the rays in `lanes` given as rows where they lie (as
-/// `RayPacket::from_rows` takes them, without the copy into a packet), traced with `kernel`.
+/// direct lighting's light terms hold them, without a copy into a packet), traced with `kernel`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn occluded_scene16_rows(
@@ -268,6 +252,7 @@ pub fn occluded_scene16_rows(
     occluded_rows(tris, balls, Isa::of(kernel), &rows, lanes, t_min, t_max)
 }
 
+/// The any-hit query of both trees for `rows`, with instruction set `isa`.
 #[inline]
 fn occluded_rows(
     tris: (&Bvh4, &[Triangle4]),
