@@ -173,11 +173,9 @@ pub(super) fn quad_term_for_tests(
     (t.dir, t.value, t.ok)
 }
 
-/// Shadow rays of up to sixteen shading points, traced as one packet: the light terms of the
-/// SIMD lanes (`LightTerms`, origins and directions as rows, as the packet kernel takes them,
-/// and read there where they lie), with the other lanes' terms pushed in beside them.
-type ShadowPacket = LightTerms;
-
+/// A light sample's terms are its shadow packet too: the SIMD lanes' origins and directions
+/// are rows, as the packet kernel takes them (read there where they lie), and the other lanes'
+/// terms are pushed in beside them.
 impl LightTerms {
     /// No lane needs a shadow ray.
     fn new() -> Self {
@@ -258,7 +256,7 @@ pub(super) fn direct_light16(
 ) -> [[f32; 16]; 3] {
     let mut sum = [[0.0f32; 16]; 3];
     for light in &scene.lights {
-        let mut packet = ShadowPacket::new();
+        let mut packet = LightTerms::new();
         for i in ones(lanes) {
             let s = &s[i];
             let ls = light.sample(s.p);
