@@ -10,7 +10,7 @@ use glint::accel::packet16::{Kernel, RayPacket};
 use glint::accel::PrimHit;
 use glint::geometry::{Sphere, Triangle};
 use glint::math::{Interval, Mat4, Ray, Vec3};
-use glint::scene::{Hit, Kind, PrimInfo, Spheres, Triangles};
+use glint::scene::{Hit, Hits16, Kind, PrimInfo, Spheres, Triangles};
 use glint::Scene;
 
 const INFO: PrimInfo = PrimInfo {
@@ -387,7 +387,22 @@ fn scene_queries_agree_with_brute_force() {
                     any & lanes,
                     "{kernel:?}: scene {n}, packet {k}, as rows"
                 );
+                // The hits as rows, with lanes left out, and rows filled in one ray at a time.
+                let rows = scene.hit_rows16(&rays, lanes, range);
+                let mut set = Hits16::NONE;
                 for i in 0..16 {
+                    // Set twice: the second hit (or miss) replaces the first whole.
+                    set.set(i, want[i]);
+                    set.set(i, want[15 - i]);
+                }
+                for i in 0..16 {
+                    let kept = lanes >> i & 1 == 1;
+                    assert_eq!(
+                        hit_key(rows.get(i)),
+                        hit_key(want[i].filter(|_| kept)),
+                        "{kernel:?}: scene {n}, packet {k}, ray {i}, as rows"
+                    );
+                    assert_eq!(hit_key(set.get(i)), hit_key(want[15 - i]));
                     assert_eq!(
                         hit_key(got[i]),
                         hit_key(want[i]),

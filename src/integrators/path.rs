@@ -21,7 +21,7 @@ use super::wide::{lane, Points};
 use super::{ones, RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
-use crate::scene::Scene;
+use crate::scene::{Hits16, Scene};
 use crate::settings::{Importance, Nee};
 use glam::Vec3A;
 
@@ -191,14 +191,14 @@ impl PathTracer {
         // packet they share the nodes near their origins (measured on the dragon: 0.97x the
         // time of single rays; from the second bounce on, single rays win).
         let packets = coherent || depth == 1;
-        let hits: [Option<crate::scene::Hit>; 16] = if packets {
-            scene.closest_hits16(&rays, alive, range)
+        let hits = if packets {
+            scene.hit_rows16(&rays, alive, range)
         } else {
-            std::array::from_fn(|i| {
-                (alive >> i & 1 == 1)
-                    .then(|| scene.closest_hit(&rays[i], range))
-                    .flatten()
-            })
+            let mut h = Hits16::NONE;
+            for i in ones(alive) {
+                h.set(i, scene.closest_hit(&rays[i], range));
+            }
+            h
         };
         // The lanes whose path goes on from a shading point: in rows for the SIMD lanes
         // (`points`), and whole in `shading` for the lanes the general code takes (every lane
@@ -210,7 +210,7 @@ impl PathTracer {
         let mut points = Points::EMPTY;
         let (mut have, mut delta) = (0u16, 0u16);
         for i in ones(alive) {
-            let Some(hit) = &hits[i] else {
+            let Some(hit) = &hits.get(i) else {
                 alive &= !(1 << i);
                 continue;
             };

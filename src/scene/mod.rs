@@ -8,7 +8,7 @@ mod triangles;
 pub use spheres::Spheres;
 pub use triangles::Triangles;
 
-use crate::accel::packet16::{self, Kernel, RayPacket};
+use crate::accel::packet16::{self, Kernel, RayPacket, SceneHits};
 use crate::accel::{BvhStats, PrimHit};
 use crate::camera::Camera;
 use crate::geometry::Surface;
@@ -65,6 +65,50 @@ pub struct Hit {
     pub u: f32,
     /// Barycentric coordinate of a triangle's third vertex (0 for spheres).
     pub v: f32,
+}
+
+/// Sixteen rays' nearest hits as the packet kernel leaves them, in rows.
+pub struct Hits16(SceneHits);
+
+impl Hits16 {
+    /// No ray hit anything.
+    pub const NONE: Hits16 = Hits16(SceneHits::NONE);
+
+    /// Ray `i`'s nearest hit, exactly as `Scene::closest_hit` gives it.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Option<Hit> {
+        let h = &self.0;
+        (h.hit >> i & 1 == 1).then(|| Hit {
+            t: h.t[i],
+            kind: if h.sphere >> i & 1 == 1 {
+                Kind::Sphere
+            } else {
+                Kind::Triangle
+            },
+            index: h.index[i],
+            u: h.u[i],
+            v: h.v[i],
+        })
+    }
+
+    /// Sets ray `i`'s hit (for rays traced one by one).
+    #[inline]
+    pub fn set(&mut self, i: usize, hit: Option<Hit>) {
+        let h = &mut self.0;
+        let bit = 1u16 << i;
+        h.hit &= !bit;
+        h.sphere &= !bit;
+        if let Some(x) = hit {
+            h.hit |= bit;
+            if x.kind == Kind::Sphere {
+                h.sphere |= bit;
+            }
+            h.t[i] = x.t;
+            h.index[i] = x.index;
+            h.u[i] = x.u;
+            h.v[i] = x.v;
+        }
+    }
 }
 
 /// A render-ready scene: world-space shapes under their BVHs, shading data, lights, camera and
@@ -201,26 +245,28 @@ impl Scene {
 
     /// `closest_hits16` for the rays of a packet (made with the scene's kernel), in its lanes.
     pub fn closest_hits_of(&self, packet: &RayPacket, range: Interval) -> [Option<Hit>; 16] {
+        let h = self.hit_rows_of(packet, range);
+        std::array::from_fn(|i| h.get(i))
+    }
+
+    /// `closest_hits16` as the kernel's rows, each lane's `Hit` made only when it is read
+    /// (`Hits16::get`): the path tracer reads the lanes it has left, one by one.
+    #[inline]
+    pub fn hit_rows16(&self, rays: &[Ray; 16], lanes: u16, range: Interval) -> Hits16 {
+        self.hit_rows_of(&RayPacket::new(self.kernel, rays, lanes), range)
+    }
+
+    #[inline]
+    fn hit_rows_of(&self, packet: &RayPacket, range: Interval) -> Hits16 {
         // Triangles, then spheres where they are nearer than the triangle hit, in one call.
-        let h = packet16::closest_scene16(
+        Hits16(packet16::closest_scene16(
             (&self.triangles.bvh, &self.triangles.packs),
             (&self.spheres.bvh, &self.spheres.shapes),
             packet,
             0xFFFF,
             range.min,
             &[range.max; 16],
-        );
-        // Every lane's hit made, and kept where the lane hit: no branch per lane.
-        std::array::from_fn(|i| {
-            let hit = Hit {
-                t: h.t[i],
-                kind: [Kind::Triangle, Kind::Sphere][usize::from(h.sphere >> i & 1 == 1)],
-                index: h.index[i],
-                u: h.u[i],
-                v: h.v[i],
-            };
-            (h.hit >> i & 1 == 1).then_some(hit)
-        })
+        ))
     }
 
     /// Which of the rays in `lanes` are blocked at a distance in `(t_min, t_max[i])`, each as
