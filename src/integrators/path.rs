@@ -109,6 +109,9 @@ impl Path {
     }
 }
 
+/// Shading points for lanes that have none (never read).
+const NO_POINTS: [Shading; 16] = [Shading::NONE; 16];
+
 /// What every step of a render's paths reads.
 struct Ctx {
     /// Bounce rays as packets too (see `SMALL_SCENE`).
@@ -206,7 +209,9 @@ impl PathTracer {
         // step's top spot in the profile.
         let odds = st.importance == Importance::Brdf;
         let whole = reads_every_point(scene);
-        let mut shading = [Shading::NONE; 16];
+        // Made (2 KB set) only when some lane needs it: on a scene of Phong surfaces lit by
+        // quad lights, none does.
+        let mut whole_points: Option<[Shading; 16]> = None;
         let mut points = Points::EMPTY;
         let (mut have, mut delta) = (0u16, 0u16);
         for i in ones(alive) {
@@ -235,7 +240,7 @@ impl PathTracer {
                 continue;
             }
             if !points.set(i, &s, odds) || whole {
-                shading[i] = s;
+                whole_points.get_or_insert([Shading::NONE; 16])[i] = s;
             }
             if s.bsdf.is_delta() {
                 delta |= 1 << i;
@@ -246,13 +251,14 @@ impl PathTracer {
             alive = 0;
             have = 0;
         }
+        let shading = whole_points.as_ref().unwrap_or(&NO_POINTS);
         if st.nee != Nee::Off && have != 0 {
             let mis = (st.nee == Nee::Mis).then_some(st.importance);
             // No light sample can pass through a delta (glass) vertex.
             let lit = have & !delta;
             let d = direct_light16(
                 scene,
-                &shading,
+                shading,
                 &points,
                 lit,
                 st.light_samples,
