@@ -132,6 +132,9 @@ impl PathTracer {
             small: scene.primitive_count() <= SMALL_SCENE,
             last_bounce_counts: last_bounce_counts(scene),
         };
+        // One set of rows for every step: each step takes back all lanes (`Points::clear`) and
+        // writes the lanes it uses (setting 1 KB of rows a step was 0.45% of the Cornell box).
+        let mut points = Points::EMPTY;
         let mut live: Vec<u32> = (0..paths.len() as u32).collect();
         let mut next = Vec::with_capacity(live.len());
         for depth in 0..=scene.path_bounces {
@@ -143,7 +146,7 @@ impl PathTracer {
                 sort_by_direction(&mut live, paths);
             }
             for chunk in live.chunks(16) {
-                self.step(scene, &ctx, depth, chunk, paths, &mut next, c);
+                self.step(scene, &ctx, depth, chunk, paths, &mut points, &mut next, c);
             }
             std::mem::swap(&mut live, &mut next);
         }
@@ -160,6 +163,7 @@ impl PathTracer {
         depth: u32,
         chunk: &[u32],
         paths: &mut [Path],
+        points: &mut Points,
         next: &mut Vec<u32>,
         c: &mut RayCounters,
     ) {
@@ -212,7 +216,7 @@ impl PathTracer {
         // Made (2 KB set) only when some lane needs it: on a scene of Phong surfaces lit by
         // quad lights, none does.
         let mut whole_points: Option<[Shading; 16]> = None;
-        let mut points = Points::EMPTY;
+        points.clear();
         let (mut have, mut delta) = (0u16, 0u16);
         for i in ones(alive) {
             let Some(hit) = &hits.get(i) else {
@@ -259,7 +263,7 @@ impl PathTracer {
             let d = direct_light16(
                 scene,
                 shading,
-                &points,
+                points,
                 lit,
                 st.light_samples,
                 st.light_stratify,
@@ -285,7 +289,7 @@ impl PathTracer {
             go |= 1 << i;
         }
         let wide = if go != 0 {
-            super::wide::phong_bounces(scene, &points, go, &u_lobe, &u, st.importance)
+            super::wide::phong_bounces(scene, points, go, &u_lobe, &u, st.importance)
         } else {
             super::wide::Bounces::NONE
         };

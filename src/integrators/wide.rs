@@ -213,6 +213,14 @@ impl Points {
         ggx: 0,
     };
 
+    /// No lane any more. The rows keep what they held: the kernels read only the lanes a
+    /// caller gives them, and those it sets again first.
+    #[inline]
+    pub fn clear(&mut self) {
+        self.wide = 0;
+        self.ggx = 0;
+    }
+
     /// Lane `i` from shading point `s` (the odds as in `new`); whether these kernels take it
     /// (a Phong or GGX surface), which the caller reads from here rather than from `wide()`:
     /// that load, straight after this 16-bit store, would wait for it (a sixth of the path
