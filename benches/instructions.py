@@ -14,6 +14,7 @@ whatever the CPU has; one thread, 16 samples a pixel, a 120x120 crop of cornellN
 """
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -30,7 +31,9 @@ def count(glint, scene, crop, out):
         run = subprocess.run(
             ["valgrind", "--tool=callgrind", f"--callgrind-out-file={log}", glint, "-q",
              "-t", "1", "--kernel", "avx2", "--spp", "16", "--crop", crop, scene, "-o", out],
-            capture_output=True, text=True, check=True)
+            capture_output=True, text=True)
+    if run.returncode != 0:
+        sys.exit(f"{glint} failed on {scene} under valgrind:\n{run.stderr[-2000:]}")
     m = re.search(r"Collected : (\d+)", run.stderr)
     if not m:
         sys.exit(f"no instruction count from callgrind for {scene}:\n{run.stderr}")
@@ -44,6 +47,8 @@ def main():
         root = args.pop()
     if not args:
         sys.exit(__doc__)
+    if shutil.which("valgrind") is None:
+        sys.exit("valgrind not found: install it (apt install valgrind) to count instructions")
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "part.gpart")
         for name, crop in CASES:
