@@ -519,6 +519,17 @@ fn sample_passes(
     (counters, interrupted)
 }
 
+/// Whether `render_scene` renders `scene` in sample passes (a Monte Carlo integrator, more than
+/// one sample a pixel, or a lens), rather than in tiles with the ray tracer: interrupted, a
+/// sampled render gives each pixel the mean of the samples it got, a tiled one lacks the tiles
+/// not yet finished.
+pub fn is_sampled(scene: &Scene) -> bool {
+    let s = &scene.settings;
+    s.integrator != crate::settings::IntegratorKind::Raytracer
+        || s.spp != 1
+        || scene.camera.aperture != 0.0
+}
+
 /// Renders a scene as its settings say: the Whitted ray tracer at one sample a pixel through
 /// its own loop (4x4 pixel blocks as packets), everything else through the sample loop, with
 /// samples `0..spp` under the scene's seed.
@@ -528,10 +539,7 @@ pub fn render_scene(
     opts: &RenderOptions,
 ) -> Result<RenderOutput, RenderError> {
     let s = &scene.settings;
-    if s.integrator == crate::settings::IntegratorKind::Raytracer
-        && s.spp == 1
-        && scene.camera.aperture == 0.0
-    {
+    if !is_sampled(scene) {
         return render(scene, &whitted, opts);
     }
     let integrator = crate::integrators::for_scene(scene, whitted);

@@ -214,6 +214,10 @@ fn an_interrupted_path_tracer_image_is_complete_and_noisier() {
     run.signal("-INT");
     let (code, err) = run.finish();
     assert_eq!(code, Some(130), "{err}");
+    assert!(
+        err.contains("interrupted: wrote the samples taken so far to box.partial.png"),
+        "{err}"
+    );
     let img = image::open(dir.join("box.partial.png"))
         .expect("the partial image")
         .to_rgb8();

@@ -11,7 +11,9 @@ use super::{RenderArgs, SceneArgs};
 use glint::integrators::Whitted;
 use glint::output::{check_writable, partial_path, write_image};
 use glint::partial::PartInfo;
-use glint::render::{render_samples, render_scene, RenderOptions, RenderOutput, SampleRange};
+use glint::render::{
+    is_sampled, render_samples, render_scene, RenderOptions, RenderOutput, SampleRange,
+};
 use glint::{BuildOptions, Scene};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -265,11 +267,19 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
     }
     let t_write = t0.elapsed();
     if out.interrupted {
-        errln!(
-            "glint: interrupted: wrote the part rendered so far to {} (unrendered tiles are black); {} is untouched",
-            target.display(),
-            out_path.display()
-        );
+        if is_sampled(&l.scene) {
+            errln!(
+                "glint: interrupted: wrote the samples taken so far to {} (each pixel the mean of its own samples; a pixel without any yet is black); {} is untouched",
+                target.display(),
+                out_path.display()
+            );
+        } else {
+            errln!(
+                "glint: interrupted: wrote the part rendered so far to {} (unrendered tiles are black); {} is untouched",
+                target.display(),
+                out_path.display()
+            );
+        }
         return ExitCode::from(130);
     }
     let total = t_start.elapsed();
