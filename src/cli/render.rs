@@ -267,19 +267,19 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
     }
     let t_write = t0.elapsed();
     if out.interrupted {
-        if is_sampled(&l.scene) {
-            errln!(
-                "glint: interrupted: wrote the samples taken so far to {} (each pixel the mean of its own samples; a pixel without any yet is black); {} is untouched",
-                target.display(),
-                out_path.display()
-            );
+        let (what, black) = if is_sampled(&l.scene) {
+            (
+                "the samples taken so far",
+                "each pixel the mean of its own samples; a pixel without any yet is black",
+            )
         } else {
-            errln!(
-                "glint: interrupted: wrote the part rendered so far to {} (unrendered tiles are black); {} is untouched",
-                target.display(),
-                out_path.display()
-            );
-        }
+            ("the part rendered so far", "unrendered tiles are black")
+        };
+        errln!(
+            "glint: interrupted: wrote {what} to {} ({black}); {} is untouched",
+            target.display(),
+            out_path.display()
+        );
         return ExitCode::from(130);
     }
     let total = t_start.elapsed();

@@ -219,11 +219,11 @@ impl PathTracer {
         points.clear();
         let (mut have, mut delta) = (0u16, 0u16);
         for i in ones(alive) {
-            let Some(hit) = &hits.get(i) else {
+            let Some(hit) = hits.get(i) else {
                 alive &= !(1 << i);
                 continue;
             };
-            let s = Shading::new(scene, &rays[i], hit);
+            let s = Shading::new(scene, &rays[i], &hit);
             // Through an absorbing object's inside, the path keeps exp(−σ d) of its light.
             beta[i] *= Vec3A::from(s.absorbed);
             if s.emitted != Vec3::ZERO {
