@@ -45,7 +45,11 @@ fn main() {
         );
     }
     out.push_str("],\"triangles\":[");
-    for (k, (i, t)) in scene.triangles.iter().enumerate() {
+    let halves = scene
+        .triangles
+        .iter()
+        .flat_map(|(i, f)| f.triangles().into_iter().map(move |t| (i, t)));
+    for (k, (i, t)) in halves.enumerate() {
         let m = scene.triangles.infos[i as usize].material;
         let [a, b, cc] = t.vertices();
         let _ = write!(

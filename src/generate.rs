@@ -51,6 +51,6 @@ mod tests {
         let (scene, messages) = crate::load_text("t", text.as_bytes(), options);
         let scene = scene.unwrap_or_else(|| panic!("{messages}"));
         assert_eq!(scene.triangles.len(), 2 * 32 * 32);
-        assert!(scene.triangles.iter().all(|(_, t)| t.normal().y > 0.0));
+        assert!(scene.triangles.iter().all(|(_, t)| t.tri.normal().y > 0.0));
     }
 }

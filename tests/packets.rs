@@ -47,6 +47,10 @@ fn triangle_soup(g: &mut Rng) -> Triangles {
         let c = g.signed_vec3() * 4.0;
         let t = Triangle::new(c, c + g.vec3() * 0.6, c + g.vec3() * 0.6);
         tris.push(t);
+        if i % 5 == 1 {
+            // The triangle's other half of a parallelogram: the two make one face.
+            tris.push(Triangle::new(c + t.e1, c + t.e1 + t.e2, c + t.e2));
+        }
         if i % 3 == 0 {
             for _ in 0..5 {
                 tris.push(t);
@@ -223,6 +227,28 @@ fn random_scene(g: &mut Rng) -> String {
     let mut verts = 0;
     for i in 0..400 {
         match g.below(6) {
+            0 if i % 2 == 0 => {
+                // A parallelogram as two triangles, which the scene tests as one face.
+                let (c, ab, ac) = (
+                    g.signed_vec3() * 5.0,
+                    g.signed_vec3() * 2.0,
+                    g.signed_vec3() * 2.0,
+                );
+                for v in [c, c + ab, c + ab + ac, c + ac] {
+                    s.push_str(&format!("vertex {} {} {}\n", v.x, v.y, v.z));
+                }
+                verts += 4;
+                let v = verts - 4;
+                s.push_str(&format!(
+                    "tri {} {} {}\ntri {} {} {}\n",
+                    v,
+                    v + 1,
+                    v + 2,
+                    v,
+                    v + 2,
+                    v + 3
+                ));
+            }
             0 | 1 => {
                 let c = g.signed_vec3() * 5.0;
                 for _ in 0..3 {
@@ -339,10 +365,17 @@ fn random_ray(g: &mut Rng) -> Ray {
 #[test]
 fn scene_queries_agree_with_brute_force() {
     let mut g = Rng::new(21);
-    let (mut hits, mut spheres, mut blocked) = (0, 0, 0);
+    let (mut hits, mut spheres, mut blocked, mut on_quads) = (0, 0, 0, 0);
     for n in 0..6 {
         let mut scene = common::scene(&random_scene(&mut g));
         assert!(scene.triangles.len() > 100 && scene.spheres.len() > 100);
+        let quads: Vec<u32> = scene
+            .triangles
+            .iter()
+            .filter(|(_, f)| f.quad)
+            .map(|(i, _)| i)
+            .collect();
+        assert!(quads.len() > 10, "{} parallelograms", quads.len());
         for k in 0..40 {
             let rays: [Ray; 16] = std::array::from_fn(|_| random_ray(&mut g));
             let range = if k % 2 == 0 {
@@ -372,6 +405,9 @@ fn scene_queries_agree_with_brute_force() {
                 );
                 hits += usize::from(want[i].is_some());
                 spheres += usize::from(want[i].is_some_and(|h| h.kind == Kind::Sphere));
+                on_quads += usize::from(
+                    want[i].is_some_and(|h| h.kind == Kind::Triangle && quads.contains(&h.index)),
+                );
                 blocked += usize::from(want_any[i]);
             }
             for kernel in Kernel::available() {
@@ -418,8 +454,8 @@ fn scene_queries_agree_with_brute_force() {
         }
     }
     assert!(
-        hits > 1000 && spheres > 300 && blocked > 1000,
-        "{hits} hits ({spheres} on spheres), {blocked} blocked"
+        hits > 1000 && spheres > 300 && on_quads > 50 && blocked > 1000,
+        "{hits} hits ({spheres} on spheres, {on_quads} on parallelograms), {blocked} blocked"
     );
 }
 

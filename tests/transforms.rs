@@ -16,7 +16,7 @@ fn close(a: Vec3, b: Vec3) -> bool {
 
 fn only_triangle(s: &Scene) -> [Vec3; 3] {
     assert_eq!(s.primitive_count(), 1, "expected one triangle");
-    s.triangles.triangle(0).vertices()
+    s.triangles.face(0).tri.vertices()
 }
 
 const TRI: &str = "maxverts 3\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n";

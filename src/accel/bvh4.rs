@@ -130,6 +130,13 @@ impl RaySetup {
 }
 
 impl Bvh4 {
+    /// The low bits of a leaf's count: how many primitives it holds. A primitive group may keep
+    /// bits of its own above them, from `TAG_SHIFT` on (the triangles: which lanes of the
+    /// leaf's pack are parallelograms); the walks pass the whole field to the group's test.
+    pub const COUNT_BITS: u32 = 0xFFFF;
+    /// Where a group's own bits of a leaf's count start.
+    pub const TAG_SHIFT: u32 = 16;
+
     /// Collapses a binary BVH: each node takes its children's children until it has four.
     pub fn from_binary(bvh: &Bvh) -> Bvh4 {
         let mut out = Bvh4 {
@@ -191,13 +198,25 @@ impl Bvh4 {
         self.nodes.len() * std::mem::size_of::<Node4>()
     }
 
+    /// Visits every leaf as `(child, count)` in node order.
+    pub fn for_each_leaf(&self, mut f: impl FnMut(u32, u32)) {
+        for n in &self.nodes {
+            for slot in 0..4 {
+                if n.count[slot] > 0 {
+                    f(n.child[slot], n.count[slot]);
+                }
+            }
+        }
+    }
+
     /// Visits every leaf as `(child, count)` in node order, letting `f` rewrite its child field
-    /// (so a leaf can point at packed primitive data instead of its first primitive).
-    pub fn for_each_leaf_mut(&mut self, mut f: impl FnMut(&mut u32, u32)) {
+    /// (so a leaf can point at packed primitive data instead of its first primitive) and add
+    /// its group's bits to the count (from `TAG_SHIFT` on).
+    pub fn for_each_leaf_mut(&mut self, mut f: impl FnMut(&mut u32, &mut u32)) {
         for n in &mut self.nodes {
             for slot in 0..4 {
                 if n.count[slot] > 0 {
-                    f(&mut n.child[slot], n.count[slot]);
+                    f(&mut n.child[slot], &mut n.count[slot]);
                 }
             }
         }
@@ -394,7 +413,7 @@ impl Bvh4 {
                 }
                 if n.count[slot] > 0 {
                     let first = n.child[slot] as usize * stride;
-                    let last = first + n.count[slot] as usize;
+                    let last = first + (n.count[slot] & Bvh4::COUNT_BITS) as usize;
                     if last > boxes.len() {
                         return Err(format!("leaf primitives {first}..{last} out of range"));
                     }
@@ -455,11 +474,12 @@ impl Bvh4 {
             let n = &self.nodes[i];
             for slot in (0..4).filter(|&s| n.is_used(s)) {
                 let area = f64::from(n.child_bounds(slot).half_area()) / root_area;
-                if n.count[slot] > 0 {
+                let count = n.count[slot] & Bvh4::COUNT_BITS;
+                if count > 0 {
                     leaves += 1;
-                    prims += n.count[slot] as usize;
-                    max_leaf = max_leaf.max(n.count[slot] as usize);
-                    cost += area * f64::from(n.count[slot]) * f64::from(INTERSECT_COST);
+                    prims += count as usize;
+                    max_leaf = max_leaf.max(count as usize);
+                    cost += area * f64::from(count) * f64::from(INTERSECT_COST);
                 } else {
                     cost += area * f64::from(TRAVERSAL_COST);
                     stack.push((n.child[slot] as usize, depth + 1));

@@ -9,7 +9,7 @@ mod triangle;
 mod triangle4;
 
 pub use sphere::Sphere;
-pub use triangle::Triangle;
+pub use triangle::{Face, Triangle};
 pub use triangle4::{Ray4, Triangle4};
 
 use crate::math::{Aabb, Interval, Ray, Vec3};
@@ -40,6 +40,21 @@ impl Surface for Triangle {
     #[inline]
     fn normal(&self, _p: Vec3) -> Vec3 {
         Triangle::normal(self)
+    }
+}
+
+impl Surface for Face {
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        Face::bounds(self)
+    }
+    #[inline]
+    fn intersect(&self, ray: &Ray, range: Interval) -> Option<(f32, f32, f32)> {
+        Face::intersect(self, ray, range)
+    }
+    #[inline]
+    fn normal(&self, _p: Vec3) -> Vec3 {
+        self.tri.normal()
     }
 }
 

@@ -103,9 +103,16 @@ impl Triangle4 {
     }
 
     /// Hit distances and barycentrics of the four lanes, and a mask of the lanes hit inside the
-    /// open interval `(t_min, t_max)`.
+    /// open interval `(t_min, t_max)`. The lanes set in `quads` are parallelograms (`Face`):
+    /// their `u` and `v` each in [0, 1] instead of `u + v <= 1`.
     #[inline(always)]
-    pub fn intersect(&self, r: &Ray4, t_min: f32, t_max: f32) -> (u32, Vec4, Vec4, Vec4) {
+    pub fn intersect(
+        &self,
+        r: &Ray4,
+        t_min: f32,
+        t_max: f32,
+        quads: u32,
+    ) -> (u32, Vec4, Vec4, Vec4) {
         let det = dot(&r.d, &self.n);
         let inv_det = Vec4::ONE / det;
         let w = [
@@ -122,9 +129,22 @@ impl Triangle4 {
         // from `v >= 0` and `u + v <= 1`: adding `v >= 0` and rounding cannot go below `u`.
         // `det != 0` follows from the rest: with `det = ±0`, `u` is ±∞ or NaN, and no `u`
         // passes both `u >= 0` and `u + v <= 1` then.
+        // For a parallelogram, `u <= 1` and `v <= 1`: `max(u, v) <= 1`.
+        let sum = (u + v).cmple(Vec4::ONE);
+        let inside = if quads == 0 {
+            sum
+        } else {
+            let q = glam::BVec4A::new(
+                quads & 1 != 0,
+                quads & 2 != 0,
+                quads & 4 != 0,
+                quads & 8 != 0,
+            );
+            (q & u.max(v).cmple(Vec4::ONE)) | (!q & sum)
+        };
         let ok = u.cmpge(zero)
             & v.cmpge(zero)
-            & (u + v).cmple(Vec4::ONE)
+            & inside
             & t.cmpgt(Vec4::splat(t_min))
             & t.cmplt(Vec4::splat(t_max));
         (ok.bitmask(), t, u, v)
@@ -134,6 +154,7 @@ impl Triangle4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Face;
     use crate::sampling::Rng;
 
     /// Each component uniform in [-1, 1).
@@ -179,9 +200,17 @@ mod tests {
                     f32::INFINITY
                 },
             );
-            let (mask, t, u, v) = packed.intersect(&Ray4::new(&ray), range.min, range.max);
+            // Some lanes as the parallelograms their edges span.
+            let quads = g.below(16) as u32;
+            let (mask, t, u, v) = packed.intersect(&Ray4::new(&ray), range.min, range.max, quads);
             for lane in 0..4 {
-                let expect = tris.get(lane).and_then(|tri| tri.intersect(&ray, range));
+                let face = |tri: &Triangle| Face {
+                    tri: *tri,
+                    quad: quads >> lane & 1 == 1,
+                };
+                let expect = tris
+                    .get(lane)
+                    .and_then(|tri| face(tri).intersect(&ray, range));
                 let got = (mask >> lane & 1 == 1).then(|| (t[lane], u[lane], v[lane]));
                 assert_eq!(
                     expect.map(|(a, b, c)| (a.to_bits(), b.to_bits(), c.to_bits())),
@@ -218,7 +247,7 @@ mod tests {
             }
             cases += 1;
             let (mask, t, u, v) =
-                Triangle4::pack(&[tri]).intersect(&Ray4::new(&ray), 0.0, f32::INFINITY);
+                Triangle4::pack(&[tri]).intersect(&Ray4::new(&ray), 0.0, f32::INFINITY, 0);
             let expect = tri.intersect(&ray, Interval::new(0.0, f32::INFINITY));
             let got = (mask & 1 == 1).then(|| (t[0], u[0], v[0]));
             assert_eq!(

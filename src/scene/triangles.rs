@@ -1,12 +1,15 @@
-//! All the triangles of a scene: a 4-wide BVH whose leaves hold up to four triangles packed as
-//! one `Triangle4` (a "pack"), tested at once. Leaf `(pack, count)` holds triangles
-//! `4 * pack ..+ count`; the per-triangle arrays use the same numbering, padded to whole packs.
-//! The packs are the only copy of the geometry: about 79 bytes a triangle in all, with the
+//! All the triangles of a scene: a 4-wide BVH whose leaves hold up to four faces packed as
+//! one `Triangle4` (a "pack"), tested at once. A face is a triangle, or two triangles of a
+//! mesh that make a parallelogram, tested as one (`Face::pair`: the walls and boxes of the
+//! format's scenes, quad lights, a mesh's quads). Leaf `(pack, count)` holds faces
+//! `4 * pack ..+ count`, with the bits of its parallelograms above the count
+//! (`Bvh4::TAG_SHIFT`); the per-face arrays use the same numbering, padded to whole packs.
+//! The packs are the only copy of the geometry: about 79 bytes a face in all, with the
 //! shading data and the BVH (`glint --stats`).
 
 use crate::accel::packet16::{self, RayPacket};
 use crate::accel::{Bvh, Bvh4, BvhStats, LeafPolicy, PrimHit};
-use crate::geometry::{Ray4, Surface, Triangle, Triangle4};
+use crate::geometry::{Face, Ray4, Triangle, Triangle4};
 use crate::math::{Aabb, Interval, Ray, Vec3};
 use crate::scene::PrimInfo;
 use rayon::prelude::*;
@@ -45,9 +48,50 @@ pub struct Triangles {
     pub packs: Vec<Triangle4>,
     /// The 4-wide BVH; its leaves index `packs`.
     pub bvh: Bvh4,
-    /// Whether lane `i` holds a real triangle.
+    /// Whether lane `i` holds a real face, and whether it is a parallelogram.
     used: Vec<bool>,
+    quads: Vec<bool>,
+    /// The triangles the faces were made of.
     count: usize,
+}
+
+/// Makes `tris` (shading data `infos[i]` for triangle `i`) the faces they make, in place, and
+/// answers which faces are parallelograms: each two triangles in a row that make one
+/// (`Face::pair`) with the same shading data become that face, where that data reads nothing
+/// but the face (a material; no vertex normals or texture coordinates, which a
+/// parallelogram's coordinates would not give).
+fn make_faces(tris: &mut Vec<Triangle>, infos: &mut Vec<PrimInfo>) -> Vec<bool> {
+    let n = tris.len();
+    let pair = |tris: &[Triangle], infos: &[PrimInfo], i: usize| {
+        let plain = infos[i].normals == PrimInfo::FLAT && infos[i].tex == PrimInfo::FLAT;
+        (i + 1 < n && infos[i] == infos[i + 1] && plain)
+            .then(|| Face::pair(&tris[i], &tris[i + 1]))
+            .flatten()
+    };
+    // Where triangle i pairs with i + 1, for all i at once (most pairs fail at the first
+    // test); then the pairs are taken in order, each face written over the triangles.
+    let pairs: Vec<bool> = (0..n)
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|i| pair(tris, infos, i).is_some())
+        .collect();
+    if !pairs.contains(&true) {
+        return vec![false; n];
+    }
+    let mut quads = Vec::with_capacity(n);
+    let (mut i, mut w) = (0, 0);
+    while i < n {
+        // Triangles i and i + 1 are still as they came: faces are written at w <= i.
+        let face = if pairs[i] { pair(tris, infos, i) } else { None };
+        let face = face.unwrap_or(Face::triangle(tris[i]));
+        (tris[w], infos[w]) = (face.tri, infos[i]);
+        quads.push(face.quad);
+        w += 1;
+        i += if face.quad { 2 } else { 1 };
+    }
+    tris.truncate(w);
+    infos.truncate(w);
+    quads
 }
 
 impl Triangles {
@@ -58,17 +102,32 @@ impl Triangles {
         if count == 0 {
             return Triangles::default();
         }
-        let boxes: Vec<Aabb> = tris.iter().map(Surface::bounds).collect();
+        let (mut tris, mut infos) = (tris, infos);
+        let quads = make_faces(&mut tris, &mut infos);
+        let face = |i: usize| Face {
+            tri: tris[i],
+            quad: quads[i],
+        };
+        let boxes: Vec<Aabb> = (0..tris.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| face(i).bounds())
+            .collect();
         let binary = Bvh::build_with(&boxes, POLICY);
         let mut bvh = Bvh4::from_binary(&binary);
-        // Leaf by leaf in node order, a pack each: first number them, then pack them all in
-        // parallel.
+        let order = &binary.order;
+        // Leaf by leaf in node order, a pack each: first number them (and mark their
+        // parallelograms), then pack them all in parallel.
         let mut leaves: Vec<(u32, u32)> = Vec::new();
         bvh.for_each_leaf_mut(|child, n| {
-            leaves.push((*child, n));
+            leaves.push((*child, *n));
+            let first = *child as usize;
+            let quads = (0..*n as usize)
+                .filter(|&k| quads[order[first + k] as usize])
+                .fold(0u32, |m, k| m | 1 << k);
+            *n |= quads << Bvh4::TAG_SHIFT;
             *child = (leaves.len() - 1) as u32;
         });
-        let order = &binary.order;
         let slots = |&(first, n): &(u32, u32)| {
             let s = &order[first as usize..(first + n) as usize];
             // Padding lanes repeat the last triangle's shading data; `used` tells them apart.
@@ -90,18 +149,30 @@ impl Triangles {
             .iter()
             .flat_map(|&(_, n)| (0..4).map(move |lane| lane < n))
             .collect();
+        let quads: Vec<bool> = leaves
+            .iter()
+            .flat_map(|leaf| slots(leaf).map(|i| quads[i]))
+            .zip(&used)
+            .map(|(q, &u)| q && u)
+            .collect();
         Triangles {
             count,
             infos,
             packs,
             used,
+            quads,
             bvh,
         }
     }
 
-    /// Number of triangles (padding not counted).
+    /// Number of triangles (padding not counted; a parallelogram counts as its two).
     pub fn len(&self) -> usize {
         self.count
+    }
+
+    /// Number of faces the triangles make (padding not counted).
+    pub fn face_count(&self) -> usize {
+        self.used.iter().filter(|&&u| u).count()
     }
 
     /// Whether there are no triangles.
@@ -109,24 +180,27 @@ impl Triangles {
         self.count == 0
     }
 
-    /// Triangle `i` in storage numbering.
+    /// Face `i` in storage numbering.
     #[inline]
-    pub fn triangle(&self, i: usize) -> Triangle {
-        self.packs[i / 4].lane(i % 4)
+    pub fn face(&self, i: usize) -> Face {
+        Face {
+            tri: self.packs[i / 4].lane(i % 4),
+            quad: self.quads[i],
+        }
     }
 
-    /// Triangle `i`'s geometric normal, `Triangle::normal` bit for bit (from its pack's
-    /// stored normal, which the hit has just read).
+    /// Face `i`'s geometric normal, `Triangle::normal` bit for bit (from its pack's stored
+    /// normal, which the hit has just read).
     #[inline]
     pub fn normal(&self, i: usize) -> Vec3 {
         self.packs[i / 4].normal(i % 4)
     }
 
-    /// The real triangles with their indices, in storage order (padding skipped).
-    pub fn iter(&self) -> impl Iterator<Item = (u32, Triangle)> + '_ {
+    /// The real faces with their indices, in storage order (padding skipped).
+    pub fn iter(&self) -> impl Iterator<Item = (u32, Face)> + '_ {
         (0..self.used.len())
             .filter(|&i| self.used[i])
-            .map(|i| (i as u32, self.triangle(i)))
+            .map(|i| (i as u32, self.face(i)))
     }
 
     /// The box around all the triangles.
@@ -153,13 +227,23 @@ impl Triangles {
         let boxes: Vec<Aabb> = (0..self.used.len())
             .map(|i| {
                 if self.used[i] {
-                    self.triangle(i).bounds()
+                    self.face(i).bounds()
                 } else {
                     Aabb::EMPTY
                 }
             })
             .collect();
         self.bvh.validate_strided(&boxes, 4)?;
+        let mut tagged = Ok(());
+        self.bvh.for_each_leaf(|pack, n| {
+            let quads = (0..4).filter(|&l| self.quads[4 * pack as usize + l]);
+            if n >> Bvh4::TAG_SHIFT != quads.fold(0, |m, l| m | 1 << l) {
+                tagged = Err(format!(
+                    "pack {pack}'s leaf does not mark its parallelograms"
+                ));
+            }
+        });
+        tagged?;
         for (b, pack) in self.packs.iter().enumerate() {
             let lanes: Vec<Triangle> = (0..4)
                 .filter(|&l| self.used[4 * b + l])
@@ -178,8 +262,8 @@ impl Triangles {
     pub fn closest(&self, ray: &Ray, range: Interval) -> Option<PrimHit> {
         let r4 = Ray4::new(ray);
         let mut best = Best::none(range.max);
-        self.bvh.closest_leaf(ray, range, |pack, _, _| {
-            self.leaf_hit(pack, &r4, range.min, &mut best)
+        self.bvh.closest_leaf(ray, range, |pack, count, _| {
+            self.leaf_hit(pack, count >> Bvh4::TAG_SHIFT, &r4, range.min, &mut best)
                 .then_some((best.index, best.t))
         })?;
         Some(PrimHit {
@@ -211,16 +295,17 @@ impl Triangles {
         packet16::occluded_scene16((&self.bvh, &self.packs), none, packet, lanes, t_min, t_max)
     }
 
-    /// Tests pack `pack` against one ray, improving `best`; whether it did.
+    /// Tests pack `pack` (its parallelograms `quads`) against one ray, improving `best`;
+    /// whether it did.
     #[inline(always)]
-    fn leaf_hit(&self, pack: u32, r4: &Ray4, t_min: f32, best: &mut Best) -> bool {
+    fn leaf_hit(&self, pack: u32, quads: u32, r4: &Ray4, t_min: f32, best: &mut Best) -> bool {
         // Inclusive of the best distance so far, for the tie rule; open while there is none.
         let bound = if best.index == NO_HIT {
             best.t
         } else {
             best.t.next_up()
         };
-        let (mut mask, t, u, v) = self.packs[pack as usize].intersect(r4, t_min, bound);
+        let (mut mask, t, u, v) = self.packs[pack as usize].intersect(r4, t_min, bound, quads);
         let mut improved = false;
         while mask != 0 {
             let lane = mask.trailing_zeros() as usize;
@@ -244,8 +329,12 @@ impl Triangles {
     pub fn any(&self, ray: &Ray, range: Interval) -> bool {
         let r4 = Ray4::new(ray);
         let packs = &self.packs[..];
-        self.bvh.any_leaf(ray, range, |pack, _| {
-            packs[pack as usize].intersect(&r4, range.min, range.max).0 != 0
+        self.bvh.any_leaf(ray, range, |pack, count| {
+            let quads = count >> Bvh4::TAG_SHIFT;
+            packs[pack as usize]
+                .intersect(&r4, range.min, range.max, quads)
+                .0
+                != 0
         })
     }
 }

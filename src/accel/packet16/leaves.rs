@@ -4,6 +4,7 @@
 
 use super::lanes::Lanes;
 use super::packet::{Best, Packet};
+use crate::accel::Bvh4;
 use crate::geometry::{Sphere, Triangle4};
 
 /// A kind of primitive the kernel traces: what it does at a leaf `(child, count)` for the
@@ -43,11 +44,13 @@ impl<L: Lanes> Leaves<L> for Tris<'_> {
     ) {
         let tri = &self.0[child as usize];
         let rays = p.mask(rays);
-        for lane in 0..count.min(4) as usize {
-            let (ok, t, u, v) = triangle_hit(tri, lane, rays, p, t_lo);
-            if L::bits(ok) != 0 {
-                best.offer(p.cpu, ok, 4 * child + lane as u32, t, u, v);
-            }
+        let (count, quads) = leaf_parts(count);
+        // Two copies of the loop: a leaf of triangles only (nearly every leaf of a mesh) pays
+        // nothing for the parallelograms elsewhere.
+        if quads == 0 {
+            nearest_in::<L, false>(tri, child, count, 0, rays, p, t_lo, best)
+        } else {
+            nearest_in::<L, true>(tri, child, count, quads, rays, p, t_lo, best)
         }
     }
 
@@ -55,8 +58,10 @@ impl<L: Lanes> Leaves<L> for Tris<'_> {
     fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16 {
         let tri = &self.0[child as usize];
         let mut left = rays;
+        let (count, quads) = leaf_parts(count);
         for lane in 0..count.min(4) as usize {
-            let (ok, t, _, _) = triangle_hit(tri, lane, p.mask(left), p, t_lo);
+            let quad = quads >> lane & 1 == 1;
+            let (ok, t, _, _) = triangle_hit(tri, lane, quad, p.mask(left), p, t_lo);
             left &= !L::bits(L::and(ok, t.lt(t_hi)));
             if left == 0 {
                 break;
@@ -151,13 +156,44 @@ fn sphere_hit<L: Lanes>(s: &Sphere, rays: L::M, p: &Packet<L>, t_lo: L, t_hi: L)
     )
 }
 
-/// Triangle `lane` of `tri` against the rays in `rays`: which of them hit it beyond `t_lo`
-/// with barycentrics inside, and the distances and barycentrics. Lane by lane, exactly the
-/// operations of `Triangle4::intersect` (Möller–Trumbore with the normal stored), in its order.
+/// `Tris::nearest` for a leaf with parallelograms (`QUADS`, the lanes `quads`) or without.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn nearest_in<L: Lanes, const QUADS: bool>(
+    tri: &Triangle4,
+    child: u32,
+    count: u32,
+    quads: u32,
+    rays: L::M,
+    p: &Packet<L>,
+    t_lo: L,
+    best: &mut Best<L>,
+) {
+    for lane in 0..count.min(4) as usize {
+        let quad = QUADS && quads >> lane & 1 == 1;
+        let (ok, t, u, v) = triangle_hit(tri, lane, quad, rays, p, t_lo);
+        if L::bits(ok) != 0 {
+            best.offer(p.cpu, ok, 4 * child + lane as u32, t, u, v);
+        }
+    }
+}
+
+/// A triangle leaf's count field: its number of lanes and which of them are parallelograms
+/// (`Triangles` keeps those bits above the count, `Bvh4::TAG_SHIFT`).
+#[inline(always)]
+fn leaf_parts(count: u32) -> (u32, u32) {
+    (count & Bvh4::COUNT_BITS, count >> Bvh4::TAG_SHIFT)
+}
+
+/// Triangle `lane` of `tri` (with `quad`, the parallelogram its edges span) against the rays
+/// in `rays`: which of them hit it beyond `t_lo` with barycentrics inside, and the distances
+/// and barycentrics. Lane by lane, exactly the operations of `Triangle4::intersect`
+/// (Möller–Trumbore with the normal stored), in its order.
 #[inline(always)]
 fn triangle_hit<L: Lanes>(
     tri: &Triangle4,
     lane: usize,
+    quad: bool,
     rays: L::M,
     p: &Packet<L>,
     t_lo: L,
@@ -180,7 +216,12 @@ fn triangle_hit<L: Lanes>(
     let t = dot(&w, &n).mul(inv_det);
     // The scalar test's `det != 0` and `u <= 1` are implied here (see `Triangle4::intersect`).
     let mut ok = L::and(rays, L::and(u.ge(zero), v.ge(zero)));
-    ok = L::and(ok, L::and(u.add(v).le(one), t.gt(t_lo)));
+    let inside = if quad {
+        u.max(v).le(one)
+    } else {
+        u.add(v).le(one)
+    };
+    ok = L::and(ok, L::and(inside, t.gt(t_lo)));
     (ok, t, u, v)
 }
 
