@@ -510,6 +510,15 @@ fn stats_name_the_phases_threads_and_kernel() {
     ] {
         assert!(err.contains(what), "--stats lacks {what}: {err}");
     }
+    // A parallelogram's two triangles (a `quad`) are one face; a lone triangle stays one.
+    let quad = "size 8 8\ncamera 0 0 4 0 0 0 0 1 0 45\nquad -1 -1 0 2 0 0 0 2 0\n\
+                maxverts 3\nvertex 0 0 1\nvertex 1 0 1\nvertex 0 1 1\ntri 0 1 2\n";
+    write_scene(&dir, "q.test", quad);
+    let q = stderr(&run_in(&dir, &["q.test", "--stats", "-o", "q.png"]));
+    assert!(
+        q.contains("primitives:  3 (3 triangles tested as 2 faces, 0 spheres)"),
+        "{q}"
+    );
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     assert!(
         err.contains(&format!("threads:     {cores}\n")),

@@ -431,8 +431,14 @@ fn print_stats(scene: &Scene, out: &RenderOutput, bytes: usize, t: [Duration; 5]
         ms(render),
         ms(write)
     );
+    let faces = scene.triangles.face_count();
+    let paired = if faces < scene.triangles.len() {
+        format!(" tested as {faces} faces")
+    } else {
+        String::new()
+    };
     errln!(
-        "primitives:  {} ({} triangles, {} spheres), {} lights, {} materials",
+        "primitives:  {} ({} triangles{paired}, {} spheres), {} lights, {} materials",
         scene.primitive_count(),
         scene.triangles.len(),
         scene.spheres.len(),

@@ -48,8 +48,9 @@ pub struct Triangles {
     pub packs: Vec<Triangle4>,
     /// The 4-wide BVH; its leaves index `packs`.
     pub bvh: Bvh4,
-    /// Whether lane `i` holds a real face, and whether it is a parallelogram.
+    /// Whether lane `i` holds a real face.
     used: Vec<bool>,
+    /// Whether lane `i`'s face is a parallelogram (as its leaf's count marks it too).
     quads: Vec<bool>,
     /// The triangles the faces were made of.
     count: usize,
@@ -95,14 +96,13 @@ fn make_faces(tris: &mut Vec<Triangle>, infos: &mut Vec<PrimInfo>) -> Vec<bool> 
 }
 
 impl Triangles {
-    /// Builds the BVH over the triangles (shading data `infos[i]` for triangle `i`) and packs
-    /// them in its leaf order.
-    pub fn new(tris: Vec<Triangle>, infos: Vec<PrimInfo>) -> Triangles {
+    /// Makes the triangles' faces (shading data `infos[i]` for triangle `i`), builds the BVH
+    /// over them and packs them in its leaf order.
+    pub fn new(mut tris: Vec<Triangle>, mut infos: Vec<PrimInfo>) -> Triangles {
         let count = tris.len();
         if count == 0 {
             return Triangles::default();
         }
-        let (mut tris, mut infos) = (tris, infos);
         let quads = make_faces(&mut tris, &mut infos);
         let face = |i: usize| Face {
             tri: tris[i],
