@@ -433,7 +433,10 @@ fn print_stats(scene: &Scene, out: &RenderOutput, bytes: usize, t: [Duration; 5]
     );
     let faces = scene.triangles.face_count();
     let paired = if faces < scene.triangles.len() {
-        format!(" tested as {faces} faces")
+        format!(
+            " tested as {faces} face{}",
+            if faces == 1 { "" } else { "s" }
+        )
     } else {
         String::new()
     };
