@@ -43,21 +43,6 @@ impl Surface for Triangle {
     }
 }
 
-impl Surface for Face {
-    #[inline]
-    fn bounds(&self) -> Aabb {
-        Face::bounds(self)
-    }
-    #[inline]
-    fn intersect(&self, ray: &Ray, range: Interval) -> Option<(f32, f32, f32)> {
-        Face::intersect(self, ray, range)
-    }
-    #[inline]
-    fn normal(&self, _p: Vec3) -> Vec3 {
-        self.tri.normal()
-    }
-}
-
 impl Surface for Sphere {
     #[inline]
     fn bounds(&self) -> Aabb {

@@ -70,7 +70,9 @@ fn make_faces(tris: &mut Vec<Triangle>, infos: &mut Vec<PrimInfo>) -> Vec<bool> 
             .flatten()
     };
     // Where triangle i pairs with i + 1, for all i at once (most pairs fail at the first
-    // test); then the pairs are taken in order, each face written over the triangles.
+    // test); then the pairs are taken in order, each face written over the triangles. The
+    // faces that pair are made again there rather than kept: a flag a triangle instead of a
+    // 44-byte `Option<Face>` (440 MB for 10M triangles).
     let pairs: Vec<bool> = (0..n)
         .into_par_iter()
         .with_min_len(4096)
