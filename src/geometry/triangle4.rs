@@ -97,9 +97,16 @@ impl Triangle4 {
     /// `e1 × e2` is exactly `-(e2 × e1)` (the same products, subtracted the other way round).
     #[inline]
     pub fn normal(&self, lane: usize) -> Vec3 {
+        (-self.raw_normal(lane)).normalize()
+    }
+
+    /// Lane `lane`'s stored face normal `e2 × e1`, as it is (`normal` is it negated and
+    /// normalized).
+    #[inline(always)]
+    pub fn raw_normal(&self, lane: usize) -> Vec3 {
         let [x, y, z]: [&[f32; 4]; 3] =
             [self.n[0].as_ref(), self.n[1].as_ref(), self.n[2].as_ref()];
-        (-Vec3::new(x[lane], y[lane], z[lane])).normalize()
+        Vec3::new(x[lane], y[lane], z[lane])
     }
 
     /// Hit distances and barycentrics of the four lanes, and a mask of the lanes hit inside the

@@ -17,8 +17,9 @@
 //! (`wide.rs`).
 
 use super::mc::{direct_light16, reads_every_point, Shading};
-use super::wide::{lane, Points};
+use super::wide::{lane, Points, RawNormals};
 use super::{ones, RayCounters, SampleIntegrator};
+use crate::accel::packet16::RayPacket;
 use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
 use crate::sampling::{power_heuristic, Sampler};
 use crate::scene::{Hits16, Scene};
@@ -116,6 +117,9 @@ const NO_POINTS: [Shading; 16] = [Shading::NONE; 16];
 struct Ctx {
     /// Bounce rays as packets too (see `SMALL_SCENE`).
     small: bool,
+    /// Plain Phong and GGX hits are shaded whole in SIMD lanes (`lane_surface`): where no
+    /// lane needs its whole shading point (`reads_every_point`).
+    lanes: bool,
     last_bounce_counts: bool,
 }
 
@@ -130,6 +134,7 @@ impl PathTracer {
     fn trace(&self, scene: &Scene, paths: &mut [Path], c: &mut RayCounters) {
         let ctx = Ctx {
             small: scene.primitive_count() <= SMALL_SCENE,
+            lanes: !reads_every_point(scene),
             last_bounce_counts: last_bounce_counts(scene),
         };
         // One set of rows for every step: each step takes back all lanes (`Points::clear`) and
@@ -198,8 +203,15 @@ impl PathTracer {
         // packet they share the nodes near their origins (measured on the dragon: 0.97x the
         // time of single rays; from the second bounce on, single rays win).
         let packets = coherent || depth == 1;
+        // The rays as rows: the packet the kernel traces, and what the SIMD lanes shade from.
+        let packet = ctx
+            .lanes
+            .then(|| RayPacket::new(scene.kernel, &rays, alive));
         let hits = if packets {
-            scene.hit_rows16(&rays, alive, range)
+            match &packet {
+                Some(p) => scene.hit_rows_of(p, range),
+                None => scene.hit_rows16(&rays, alive, range),
+            }
         } else {
             let mut h = Hits16::NONE;
             for i in ones(alive) {
@@ -218,7 +230,16 @@ impl PathTracer {
         let mut whole_points: Option<[Shading; 16]> = None;
         points.clear();
         let (mut have, mut delta) = (0u16, 0u16);
+        // The lanes the SIMD lanes shade whole (`Points::take_hit`), and their normals.
+        let mut lanes = 0u16;
+        let mut normals = RawNormals::new();
+        let h = hits.rows();
         for i in ones(alive) {
+            if ctx.lanes && points.take_hit(scene, i, &rays[i], h, odds, &mut normals) {
+                lanes |= 1 << i;
+                have |= 1 << i;
+                continue;
+            }
             let Some(hit) = hits.get(i) else {
                 alive &= !(1 << i);
                 continue;
@@ -250,6 +271,9 @@ impl PathTracer {
                 delta |= 1 << i;
             }
             have |= 1 << i;
+        }
+        if let (Some(p), true) = (&packet, lanes != 0) {
+            points.set_geometry(scene, p.origins(), p.dirs(), &h.t, &normals, lanes);
         }
         if depth == scene.path_bounces {
             alive = 0;

@@ -5,10 +5,12 @@
 //! so every pixel is the same whichever lanes its samples share.
 
 use super::mc::Shading;
+use crate::accel::packet16::SceneHits;
 use crate::accel::packet16::{run_lanes, LaneFn, Lanes};
 use crate::lights::QuadLight;
-use crate::math::Vec3;
-use crate::scene::Scene;
+use crate::materials::{BrdfKind, Bsdf};
+use crate::math::{Ray, Vec3};
+use crate::scene::{PrimInfo, Scene};
 use crate::settings::Importance;
 use std::f32::consts::PI;
 
@@ -38,6 +40,14 @@ impl<L: Lanes> V<L> {
             y: L::load(cpu, &r[1]),
             z: L::load(cpu, &r[2]),
         }
+    }
+
+    /// Writes the x, y and z rows to `r`.
+    #[inline(always)]
+    fn store_rows(self, r: &mut [[f32; 16]; 3]) {
+        self.x.store(&mut r[0]);
+        self.y.store(&mut r[1]);
+        self.z.store(&mut r[2]);
     }
 
     /// The x, y and z rows.
@@ -251,6 +261,100 @@ impl Points {
         wide
     }
 
+    /// Takes lane `i`'s hit (ray `ray`, hit `h.*[i]` of the kernel's rows) if these kernels
+    /// shade it whole, with no `Shading`: where it is a hit on a primitive with its face
+    /// normal and a plain Phong or GGX material (not black, no texture, no emission, not a
+    /// light, no absorption). Then the lane's material goes into the rows as `set` writes it,
+    /// its normal (a face's stored one, or a sphere's) into `normals`, and `set_geometry`
+    /// makes its point, normal and view with the other lanes'.
+    #[inline(always)]
+    pub fn take_hit(
+        &mut self,
+        scene: &Scene,
+        i: usize,
+        ray: &Ray,
+        h: &SceneHits,
+        odds: bool,
+        normals: &mut RawNormals,
+    ) -> bool {
+        if h.hit >> i & 1 == 0 {
+            return false;
+        }
+        let k = h.index[i] as usize;
+        let sphere = h.sphere >> i & 1 == 1;
+        let info = if sphere {
+            scene.spheres.infos[k]
+        } else {
+            scene.triangles.infos[k]
+        };
+        let m = &scene.materials[info.material as usize];
+        let plain = info.normals == PrimInfo::FLAT
+            && matches!(m.brdf, BrdfKind::Phong | BrdfKind::Ggx)
+            && m.texture.is_none()
+            && m.light.is_none()
+            && m.emission == Vec3::ZERO
+            && m.absorption == Vec3::ZERO
+            && (m.diffuse != Vec3::ZERO || m.specular != Vec3::ZERO);
+        if !plain {
+            return false;
+        }
+        let n = if sphere {
+            // As `Scene::surface` has it: the unit normal at the hit point.
+            scene.spheres.shapes[k].normal(ray.at(h.t[i]))
+        } else {
+            normals.tri |= 1 << i;
+            scene.triangles.raw_normal(k)
+        };
+        for (row, c) in normals.raw.iter_mut().zip(n.to_array()) {
+            row[i] = c;
+        }
+        // The normal is not read: every field written here is the material's alone.
+        let b = Bsdf::new(m, Vec3::Z, true);
+        let (diffuse, specular) = (b.diffuse(), b.specular());
+        for k in 0..3 {
+            self.diffuse[k][i] = diffuse[k];
+            self.specular[k][i] = specular[k];
+        }
+        self.shininess[i] = b.shininess();
+        self.alpha[i] = b.alpha();
+        if odds {
+            self.share[i] = b.specular_share();
+        }
+        if b.is_ggx() {
+            self.ggx |= 1 << i;
+        }
+        self.wide |= 1 << i;
+        true
+    }
+
+    /// The points, normals and views of the lanes `lanes` (taken by `take_hit`), as
+    /// `Shading::new` makes them, bit for bit, for rays with origins `o` and directions `d`
+    /// that hit at distances `t`: p = o + t d; the normal is the face's stored one negated and
+    /// normalized (as `Triangles::normal` has it) or the sphere's, turned to the side the ray
+    /// came from; the view is −d.
+    pub fn set_geometry(
+        &mut self,
+        scene: &Scene,
+        o: &[[f32; 16]; 3],
+        d: &[[f32; 16]; 3],
+        t: &[f32; 16],
+        normals: &RawNormals,
+        lanes: u16,
+    ) {
+        run_lanes(
+            scene.kernel,
+            Geometry {
+                out: self,
+                o,
+                d,
+                t,
+                raw: &normals.raw,
+                tri: normals.tri,
+                lanes,
+            },
+        )
+    }
+
     /// Lane `i`'s point.
     #[inline(always)]
     pub fn p(&self, i: usize) -> Vec3 {
@@ -268,6 +372,81 @@ impl Points {
     fn lanes(&self, lanes: u16) -> (u16, u16) {
         let ours = lanes & self.wide;
         (ours, ours & self.ggx)
+    }
+}
+
+/// The normals `Points::take_hit` gathers for `set_geometry`: a face's as it is stored, a
+/// sphere's unit normal.
+pub(super) struct RawNormals {
+    raw: [[f32; 16]; 3],
+    /// The lanes whose normal is a face's.
+    tri: u16,
+}
+
+impl RawNormals {
+    pub fn new() -> RawNormals {
+        RawNormals {
+            raw: [[0.0; 16]; 3],
+            tri: 0,
+        }
+    }
+}
+
+struct Geometry<'a> {
+    out: &'a mut Points,
+    o: &'a [[f32; 16]; 3],
+    d: &'a [[f32; 16]; 3],
+    t: &'a [f32; 16],
+    raw: &'a [[f32; 16]; 3],
+    tri: u16,
+    lanes: u16,
+}
+
+impl LaneFn for Geometry<'_> {
+    type Out = ();
+
+    #[inline(always)]
+    fn call<L: Lanes>(self, cpu: L::Cpu) {
+        let out = self.out;
+        let zero = L::splat(cpu, 0.0);
+        let one = L::splat(cpu, 1.0);
+        let o = V::<L>::load(cpu, self.o);
+        let d = V::<L>::load(cpu, self.d);
+        let t = L::load(cpu, self.t);
+        // `Ray::at`: origin + t · dir.
+        let p = o.add(d.scale(t));
+        let raw = V::<L>::load(cpu, self.raw);
+        // `Triangle4::normal`: (−raw).normalize(), glam's v · (1 / √(v·v)).
+        let neg = raw.neg();
+        let unit = neg.scale(one.div(neg.dot(neg).sqrt()));
+        let tri = L::mask(cpu, self.tri);
+        let g = V {
+            x: L::select(tri, unit.x, raw.x),
+            y: L::select(tri, unit.y, raw.y),
+            z: L::select(tri, unit.z, raw.z),
+        };
+        let wo = d.neg();
+        // `Shading::new`: the normal on the side the ray came from.
+        let outside = g.dot(wo).ge(zero);
+        let flip = g.neg();
+        let n = V {
+            x: L::select(outside, g.x, flip.x),
+            y: L::select(outside, g.y, flip.y),
+            z: L::select(outside, g.z, flip.z),
+        };
+        let m = L::mask(cpu, self.lanes);
+        let keep = |rows: &mut [[f32; 16]; 3], v: V<L>| {
+            let old = V::<L>::load(cpu, rows);
+            V {
+                x: L::select(m, v.x, old.x),
+                y: L::select(m, v.y, old.y),
+                z: L::select(m, v.z, old.z),
+            }
+            .store_rows(rows);
+        };
+        keep(&mut out.p, p);
+        keep(&mut out.n, n);
+        keep(&mut out.wo, wo);
     }
 }
 
@@ -737,8 +916,8 @@ impl LaneFn for BounceFn<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::packet16::Kernel;
-    use crate::materials::{BrdfKind, Bsdf, Material};
+    use crate::accel::packet16::{Kernel, RayPacket};
+    use crate::materials::Material;
     use crate::sampling::Rng;
     use crate::scene::Scene;
 
@@ -802,6 +981,124 @@ mod tests {
                 bsdf: Bsdf::new(m, n, true),
             }
         })
+    }
+
+    /// Faces (a parallelogram among them, and 60 small triangles facing every way), a sphere
+    /// and an ellipsoid, Phong and GGX, and two surfaces the SIMD lanes must leave to
+    /// `Shading` (a black one, an emitting one).
+    fn shapes_scene() -> Scene {
+        let mut text = String::from(
+            "size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\n\
+            vertex -3 -1 -3\nvertex 3 -1 -3\nvertex 3 -1 3\nvertex -3 -1 3\nvertex 0 3 -2\n\
+            diffuse 0.5 0.4 0.3\nspecular 0.2 0.2 0.2\nshininess 20\n\
+            tri 0 1 2\ntri 0 2 3\nbrdf ggx\nroughness 0.3\ntri 0 1 4\nsphere 0 0 0 1\n\
+            pushTransform\ntranslate 1.5 0.5 0\nrotate 0 0 1 30\nscale 0.5 1 0.3\n\
+            brdf phong\nsphere 0 0 0 1\npopTransform\n\
+            diffuse 0 0 0\nspecular 0 0 0\nsphere -1.5 0 0 0.5\n\
+            diffuse 0.5 0.5 0.5\nemission 1 1 1\nsphere 0 2 0 0.3\nemission 0 0 0\n",
+        );
+        let mut g = Rng::new(4);
+        for k in 0..60 {
+            let c = Vec3::new(g.uniform(), g.uniform(), g.uniform()) * 4.0 - 2.0;
+            for _ in 0..3 {
+                let v = c + Vec3::new(g.uniform(), g.uniform(), g.uniform()) - 0.5;
+                text += &format!("vertex {} {} {}\n", v.x, v.y, v.z);
+            }
+            text += &format!("tri {} {} {}\n", 5 + 3 * k, 6 + 3 * k, 7 + 3 * k);
+        }
+        crate::load_text("t.test", text.as_bytes(), Default::default())
+            .0
+            .expect("the scene builds")
+    }
+
+    /// The shading points the SIMD lanes make whole (`Points::take_hit`, `set_geometry`) are
+    /// `Shading::new`'s, bit for bit: point, normal turned to the ray, view and the
+    /// material's rows, on faces and spheres hit from outside and inside, with every kernel;
+    /// and the lanes it leaves to `Shading` are exactly the black and emitting ones.
+    #[test]
+    fn shading_points_in_lanes_are_the_general_codes_bits() {
+        let mut scene = shapes_scene();
+        let mut g = Rng::new(9);
+        let (mut taken, mut faces, mut inside, mut left) = (0u32, 0u32, 0u32, 0u32);
+        for kernel in Kernel::available() {
+            scene.kernel = kernel;
+            for round in 0..300 {
+                let rays: [Ray; 16] = std::array::from_fn(|_| {
+                    let o = Vec3::new(g.uniform(), g.uniform(), g.uniform()) * 5.0 - 2.5;
+                    let d = Vec3::new(g.uniform(), g.uniform(), g.uniform()) * 2.0 - 1.0;
+                    Ray::new(o, d.normalize_or(Vec3::Y))
+                });
+                let packet = RayPacket::new(kernel, &rays, 0xFFFF);
+                let range = crate::math::Interval::new(crate::math::RAY_EPSILON, f32::INFINITY);
+                let hits = scene.hit_rows_of(&packet, range);
+                let odds = round % 2 == 0;
+                let mut points = Points::EMPTY;
+                let mut normals = RawNormals::new();
+                let mut lanes = 0u16;
+                for (i, ray) in rays.iter().enumerate() {
+                    if points.take_hit(&scene, i, ray, hits.rows(), odds, &mut normals) {
+                        lanes |= 1 << i;
+                    }
+                }
+                points.set_geometry(
+                    &scene,
+                    packet.origins(),
+                    packet.dirs(),
+                    &hits.rows().t,
+                    &normals,
+                    lanes,
+                );
+                for (i, ray) in rays.iter().enumerate() {
+                    let Some(hit) = hits.get(i) else {
+                        assert_eq!(lanes >> i & 1, 0, "lane {i} has no hit");
+                        continue;
+                    };
+                    let s = Shading::new(&scene, ray, &hit);
+                    if lanes >> i & 1 == 0 {
+                        assert!(
+                            s.bsdf.is_black() || s.emitted != Vec3::ZERO,
+                            "lane {i} left"
+                        );
+                        left += 1;
+                        continue;
+                    }
+                    taken += 1;
+                    faces += u32::from(normals.tri >> i & 1);
+                    // Hit from the back (a face's) or the inside (a sphere's): the normal turned.
+                    inside += u32::from(scene.surface(ray, &hit).n.dot(-ray.dir) < 0.0);
+                    let what = format!("{kernel:?} round {round} lane {i}");
+                    let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                    assert_eq!(bits(points.p(i)), bits(s.p), "{what}: point");
+                    assert_eq!(bits(lane(&points.n, i)), bits(s.n), "{what}: normal");
+                    assert_eq!(bits(lane(&points.wo, i)), bits(s.wo), "{what}: view");
+                    assert_eq!(
+                        bits(lane(&points.diffuse, i)),
+                        bits(s.bsdf.diffuse()),
+                        "{what}"
+                    );
+                    assert_eq!(
+                        bits(lane(&points.specular, i)),
+                        bits(s.bsdf.specular()),
+                        "{what}"
+                    );
+                    assert_eq!(points.shininess[i].to_bits(), s.bsdf.shininess().to_bits());
+                    assert_eq!(points.alpha[i].to_bits(), s.bsdf.alpha().to_bits());
+                    if odds {
+                        assert_eq!(points.share[i].to_bits(), s.bsdf.specular_share().to_bits());
+                    }
+                    assert_eq!(points.ggx >> i & 1 == 1, s.bsdf.is_ggx(), "{what}: GGX");
+                    assert_eq!(points.wide >> i & 1, 1, "{what}: taken");
+                }
+            }
+        }
+        assert!(
+            taken > 3000 && faces > 1000 && taken - faces > 1000,
+            "{taken} taken, {faces} faces"
+        );
+        assert!(
+            left > 100 && inside > 1000,
+            "{left} left to Shading, {inside} turned"
+        );
     }
 
     /// The SIMD lanes compute what the general code (`Bsdf::eval`, `Bsdf::pdf`,

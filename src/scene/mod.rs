@@ -91,6 +91,12 @@ impl Hits16 {
         })
     }
 
+    /// The kernel's rows as they are (lanes outside `hit` hold anything).
+    #[inline(always)]
+    pub fn rows(&self) -> &SceneHits {
+        &self.0
+    }
+
     /// Sets ray `i`'s hit (for rays traced one by one).
     #[inline]
     pub fn set(&mut self, i: usize, hit: Option<Hit>) {
@@ -256,8 +262,9 @@ impl Scene {
         self.hit_rows_of(&RayPacket::new(self.kernel, rays, lanes), range)
     }
 
+    /// `hit_rows16` for the rays of a packet (made with the scene's kernel), in its lanes.
     #[inline]
-    fn hit_rows_of(&self, packet: &RayPacket, range: Interval) -> Hits16 {
+    pub fn hit_rows_of(&self, packet: &RayPacket, range: Interval) -> Hits16 {
         // Triangles, then spheres where they are nearer than the triangle hit, in one call.
         Hits16(packet16::closest_scene16(
             (&self.triangles.bvh, &self.triangles.packs),

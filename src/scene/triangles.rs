@@ -198,6 +198,13 @@ impl Triangles {
         self.packs[i / 4].normal(i % 4)
     }
 
+    /// Triangle `i`'s face normal before `normal` negates and normalizes it (for the SIMD
+    /// lanes that do that themselves, bit for bit).
+    #[inline(always)]
+    pub fn raw_normal(&self, i: usize) -> Vec3 {
+        self.packs[i / 4].raw_normal(i % 4)
+    }
+
     /// The real faces with their indices, in storage order (padding skipped).
     pub fn iter(&self) -> impl Iterator<Item = (u32, Face)> + '_ {
         (0..self.used.len())

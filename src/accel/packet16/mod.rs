@@ -157,6 +157,18 @@ impl RayPacket {
         packet
     }
 
+    /// The origins' x, y and z rows (lanes outside the packet's hold anything).
+    #[inline(always)]
+    pub fn origins(&self) -> &[[f32; 16]; 3] {
+        &self.o
+    }
+
+    /// The directions' x, y and z rows.
+    #[inline(always)]
+    pub fn dirs(&self) -> &[[f32; 16]; 3] {
+        &self.d
+    }
+
     /// The rows, borrowed, as the walks read them.
     fn rows(&self) -> Rows<'_> {
         Rows {
