@@ -86,11 +86,11 @@ impl Shading {
     }
 }
 
-/// Where on the unit square light sample `k` of `n` falls: stratified over an m x m grid
-/// (m = ⌊√n⌋) for the first m² samples when `stratify`, uniform otherwise.
+/// Where on the unit square light sample `k` of `n` falls, from the sampler's next two
+/// numbers `u`: stratified over an m x m grid (m = ⌊√n⌋) for the first m² samples when
+/// `stratify`, `u` itself otherwise.
 #[inline]
-pub(super) fn light_point(k: u32, n: u32, stratify: bool, sampler: &mut Sampler) -> [f32; 2] {
-    let u = sampler.next_2d();
+pub(super) fn light_point(k: u32, n: u32, stratify: bool, u: [f32; 2]) -> [f32; 2] {
     if !stratify {
         return u;
     }
@@ -280,9 +280,11 @@ pub(super) fn direct_light16(
     for q in &scene.quads {
         let mut light = [[0.0f32; 16]; 3];
         for k in 0..samples {
-            let mut us = [[0.0f32; 2]; 16];
-            for i in ones(lanes) {
-                us[i] = light_point(k, samples, stratify, &mut samplers[i]);
+            let mut us = super::wide::draw_2d(scene, samplers, lanes);
+            if stratify {
+                for i in ones(lanes) {
+                    us[i] = light_point(k, samples, stratify, us[i]);
+                }
             }
             // The Phong and GGX lanes together in SIMD lanes, their shadow rays made there;
             // the others one by one.

@@ -301,17 +301,17 @@ impl PathTracer {
             }
         }
         // Each lane's numbers for its bounce, then the Phong and GGX lanes' bounces together.
-        let (mut u_lobe, mut u) = ([0.0f32; 16], [[0.0f32; 2]; 16]);
-        let mut go = 0u16;
-        for i in ones(have) {
-            if depth + 1 == scene.path_bounces && !ctx.last_bounce_counts && delta >> i & 1 == 0 {
-                alive &= !(1 << i);
-                continue;
-            }
-            u_lobe[i] = samplers[i].next_1d();
-            u[i] = samplers[i].next_2d();
-            go |= 1 << i;
+        let mut go = have;
+        if depth + 1 == scene.path_bounces && !ctx.last_bounce_counts {
+            go &= delta;
+            alive &= !(have & !delta);
         }
+        let (u_lobe, u) = if go != 0 {
+            let u_lobe = super::wide::draw_1d(scene, &mut samplers, go);
+            (u_lobe, super::wide::draw_2d(scene, &mut samplers, go))
+        } else {
+            ([0.0; 16], [[0.0; 2]; 16])
+        };
         let wide = if go != 0 {
             super::wide::phong_bounces(scene, points, go, &u_lobe, &u, st.importance)
         } else {

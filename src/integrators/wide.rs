@@ -10,6 +10,7 @@ use crate::accel::packet16::{run_lanes, LaneFn, Lanes};
 use crate::lights::QuadLight;
 use crate::materials::{BrdfKind, Bsdf};
 use crate::math::{Ray, Vec3};
+use crate::sampling::Sampler;
 use crate::scene::{PrimInfo, Scene};
 use crate::settings::Importance;
 use std::f32::consts::PI;
@@ -372,6 +373,38 @@ impl Points {
     fn lanes(&self, lanes: u16) -> (u16, u16) {
         let ours = lanes & self.wide;
         (ours, ours & self.ggx)
+    }
+}
+
+/// `Sampler::next_1d_lanes` in the scene's SIMD instructions (the same numbers).
+pub(super) fn draw_1d(scene: &Scene, s: &mut [Sampler; 16], lanes: u16) -> [f32; 16] {
+    run_lanes(scene.kernel, Draw1(s, lanes))
+}
+
+/// `Sampler::next_2d_lanes` in the scene's SIMD instructions (the same numbers).
+pub(super) fn draw_2d(scene: &Scene, s: &mut [Sampler; 16], lanes: u16) -> [[f32; 2]; 16] {
+    run_lanes(scene.kernel, Draw2(s, lanes))
+}
+
+struct Draw1<'a>(&'a mut [Sampler; 16], u16);
+
+impl LaneFn for Draw1<'_> {
+    type Out = [f32; 16];
+
+    #[inline(always)]
+    fn call<L: Lanes>(self, _: L::Cpu) -> [f32; 16] {
+        Sampler::next_1d_lanes(self.0, self.1)
+    }
+}
+
+struct Draw2<'a>(&'a mut [Sampler; 16], u16);
+
+impl LaneFn for Draw2<'_> {
+    type Out = [[f32; 2]; 16];
+
+    #[inline(always)]
+    fn call<L: Lanes>(self, _: L::Cpu) -> [[f32; 2]; 16] {
+        Sampler::next_2d_lanes(self.0, self.1)
     }
 }
 
@@ -1196,6 +1229,52 @@ mod tests {
             }
         }
         assert!(compared > 2000, "{compared} bounces compared");
+    }
+
+    /// The sixteen-lane draws are the samplers' own, lane by lane, with every kernel: the
+    /// same numbers in the lanes drawn, and every sampler left where drawing one by one
+    /// leaves it (the lanes not drawn untouched).
+    #[test]
+    fn draws_in_lanes_are_the_samplers_numbers() {
+        let scene0 = scene();
+        let mut g = Rng::new(21);
+        for kernel in Kernel::available() {
+            let mut scene = scene0.clone();
+            scene.kernel = kernel;
+            for round in 0..200u64 {
+                let mut lanes_s: [Sampler; 16] =
+                    std::array::from_fn(|i| Sampler::new(round, i as u64 * 7 + 1, round % 5));
+                for (i, s) in lanes_s.iter_mut().enumerate() {
+                    for _ in 0..(round as usize + i) % 4 {
+                        s.next_1d();
+                    }
+                }
+                let mut one = lanes_s.clone();
+                let mask = if round == 0 { 0xFFFF } else { (g.uniform() * 65536.0) as u16 };
+                let a = draw_1d(&scene, &mut lanes_s, mask);
+                let b = draw_2d(&scene, &mut lanes_s, mask);
+                for i in 0..16 {
+                    if mask >> i & 1 == 1 {
+                        assert_eq!(
+                            a[i].to_bits(),
+                            one[i].next_1d().to_bits(),
+                            "{kernel:?} 1d {i}"
+                        );
+                        let w = one[i].next_2d();
+                        assert_eq!(
+                            b[i].map(f32::to_bits),
+                            w.map(f32::to_bits),
+                            "{kernel:?} 2d {i}"
+                        );
+                    }
+                    assert_eq!(
+                        lanes_s[i].next_1d().to_bits(),
+                        one[i].next_1d().to_bits(),
+                        "{kernel:?}: lane {i} left where it should be"
+                    );
+                }
+            }
+        }
     }
 
     struct Pow<'a>(&'a [f32; 16], &'a [f32; 16]);

@@ -54,6 +54,38 @@ impl Sampler {
     }
 }
 
+impl Sampler {
+    /// `next_1d` of each sampler in `lanes` (bit `i` for `s[i]`), the others left as they
+    /// are (their slots get numbers of no use). Branch-free over whole arrays, so that it
+    /// becomes SIMD code where the caller enables it (`integrators::wide::draw_1d`).
+    #[inline(always)]
+    pub fn next_1d_lanes(s: &mut [Sampler; 16], lanes: u16) -> [f32; 16] {
+        let bits = Sampler::hash_lanes(s, lanes);
+        std::array::from_fn(|i| unit24(bits[i] >> 40))
+    }
+
+    /// `next_2d` of each sampler in `lanes`, as `next_1d_lanes`.
+    #[inline(always)]
+    pub fn next_2d_lanes(s: &mut [Sampler; 16], lanes: u16) -> [[f32; 2]; 16] {
+        let bits = Sampler::hash_lanes(s, lanes);
+        std::array::from_fn(|i| [unit24(bits[i] >> 40), unit24((bits[i] >> 16) & 0xFF_FFFF)])
+    }
+
+    /// The next dimension's hashed bits of every sampler, the samplers in `lanes` moved on
+    /// to it.
+    #[inline(always)]
+    fn hash_lanes(s: &mut [Sampler; 16], lanes: u16) -> [u64; 16] {
+        let mut out = [0u64; 16];
+        for (i, (s, o)) in s.iter_mut().zip(&mut out).enumerate() {
+            s.dim += u64::from(lanes >> i & 1);
+            *o = mix(s
+                .key
+                .wrapping_add(s.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+        }
+        out
+    }
+}
+
 /// The part of a sampler's key that depends on the seed and the pixel only, drawn once for
 /// all of a pixel's samples.
 #[derive(Clone, Copy, Debug)]
