@@ -70,6 +70,11 @@ impl Interpreted {
             triangles,
             spheres,
             vertex_normals: geo.shading_normals,
+            lane_materials: geo
+                .materials
+                .iter()
+                .map(crate::materials::LaneMaterial::of)
+                .collect(),
             materials: geo.materials,
             lights: geo.lights,
             quads: geo.quads,

@@ -8,7 +8,6 @@ use super::mc::Shading;
 use crate::accel::packet16::SceneHits;
 use crate::accel::packet16::{run_lanes, LaneFn, Lanes};
 use crate::lights::QuadLight;
-use crate::materials::{BrdfKind, Bsdf};
 use crate::math::{Ray, Vec3};
 use crate::sampling::Sampler;
 use crate::scene::{PrimInfo, Scene};
@@ -43,12 +42,13 @@ impl<L: Lanes> V<L> {
         }
     }
 
-    /// Writes the x, y and z rows to `r`.
+    /// Writes the lanes `m` of the x, y and z rows to `r`, the others left as they are.
     #[inline(always)]
-    fn store_rows(self, r: &mut [[f32; 16]; 3]) {
-        self.x.store(&mut r[0]);
-        self.y.store(&mut r[1]);
-        self.z.store(&mut r[2]);
+    fn store_lanes(self, cpu: L::Cpu, m: L::M, r: &mut [[f32; 16]; 3]) {
+        let old = V::<L>::load(cpu, r);
+        L::select(m, self.x, old.x).store(&mut r[0]);
+        L::select(m, self.y, old.y).store(&mut r[1]);
+        L::select(m, self.z, old.z).store(&mut r[2]);
     }
 
     /// The x, y and z rows.
@@ -288,15 +288,8 @@ impl Points {
         } else {
             scene.triangles.infos[k]
         };
-        let m = &scene.materials[info.material as usize];
-        let plain = info.normals == PrimInfo::FLAT
-            && matches!(m.brdf, BrdfKind::Phong | BrdfKind::Ggx)
-            && m.texture.is_none()
-            && m.light.is_none()
-            && m.emission == Vec3::ZERO
-            && m.absorption == Vec3::ZERO
-            && (m.diffuse != Vec3::ZERO || m.specular != Vec3::ZERO);
-        if !plain {
+        let m = &scene.lane_materials[info.material as usize];
+        if !m.plain || info.normals != PrimInfo::FLAT {
             return false;
         }
         let n = if sphere {
@@ -309,19 +302,16 @@ impl Points {
         for (row, c) in normals.raw.iter_mut().zip(n.to_array()) {
             row[i] = c;
         }
-        // The normal is not read: every field written here is the material's alone.
-        let b = Bsdf::new(m, Vec3::Z, true);
-        let (diffuse, specular) = (b.diffuse(), b.specular());
         for k in 0..3 {
-            self.diffuse[k][i] = diffuse[k];
-            self.specular[k][i] = specular[k];
+            self.diffuse[k][i] = m.diffuse[k];
+            self.specular[k][i] = m.specular[k];
         }
-        self.shininess[i] = b.shininess();
-        self.alpha[i] = b.alpha();
+        self.shininess[i] = m.shininess;
+        self.alpha[i] = m.alpha;
         if odds {
-            self.share[i] = b.specular_share();
+            self.share[i] = m.share;
         }
-        if b.is_ggx() {
+        if m.ggx {
             self.ggx |= 1 << i;
         }
         self.wide |= 1 << i;
@@ -468,18 +458,9 @@ impl LaneFn for Geometry<'_> {
             z: L::select(outside, g.z, flip.z),
         };
         let m = L::mask(cpu, self.lanes);
-        let keep = |rows: &mut [[f32; 16]; 3], v: V<L>| {
-            let old = V::<L>::load(cpu, rows);
-            V {
-                x: L::select(m, v.x, old.x),
-                y: L::select(m, v.y, old.y),
-                z: L::select(m, v.z, old.z),
-            }
-            .store_rows(rows);
-        };
-        keep(&mut out.p, p);
-        keep(&mut out.n, n);
-        keep(&mut out.wo, wo);
+        p.store_lanes(cpu, m, &mut out.p);
+        n.store_lanes(cpu, m, &mut out.n);
+        wo.store_lanes(cpu, m, &mut out.wo);
     }
 }
 
@@ -950,7 +931,7 @@ impl LaneFn for BounceFn<'_> {
 mod tests {
     use super::*;
     use crate::accel::packet16::{Kernel, RayPacket};
-    use crate::materials::Material;
+    use crate::materials::{BrdfKind, Bsdf, Material};
     use crate::sampling::Rng;
     use crate::scene::Scene;
 
@@ -1250,7 +1231,11 @@ mod tests {
                     }
                 }
                 let mut one = lanes_s.clone();
-                let mask = if round == 0 { 0xFFFF } else { (g.uniform() * 65536.0) as u16 };
+                let mask = if round == 0 {
+                    0xFFFF
+                } else {
+                    (g.uniform() * 65536.0) as u16
+                };
                 let a = draw_1d(&scene, &mut lanes_s, mask);
                 let b = draw_2d(&scene, &mut lanes_s, mask);
                 for i in 0..16 {

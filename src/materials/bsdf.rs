@@ -73,6 +73,50 @@ fn avg(v: Vec3) -> f32 {
     (v.x + v.y + v.z) / 3.0
 }
 
+/// A material's BRDF as the path tracer's SIMD lanes read it, made once per scene
+/// (`Scene::lane_materials`): the values `Bsdf` gives for it, and whether the lanes shade its
+/// hits whole.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneMaterial {
+    /// `Bsdf::diffuse`.
+    pub diffuse: Vec3,
+    /// `Bsdf::specular`.
+    pub specular: Vec3,
+    /// `Bsdf::shininess`.
+    pub shininess: f32,
+    /// `Bsdf::alpha`.
+    pub alpha: f32,
+    /// `Bsdf::specular_share`.
+    pub share: f32,
+    /// `Bsdf::is_ggx`.
+    pub ggx: bool,
+    /// A plain Phong or GGX surface: not black, no texture, no emission, not a light, no
+    /// absorption.
+    pub plain: bool,
+}
+
+impl LaneMaterial {
+    /// `m` as the lanes read it.
+    pub fn of(m: &Material) -> LaneMaterial {
+        // The normal is not read: every field here is the material's alone.
+        let b = Bsdf::new(m, Vec3::Z, true);
+        LaneMaterial {
+            diffuse: b.diffuse(),
+            specular: b.specular(),
+            shininess: b.shininess(),
+            alpha: b.alpha(),
+            share: b.specular_share(),
+            ggx: b.is_ggx(),
+            plain: matches!(m.brdf, BrdfKind::Phong | BrdfKind::Ggx)
+                && m.texture.is_none()
+                && m.light.is_none()
+                && m.emission == Vec3::ZERO
+                && m.absorption == Vec3::ZERO
+                && !b.is_black(),
+        }
+    }
+}
+
 impl Bsdf {
     /// Reflects nothing (a placeholder).
     pub const BLACK: Bsdf = Bsdf {

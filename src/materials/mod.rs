@@ -5,7 +5,7 @@
 mod bsdf;
 pub mod optics;
 
-pub use bsdf::Bsdf;
+pub use bsdf::{Bsdf, LaneMaterial};
 
 use crate::math::Vec3;
 

@@ -61,14 +61,23 @@ impl Sampler {
     #[inline(always)]
     pub fn next_1d_lanes(s: &mut [Sampler; 16], lanes: u16) -> [f32; 16] {
         let bits = Sampler::hash_lanes(s, lanes);
-        std::array::from_fn(|i| unit24(bits[i] >> 40))
+        // Plain loops: `array::from_fn` was not inlined into the caller's SIMD code.
+        let mut out = [0.0; 16];
+        for (o, b) in out.iter_mut().zip(bits) {
+            *o = unit24(b >> 40);
+        }
+        out
     }
 
     /// `next_2d` of each sampler in `lanes`, as `next_1d_lanes`.
     #[inline(always)]
     pub fn next_2d_lanes(s: &mut [Sampler; 16], lanes: u16) -> [[f32; 2]; 16] {
         let bits = Sampler::hash_lanes(s, lanes);
-        std::array::from_fn(|i| [unit24(bits[i] >> 40), unit24((bits[i] >> 16) & 0xFF_FFFF)])
+        let mut out = [[0.0; 2]; 16];
+        for (o, b) in out.iter_mut().zip(bits) {
+            *o = [unit24(b >> 40), unit24((b >> 16) & 0xFF_FFFF)];
+        }
+        out
     }
 
     /// The next dimension's hashed bits of every sampler, the samplers in `lanes` moved on

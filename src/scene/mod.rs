@@ -143,6 +143,8 @@ pub struct Scene {
     pub vertex_normals: Vec<[Vec3; 3]>,
     /// The distinct materials, indexed by `PrimInfo::material`.
     pub materials: Vec<Material>,
+    /// `LaneMaterial::of` each material, in the same order (made with the scene).
+    pub lane_materials: Vec<crate::materials::LaneMaterial>,
     /// The point and directional lights, in file order.
     pub lights: Vec<Light>,
     /// The quad (area) lights, in file order; their surfaces are triangles of the scene.
