@@ -1,6 +1,7 @@
 //! The pinhole camera of `gluLookAt` + `gluPerspective`: eye, target, an up vector that need not be
 //! perpendicular to the view (it is orthogonalised), and the vertical field of view in degrees.
 
+use crate::accel::packet16::{run_lanes, Kernel, LaneFn, Lanes};
 use crate::math::{Ray, Vec3};
 
 /// A pinhole camera: the eye and an orthonormal frame (`w` points backwards, away from the view).
@@ -98,6 +99,42 @@ impl Camera {
         Ray::new(origin, (focal - origin).normalize())
     }
 
+    /// `ray` through each image position of `xy` (pinhole cameras only: `aperture` 0),
+    /// pushed onto `out`: bit for bit the same rays, sixteen at a time in the SIMD lanes of
+    /// `kernel`.
+    pub fn pinhole_rays(
+        &self,
+        kernel: Kernel,
+        xy: &[[f32; 2]],
+        width: u32,
+        height: u32,
+        out: &mut Vec<Ray>,
+    ) {
+        debug_assert!(self.aperture <= 0.0);
+        for chunk in xy.chunks(16) {
+            let mut x = [0.0f32; 16];
+            let mut y = [0.0f32; 16];
+            for (i, p) in chunk.iter().enumerate() {
+                x[i] = p[0];
+                y[i] = p[1];
+            }
+            let dirs = run_lanes(
+                kernel,
+                Pinhole {
+                    camera: self,
+                    x: &x,
+                    y: &y,
+                    width,
+                    height,
+                },
+            );
+            out.extend(
+                (0..chunk.len())
+                    .map(|i| Ray::new(self.eye, Vec3::new(dirs[0][i], dirs[1][i], dirs[2][i]))),
+            );
+        }
+    }
+
     /// The primary ray through image position (`x`, `y`) in pixels from the top-left corner
     /// (pixel centres sit at half-integers) of an image `width` by `height`.
     #[inline]
@@ -117,9 +154,86 @@ impl Camera {
     }
 }
 
+/// `Camera::ray`'s directions for sixteen image positions, operation for operation.
+struct Pinhole<'a> {
+    camera: &'a Camera,
+    x: &'a [f32; 16],
+    y: &'a [f32; 16],
+    width: u32,
+    height: u32,
+}
+
+impl LaneFn for Pinhole<'_> {
+    type Out = [[f32; 16]; 3];
+
+    #[inline(always)]
+    fn call<L: Lanes>(self, cpu: L::Cpu) -> [[f32; 16]; 3] {
+        // No closures in here: one the compiler does not inline runs without the kernel's
+        // target features.
+        let c = self.camera;
+        let half_w = L::splat(cpu, self.width as f32 * 0.5);
+        let half_h = L::splat(cpu, self.height as f32 * 0.5);
+        let tan_half_fovx = c.tan_half_fovy * self.width as f32 / self.height as f32;
+        let alpha = L::splat(cpu, tan_half_fovx)
+            .mul(L::load(cpu, self.x).sub(half_w))
+            .div(half_w);
+        let beta = L::splat(cpu, c.tan_half_fovy)
+            .mul(half_h.sub(L::load(cpu, self.y)))
+            .div(half_h);
+        // (alpha u + beta v) − w, then glam's normalize: d · (1 / √(d·d)).
+        let mut d = [alpha; 3];
+        for (a, d) in d.iter_mut().enumerate() {
+            *d = alpha
+                .mul(L::splat(cpu, c.u[a]))
+                .add(beta.mul(L::splat(cpu, c.v[a])))
+                .sub(L::splat(cpu, c.w[a]));
+        }
+        let dot = d[0].mul(d[0]).add(d[1].mul(d[1])).add(d[2].mul(d[2]));
+        let rcp = L::splat(cpu, 1.0).div(dot.sqrt());
+        let mut out = [[0.0f32; 16]; 3];
+        for (o, d) in out.iter_mut().zip(d) {
+            d.mul(rcp).store(o);
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Sixteen pinhole rays at a time are `ray`'s, bit for bit, with every kernel: random
+    /// cameras, image sizes and positions (a chunk of fewer than sixteen included).
+    #[test]
+    fn pinhole_rays_in_lanes_are_rays_bits() {
+        let mut g = crate::sampling::Rng::new(17);
+        let mut v = || Vec3::new(g.uniform(), g.uniform(), g.uniform()) * 20.0 - 10.0;
+        let mut compared = 0;
+        for round in 0..50 {
+            let (eye, at, up) = (v(), v(), v());
+            let Ok(c) = Camera::look_at(eye, at, up, 10.0 + 3.0 * round as f32) else {
+                continue;
+            };
+            let (w, h) = (64 + 37 * round as u32, 48 + 29 * (round as u32 % 7));
+            let mut g = crate::sampling::Rng::new(round);
+            let xy: Vec<[f32; 2]> = (0..41)
+                .map(|_| [g.uniform() * w as f32, g.uniform() * h as f32])
+                .collect();
+            for kernel in Kernel::available() {
+                let mut rays = Vec::new();
+                c.pinhole_rays(kernel, &xy, w, h, &mut rays);
+                assert_eq!(rays.len(), xy.len());
+                for (r, p) in rays.iter().zip(&xy) {
+                    let want = c.ray(p[0], p[1], w, h);
+                    let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                    assert_eq!(bits(r.dir), bits(want.dir), "{kernel:?} at {p:?}");
+                    assert_eq!(r.origin, want.origin);
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 1000, "{compared} rays compared");
+    }
 
     #[test]
     fn centre_ray_looks_at_target_and_up_is_orthogonalised() {

@@ -433,6 +433,9 @@ fn sample_passes(
                 }
                 let (mut rays, mut samplers, mut target, mut values) =
                     (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                // Where a pinhole camera's rays go through the image, made sixteen at a time.
+                let pinhole = scene.camera.aperture <= 0.0;
+                let mut at_xy: Vec<[f32; 2]> = Vec::new();
                 // 4x4 pixel blocks, each sample index traced for the sixteen pixels together
                 // (lanes past the rectangle's edge left out).
                 for by in (0..rows).step_by(4) {
@@ -469,16 +472,30 @@ fn sample_passes(
                                 } else {
                                     [0.0; 2]
                                 };
-                                rays.push(scene.camera.ray_lens(
-                                    x as f32 + ox,
-                                    y as f32 + oy,
-                                    width,
-                                    height,
-                                    lens,
-                                ));
+                                if pinhole {
+                                    at_xy.push([x as f32 + ox, y as f32 + oy]);
+                                } else {
+                                    rays.push(scene.camera.ray_lens(
+                                        x as f32 + ox,
+                                        y as f32 + oy,
+                                        width,
+                                        height,
+                                        lens,
+                                    ));
+                                }
                                 samplers.push(key.sampler(u64::from(i)));
                                 target.push((ay * cw + ax) as usize);
                             }
+                        }
+                        if pinhole {
+                            scene.camera.pinhole_rays(
+                                scene.kernel,
+                                &at_xy,
+                                width,
+                                height,
+                                &mut rays,
+                            );
+                            at_xy.clear();
                         }
                         values.clear();
                         values.resize(rays.len(), Vec3::ZERO);
