@@ -180,8 +180,13 @@ impl PathTracer {
         let mut samplers: [Sampler; 16] = std::array::from_fn(|i| paths[of(i)].sampler.clone());
         let mut radiance: [Vec3A; 16] = std::array::from_fn(|i| paths[of(i)].radiance);
         let mut beta: [Vec3A; 16] = std::array::from_fn(|i| paths[of(i)].beta);
-        let mut prev_pdf: [f32; 16] = std::array::from_fn(|i| paths[of(i)].prev_pdf);
-        let mut prev_p: [Vec3; 16] = std::array::from_fn(|i| paths[of(i)].prev_p);
+        // Where the last bounce came from and its density: read by MIS alone.
+        let mis = st.nee == Nee::Mis;
+        let (mut prev_pdf, mut prev_p) = ([0.0f32; 16], [Vec3::ZERO; 16]);
+        if mis {
+            prev_pdf = std::array::from_fn(|i| paths[of(i)].prev_pdf);
+            prev_p = std::array::from_fn(|i| paths[of(i)].prev_p);
+        }
         let mut prev_delta: [bool; 16] = std::array::from_fn(|i| paths[of(i)].prev_delta);
         let mut alive: u16 = if m >= 16 { 0xFFFF } else { (1u16 << m) - 1 };
         let range = if depth == 0 {
@@ -359,15 +364,16 @@ impl PathTracer {
             rays[i] = Ray::new(p, wi);
         }
         for (i, &k) in chunk.iter().enumerate() {
-            paths[k as usize] = Path {
-                ray: rays[i],
-                sampler: samplers[i].clone(),
-                radiance: radiance[i],
-                beta: beta[i],
-                prev_pdf: prev_pdf[i],
-                prev_p: prev_p[i],
-                prev_delta: prev_delta[i],
-            };
+            let path = &mut paths[k as usize];
+            path.ray = rays[i];
+            path.sampler = samplers[i].clone();
+            path.radiance = radiance[i];
+            path.beta = beta[i];
+            path.prev_delta = prev_delta[i];
+            if mis {
+                path.prev_pdf = prev_pdf[i];
+                path.prev_p = prev_p[i];
+            }
         }
         next.extend(ones(alive).map(|i| chunk[i]));
     }

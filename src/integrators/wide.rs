@@ -695,7 +695,13 @@ fn brdf<L: Lanes>(
     let diffuse = V::<L>::load(cpu, &s.diffuse);
     let specular = V::<L>::load(cpu, &s.specular);
     let shiny = L::and(L::mask(cpu, lanes), specular.nonzero(zero));
-    let lobe = L::select(shiny, pow(cpu, rdl.max(zero), shin), zero);
+    // The power only where some lane has a specular colour (most of a scene's walls have
+    // none, and it is the costliest part here).
+    let lobe = if L::bits(shiny) != 0 {
+        L::select(shiny, pow(cpu, rdl.max(zero), shin), zero)
+    } else {
+        zero
+    };
     let dpi = V {
         x: diffuse.x.div(pi),
         y: diffuse.y.div(pi),
@@ -849,7 +855,11 @@ impl LaneFn for BounceFn<'_> {
                 half = spec & ggx;
                 let shin = L::load(cpu, &s.shininess);
                 let phong = L::mask(cpu, spec & !ggx);
-                let c = L::select(phong, pow(cpu, u0, one.div(shin.add(one))), zero);
+                let c = if spec & !ggx != 0 {
+                    L::select(phong, pow(cpu, u0, one.div(shin.add(one))), zero)
+                } else {
+                    zero
+                };
                 let sin_lobe = one.sub(c.mul(c)).max(zero).sqrt();
                 // GGX: tan θ_h = α √u₀ / √(1 − u₀) (`warp::ggx_half_vector`), around n.
                 let h = L::mask(cpu, half);

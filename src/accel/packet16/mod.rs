@@ -363,7 +363,7 @@ pub(crate) fn run_lanes<F: LaneFn>(kernel: Kernel, f: F) -> F::Out {
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,avx512dq")]
 fn run_avx512<F: LaneFn>(cpu: x86::Avx512Cpu, f: F) -> F::Out {
     f.call::<x86::Avx512>(cpu)
 }

@@ -11,9 +11,12 @@ use std::arch::x86_64::*;
 pub(crate) struct Avx512Cpu(());
 
 impl Avx512Cpu {
-    /// The token, where the CPU has AVX-512F.
+    /// The token, where the CPU has AVX-512F and AVX-512DQ (every AVX-512 CPU but the Xeon
+    /// Phi has both; the lanes' code uses DQ's 64-bit multiply for the samplers' hashes).
     pub(super) fn detect() -> Option<Self> {
-        std::arch::is_x86_feature_detected!("avx512f").then_some(Avx512Cpu(()))
+        (std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq"))
+        .then_some(Avx512Cpu(()))
     }
 }
 
