@@ -84,12 +84,16 @@ impl Sampler {
     /// to it.
     #[inline(always)]
     fn hash_lanes(s: &mut [Sampler; 16], lanes: u16) -> [u64; 16] {
-        let mut out = [0u64; 16];
-        for (i, (s, o)) in s.iter_mut().zip(&mut out).enumerate() {
-            s.dim += u64::from(lanes >> i & 1);
-            *o = mix(s
-                .key
-                .wrapping_add(s.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+        let (mut key, mut dim, mut out) = ([0u64; 16], [0u64; 16], [0u64; 16]);
+        for (i, s) in s.iter().enumerate() {
+            key[i] = s.key;
+            dim[i] = s.dim + u64::from(lanes >> i & 1);
+            out[i] = mix(key[i].wrapping_add(dim[i].wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+        }
+        // Whole samplers written back, which the compiler interleaves and stores as vectors
+        // (writing the dimensions alone became a scatter, the costliest part of a draw).
+        for (s, (key, dim)) in s.iter_mut().zip(key.into_iter().zip(dim)) {
+            *s = Sampler { key, dim };
         }
         out
     }
