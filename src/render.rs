@@ -500,12 +500,25 @@ fn sample_passes(
                         values.clear();
                         values.resize(rays.len(), Vec3::ZERO);
                         integrator.sample_many(scene, &rays, &mut samplers, &mut values, &mut c);
-                        for (&k, v) in target.iter().zip(&values) {
-                            let f = Accumulator::fixed(*v);
-                            for (s, v) in sum[k].iter_mut().zip(f) {
-                                *s += v;
+                        // A pixel's samples come in a run: summed in registers, then added
+                        // once (exact, integers; adding each into memory made every add wait
+                        // on the one before through the store).
+                        let mut i = 0;
+                        while i < target.len() {
+                            let k = target[i];
+                            let (mut acc, mut n) = ([0i128; 3], 0u32);
+                            while i < target.len() && target[i] == k {
+                                let f = Accumulator::fixed(values[i]);
+                                for (a, f) in acc.iter_mut().zip(f) {
+                                    *a += f;
+                                }
+                                n += 1;
+                                i += 1;
                             }
-                            count[k] += 1;
+                            for (s, a) in sum[k].iter_mut().zip(acc) {
+                                *s += a;
+                            }
+                            count[k] += n;
                         }
                     }
                 }
