@@ -86,14 +86,11 @@ impl Shading {
     }
 }
 
-/// Where on the unit square light sample `k` of `n` falls, from the sampler's next two
-/// numbers `u`: stratified over an m x m grid (m = ⌊√n⌋) for the first m² samples when
-/// `stratify`, `u` itself otherwise.
+/// Where on the unit square stratified light sample `k` of `n` falls, from the sampler's
+/// next two numbers `u`: in its cell of an m x m grid (m = ⌊√n⌋) for the first m² samples,
+/// `u` itself after them.
 #[inline]
-pub(super) fn light_point(k: u32, n: u32, stratify: bool, u: [f32; 2]) -> [f32; 2] {
-    if !stratify {
-        return u;
-    }
+pub(super) fn light_point(k: u32, n: u32, u: [f32; 2]) -> [f32; 2] {
     let m = (f64::from(n).sqrt().floor() as u32).max(1);
     if k >= m * m {
         return u;
@@ -283,7 +280,7 @@ pub(super) fn direct_light16(
             let mut us = super::wide::draw_2d(scene, samplers, lanes);
             if stratify {
                 for i in ones(lanes) {
-                    us[i] = light_point(k, samples, stratify, us[i]);
+                    us[i] = light_point(k, samples, us[i]);
                 }
             }
             // The Phong and GGX lanes together in SIMD lanes, their shadow rays made there;

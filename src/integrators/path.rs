@@ -117,8 +117,8 @@ const NO_POINTS: [Shading; 16] = [Shading::NONE; 16];
 struct Ctx {
     /// Bounce rays as packets too (see `SMALL_SCENE`).
     small: bool,
-    /// Plain Phong and GGX hits are shaded whole in SIMD lanes (`lane_surface`): where no
-    /// lane needs its whole shading point (`reads_every_point`).
+    /// Plain Phong and GGX hits are shaded whole in SIMD lanes (`Points::take_hit`): where
+    /// no lane needs its whole shading point (`reads_every_point`).
     lanes: bool,
     last_bounce_counts: bool,
 }
@@ -209,14 +209,9 @@ impl PathTracer {
         // time of single rays; from the second bounce on, single rays win).
         let packets = coherent || depth == 1;
         // The rays as rows: the packet the kernel traces, and what the SIMD lanes shade from.
-        let packet = ctx
-            .lanes
-            .then(|| RayPacket::new(scene.kernel, &rays, alive));
+        let packet = RayPacket::new(scene.kernel, &rays, alive);
         let hits = if packets {
-            match &packet {
-                Some(p) => scene.hit_rows_of(p, range),
-                None => scene.hit_rows16(&rays, alive, range),
-            }
+            scene.hit_rows_of(&packet, range)
         } else {
             let mut h = Hits16::NONE;
             for i in ones(alive) {
@@ -277,8 +272,15 @@ impl PathTracer {
             }
             have |= 1 << i;
         }
-        if let (Some(p), true) = (&packet, lanes != 0) {
-            points.set_geometry(scene, p.origins(), p.dirs(), &h.t, &normals, lanes);
+        if lanes != 0 {
+            points.set_geometry(
+                scene,
+                packet.origins(),
+                packet.dirs(),
+                &h.t,
+                &normals,
+                lanes,
+            );
         }
         if depth == scene.path_bounces {
             alive = 0;

@@ -239,19 +239,21 @@ impl Points {
     #[inline(always)]
     pub fn set(&mut self, i: usize, s: &Shading, odds: bool) -> bool {
         let b = &s.bsdf;
-        let (diffuse, specular) = (b.diffuse(), b.specular());
         for k in 0..3 {
             self.p[k][i] = s.p[k];
             self.n[k][i] = s.n[k];
             self.wo[k][i] = s.wo[k];
-            self.diffuse[k][i] = diffuse[k];
-            self.specular[k][i] = specular[k];
         }
-        self.shininess[i] = b.shininess();
-        self.alpha[i] = b.alpha();
-        if odds {
-            self.share[i] = b.specular_share();
-        }
+        let share = if odds { b.specular_share() } else { 0.0 };
+        self.set_surface(
+            i,
+            b.diffuse(),
+            b.specular(),
+            b.shininess(),
+            b.alpha(),
+            share,
+            odds,
+        );
         if b.is_ggx() {
             self.ggx |= 1 << i;
         }
@@ -260,6 +262,30 @@ impl Points {
             self.wide |= 1 << i;
         }
         wide
+    }
+
+    /// Lane `i`'s BRDF rows (the lobes' odds `share` only with `odds`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn set_surface(
+        &mut self,
+        i: usize,
+        diffuse: Vec3,
+        specular: Vec3,
+        shininess: f32,
+        alpha: f32,
+        share: f32,
+        odds: bool,
+    ) {
+        for k in 0..3 {
+            self.diffuse[k][i] = diffuse[k];
+            self.specular[k][i] = specular[k];
+        }
+        self.shininess[i] = shininess;
+        self.alpha[i] = alpha;
+        if odds {
+            self.share[i] = share;
+        }
     }
 
     /// Takes lane `i`'s hit (ray `ray`, hit `h.*[i]` of the kernel's rows) if these kernels
@@ -302,15 +328,15 @@ impl Points {
         for (row, c) in normals.raw.iter_mut().zip(n.to_array()) {
             row[i] = c;
         }
-        for k in 0..3 {
-            self.diffuse[k][i] = m.diffuse[k];
-            self.specular[k][i] = m.specular[k];
-        }
-        self.shininess[i] = m.shininess;
-        self.alpha[i] = m.alpha;
-        if odds {
-            self.share[i] = m.share;
-        }
+        self.set_surface(
+            i,
+            m.diffuse,
+            m.specular,
+            m.shininess,
+            m.alpha,
+            m.share,
+            odds,
+        );
         if m.ggx {
             self.ggx |= 1 << i;
         }

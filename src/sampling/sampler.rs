@@ -17,8 +17,20 @@ fn unit24(bits: u64) -> f32 {
     bits as i32 as f32 * (1.0 / (1u64 << 24) as f32)
 }
 
+/// The 64 hashed bits of dimension `dim` of the sampler keyed `key`.
+#[inline(always)]
+fn hash(key: u64, dim: u64) -> u64 {
+    mix(key.wrapping_add(dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)))
+}
+
+/// Two numbers in [0, 1) from one hash: its top 24 bits and the 24 below them.
+#[inline(always)]
+fn pair(bits: u64) -> [f32; 2] {
+    [unit24(bits >> 40), unit24((bits >> 16) & 0xFF_FFFF)]
+}
+
 /// A strong 64-bit mix (the SplitMix64 finaliser).
-#[inline]
+#[inline(always)]
 fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -36,10 +48,7 @@ impl Sampler {
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         self.dim += 1;
-        let bits = mix(self
-            .key
-            .wrapping_add(self.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
-        unit24(bits >> 40)
+        unit24(hash(self.key, self.dim) >> 40)
     }
 
     /// The next two numbers: one dimension's 64 hashed bits give both (the top 24 and the 24
@@ -47,14 +56,9 @@ impl Sampler {
     #[inline]
     pub fn next_2d(&mut self) -> [f32; 2] {
         self.dim += 1;
-        let bits = mix(self
-            .key
-            .wrapping_add(self.dim.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
-        [unit24(bits >> 40), unit24((bits >> 16) & 0xFF_FFFF)]
+        pair(hash(self.key, self.dim))
     }
-}
 
-impl Sampler {
     /// `next_1d` of each sampler in `lanes` (bit `i` for `s[i]`), the others left as they
     /// are (their slots get numbers of no use). Branch-free over whole arrays, so that it
     /// becomes SIMD code where the caller enables it (`integrators::wide::draw_1d`).
@@ -75,7 +79,7 @@ impl Sampler {
         let bits = Sampler::hash_lanes(s, lanes);
         let mut out = [[0.0; 2]; 16];
         for (o, b) in out.iter_mut().zip(bits) {
-            *o = [unit24(b >> 40), unit24((b >> 16) & 0xFF_FFFF)];
+            *o = pair(b);
         }
         out
     }
@@ -88,7 +92,7 @@ impl Sampler {
         for (i, s) in s.iter().enumerate() {
             key[i] = s.key;
             dim[i] = s.dim + u64::from(lanes >> i & 1);
-            out[i] = mix(key[i].wrapping_add(dim[i].wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+            out[i] = hash(key[i], dim[i]);
         }
         // Whole samplers written back, which the compiler interleaves and stores as vectors
         // (writing the dimensions alone became a scatter, the costliest part of a draw).
