@@ -92,7 +92,7 @@ pub(crate) fn safe_recip1(x: f32) -> f32 {
 pub(crate) const CULL_SLACK: f32 = 1.0 + 1.0 / 1024.0;
 
 /// One ray's precomputed slab-test terms.
-struct RaySetup {
+pub(crate) struct RaySetup {
     /// Which bounds row is the near plane per axis (min or max, by the direction's sign).
     near: [usize; 3],
     inv: [Vec4; 3],
@@ -100,10 +100,16 @@ struct RaySetup {
 }
 
 impl RaySetup {
+    /// The terms of `ray`.
     #[inline(always)]
-    fn new(ray: &Ray) -> Self {
+    pub(crate) fn new(ray: &Ray) -> Self {
         let inv = safe_recip(ray.dir);
-        let oi = ray.origin * inv;
+        RaySetup::of_terms(inv, ray.origin * inv)
+    }
+
+    /// The terms from the ray's direction reciprocals (`safe_recip`) and origin times them.
+    #[inline(always)]
+    pub(crate) fn of_terms(inv: Vec3, oi: Vec3) -> Self {
         let near = |k: usize, d: f32| if d >= 0.0 { 2 * k } else { 2 * k + 1 };
         RaySetup {
             near: [near(0, inv.x), near(1, inv.y), near(2, inv.z)],
@@ -251,12 +257,25 @@ impl Bvh4 {
         &self,
         ray: &Ray,
         range: Interval,
-        mut leaf: impl FnMut(u32, u32, f32) -> Option<(u32, f32)>,
+        leaf: impl FnMut(u32, u32, f32) -> Option<(u32, f32)>,
     ) -> Option<(u32, f32)> {
         if self.nodes.is_empty() {
             return None;
         }
-        let setup = RaySetup::new(ray);
+        self.closest_leaf_from(&RaySetup::new(ray), (0, 0), range, leaf)
+    }
+
+    /// `closest_leaf` of the subtree below one entry, `(child, count)` as a node holds it (an
+    /// inner node with count 0, or a leaf): the packet walks hand a ray that is left alone in
+    /// a subtree to it.
+    #[inline(always)]
+    pub(crate) fn closest_leaf_from(
+        &self,
+        setup: &RaySetup,
+        (child, count): (u32, u32),
+        range: Interval,
+        mut leaf: impl FnMut(u32, u32, f32) -> Option<(u32, f32)>,
+    ) -> Option<(u32, f32)> {
         let mut best = None;
         let mut t_max = range.max;
         // Strictly front to back: a node's hit children (inner nodes and leaves alike) are
@@ -266,8 +285,8 @@ impl Bvh4 {
         let mut stack = [MaybeUninit::<Entry>::uninit(); STACK];
         let mut sp = 0usize;
         let mut cur = Entry {
-            child: 0,
-            count: 0,
+            child,
+            count,
             t: range.min,
         };
         loop {
@@ -337,18 +356,24 @@ impl Bvh4 {
 
     /// Whether any leaf reports a hit: `leaf(child, count)` tests a leaf's primitives.
     #[inline]
-    pub fn any_leaf(
-        &self,
-        ray: &Ray,
-        range: Interval,
-        mut leaf: impl FnMut(u32, u32) -> bool,
-    ) -> bool {
+    pub fn any_leaf(&self, ray: &Ray, range: Interval, leaf: impl FnMut(u32, u32) -> bool) -> bool {
         if self.nodes.is_empty() {
             return false;
         }
-        let setup = RaySetup::new(ray);
+        self.any_leaf_from(&RaySetup::new(ray), 0, range, leaf)
+    }
+
+    /// `any_leaf` of the subtree below inner node `node` (see `closest_leaf_from`).
+    #[inline(always)]
+    pub(crate) fn any_leaf_from(
+        &self,
+        setup: &RaySetup,
+        node: u32,
+        range: Interval,
+        mut leaf: impl FnMut(u32, u32) -> bool,
+    ) -> bool {
         let mut stack = [MaybeUninit::<u32>::uninit(); STACK];
-        stack[0] = MaybeUninit::new(0);
+        stack[0] = MaybeUninit::new(node);
         let mut sp = 1usize;
         while sp > 0 {
             sp -= 1;

@@ -74,29 +74,19 @@ impl Spheres {
     #[inline]
     pub fn closest(&self, ray: &Ray, range: Interval) -> Option<PrimHit> {
         let shapes = &self.shapes[..];
-        let mut best: Option<PrimHit> = None;
+        let mut best = PrimHit::none(range.max);
         self.bvh.closest_leaf(ray, range, |first, count, _| {
-            let mut improved = None;
+            let mut improved = false;
             for p in first..first + count {
                 // Inclusive of the best distance so far, for the tie rule.
-                let bound = best.map_or(range.max, |b| b.t.next_up());
-                let Some(t) = shapes[p as usize].intersect(ray, Interval::new(range.min, bound))
-                else {
-                    continue;
-                };
-                if best.is_none_or(|b| t < b.t || (t == b.t && p < b.index)) {
-                    best = Some(PrimHit {
-                        index: p,
-                        t,
-                        u: 0.0,
-                        v: 0.0,
-                    });
-                    improved = Some((p, t));
+                let range = Interval::new(range.min, best.bound());
+                if let Some(t) = shapes[p as usize].intersect(ray, range) {
+                    improved |= best.offer(p, t, 0.0, 0.0);
                 }
             }
-            improved
+            improved.then_some((best.index, best.t))
         })?;
-        best
+        Some(best)
     }
 
     /// Whether any sphere is hit inside `range`; stops at the first.

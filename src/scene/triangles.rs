@@ -14,28 +14,6 @@ use crate::math::{Aabb, Interval, Ray, Vec3};
 use crate::scene::PrimInfo;
 use rayon::prelude::*;
 
-/// The nearest hit so far of one ray.
-#[derive(Clone, Copy, Debug)]
-struct Best {
-    index: u32,
-    t: f32,
-    u: f32,
-    v: f32,
-}
-
-const NO_HIT: u32 = u32::MAX;
-
-impl Best {
-    fn none(t_max: f32) -> Best {
-        Best {
-            index: NO_HIT,
-            t: t_max,
-            u: 0.0,
-            v: 0.0,
-        }
-    }
-}
-
 /// Leaves of at most one pack, costed per pack by the SAH.
 const POLICY: LeafPolicy = LeafPolicy { max: 4, width: 4 };
 
@@ -270,17 +248,12 @@ impl Triangles {
     #[inline]
     pub fn closest(&self, ray: &Ray, range: Interval) -> Option<PrimHit> {
         let r4 = Ray4::new(ray);
-        let mut best = Best::none(range.max);
+        let mut best = PrimHit::none(range.max);
         self.bvh.closest_leaf(ray, range, |pack, count, _| {
-            self.leaf_hit(pack, count >> Bvh4::TAG_SHIFT, &r4, range.min, &mut best)
+            best.offer_pack(&self.packs, pack, count >> Bvh4::TAG_SHIFT, &r4, range.min)
                 .then_some((best.index, best.t))
         })?;
-        Some(PrimHit {
-            index: best.index,
-            t: best.t,
-            u: best.u,
-            v: best.v,
-        })
+        Some(best)
     }
 
     /// The nearest hits of the packet's rays in `lanes` (a subset of its lanes), each as
@@ -302,35 +275,6 @@ impl Triangles {
     pub fn any16(&self, packet: &RayPacket, lanes: u16, t_min: f32, t_max: &[f32; 16]) -> u16 {
         let none = (&Bvh4::default(), &[][..]);
         packet16::occluded_scene16((&self.bvh, &self.packs), none, packet, lanes, t_min, t_max)
-    }
-
-    /// Tests pack `pack` (its parallelograms `quads`) against one ray, improving `best`;
-    /// whether it did.
-    #[inline(always)]
-    fn leaf_hit(&self, pack: u32, quads: u32, r4: &Ray4, t_min: f32, best: &mut Best) -> bool {
-        // Inclusive of the best distance so far, for the tie rule; open while there is none.
-        let bound = if best.index == NO_HIT {
-            best.t
-        } else {
-            best.t.next_up()
-        };
-        let (mut mask, t, u, v) = self.packs[pack as usize].intersect(r4, t_min, bound, quads);
-        let mut improved = false;
-        while mask != 0 {
-            let lane = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            let index = 4 * pack + lane as u32;
-            if t[lane] < best.t || (t[lane] == best.t && index < best.index) {
-                *best = Best {
-                    index,
-                    t: t[lane],
-                    u: u[lane],
-                    v: v[lane],
-                };
-                improved = true;
-            }
-        }
-        improved
     }
 
     /// Whether any triangle is hit inside `range`; stops at the first.

@@ -4,8 +4,19 @@
 
 use super::lanes::Lanes;
 use super::packet::{Best, Packet};
-use crate::accel::Bvh4;
-use crate::geometry::{Sphere, Triangle4};
+use crate::accel::bvh4::RaySetup;
+use crate::accel::{Bvh4, PrimHit};
+use crate::geometry::{Ray4, Sphere, Triangle4};
+use crate::math::{Interval, Ray};
+
+/// One ray of a packet, taken out of it to finish a subtree alone (`walk.rs`), in the forms
+/// the single-ray tests read.
+pub(super) struct One {
+    pub ray: Ray,
+    pub r4: Ray4,
+    /// Its slab-test terms, the packet's lane's (the single ray's, bit for bit).
+    pub setup: RaySetup,
+}
 
 /// A kind of primitive the kernel traces: what it does at a leaf `(child, count)` for the
 /// rays in `rays`. Both methods must be `#[inline(always)]` (see `Lanes`).
@@ -23,6 +34,11 @@ pub(super) trait Leaves<L: Lanes> {
     );
     /// The rays that hit one of the leaf's primitives inside `(t_lo, t_hi)`.
     fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16;
+    /// `nearest` for one ray, with the single ray's test (the scene's `closest`); whether
+    /// `best` improved.
+    fn nearest_one(&self, child: u32, count: u32, r: &One, t_min: f32, best: &mut PrimHit) -> bool;
+    /// `any` for one ray, with the single ray's test (the scene's `any`).
+    fn any_one(&self, child: u32, count: u32, r: &One, range: Interval) -> bool;
 }
 
 /// Triangle leaves: `child` is a pack of four, `count` its triangles.
@@ -69,6 +85,20 @@ impl<L: Lanes> Leaves<L> for Tris<'_> {
         }
         rays & !left
     }
+
+    #[inline(always)]
+    fn nearest_one(&self, child: u32, count: u32, r: &One, t_min: f32, best: &mut PrimHit) -> bool {
+        best.offer_pack(self.0, child, count >> Bvh4::TAG_SHIFT, &r.r4, t_min)
+    }
+
+    #[inline(always)]
+    fn any_one(&self, child: u32, count: u32, r: &One, range: Interval) -> bool {
+        let quads = count >> Bvh4::TAG_SHIFT;
+        self.0[child as usize]
+            .intersect(&r.r4, range.min, range.max, quads)
+            .0
+            != 0
+    }
 }
 
 impl<L: Lanes> Leaves<L> for Balls<'_> {
@@ -105,6 +135,23 @@ impl<L: Lanes> Leaves<L> for Balls<'_> {
             }
         }
         rays & !left
+    }
+
+    #[inline(always)]
+    fn nearest_one(&self, child: u32, count: u32, r: &One, t_min: f32, best: &mut PrimHit) -> bool {
+        let mut improved = false;
+        for index in child..child + count {
+            let range = Interval::new(t_min, best.bound());
+            if let Some(t) = self.0[index as usize].intersect(&r.ray, range) {
+                improved |= best.offer(index, t, 0.0, 0.0);
+            }
+        }
+        improved
+    }
+
+    #[inline(always)]
+    fn any_one(&self, child: u32, count: u32, r: &One, range: Interval) -> bool {
+        (child..child + count).any(|k| self.0[k as usize].intersect(&r.ray, range).is_some())
     }
 }
 

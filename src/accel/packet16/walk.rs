@@ -3,11 +3,12 @@
 //! blocked). Per lane, the box test is the single-ray walk's.
 
 use super::lanes::Lanes;
-use super::leaves::{Balls, Leaves, Tris};
+use super::leaves::{Balls, Leaves, One, Tris};
 use super::packet::{Best, Packet, Rows, NO_HIT};
-use crate::accel::bvh4::{Bvh4, Node4, CULL_SLACK, STACK};
+use crate::accel::bvh4::{Bvh4, Node4, RaySetup, CULL_SLACK, STACK};
 use crate::accel::PrimHit;
-use crate::geometry::{Sphere, Triangle4};
+use crate::geometry::{Ray4, Sphere, Triangle4};
+use crate::math::{Interval, Ray, Vec3};
 use std::mem::MaybeUninit;
 
 /// The nearest-hit walk with the packet's kind of near planes (shared or per lane).
@@ -155,6 +156,85 @@ impl SceneHits {
     }
 }
 
+/// Whether a ray left alone in a subtree of `bvh` finishes it alone (see `one`): not in a
+/// tree of one node, whose subtrees are single leaves: there (the Cornell box's 12 faces) the
+/// ray's own test of a leaf measured no faster than the packet's.
+#[inline(always)]
+fn goes_alone(bvh: &Bvh4) -> bool {
+    bvh.nodes.len() > 1
+}
+
+/// Whether `rays` is a single ray.
+#[inline(always)]
+fn is_one(rays: u16) -> bool {
+    rays & rays.wrapping_sub(1) == 0
+}
+
+/// The packet's ray `rays` (a single bit) on its own. A ray left alone in a subtree (common
+/// once a mesh's rays part: on the dragon nearly half the leaves a packet enters, a quarter
+/// of its nodes, are entered by one ray) finishes it with the single ray's walk and tests,
+/// which do for one ray in a few lanes what the packet's do in sixteen. Per lane the packet's
+/// box and primitive tests are the single ray's, so the answers are the same bit for bit.
+#[inline(always)]
+fn one<L: Lanes>(p: &Packet<L>, rays: u16) -> (usize, One) {
+    let i = rays.trailing_zeros() as usize;
+    let v = |r: &[L; 3]| Vec3::new(r[0].lane(i), r[1].lane(i), r[2].lane(i));
+    let ray = Ray {
+        origin: v(&p.o),
+        dir: v(&p.d),
+    };
+    (
+        i,
+        One {
+            r4: Ray4::new(&ray),
+            ray,
+            setup: RaySetup::of_terms(v(&p.inv), v(&p.oi)),
+        },
+    )
+}
+
+/// The nearest-hit walk of the subtree below `start` (`(child, count)` as a node holds it)
+/// for the packet's ray `rays` (a single bit) alone, from its nearest hit so far in `best`.
+#[inline(always)]
+fn nearest_alone<L: Lanes, P: Leaves<L>>(
+    bvh: &Bvh4,
+    prims: &P,
+    p: &Packet<L>,
+    rays: u16,
+    start: (u32, u32),
+    t_min: f32,
+    best: &mut Best<L>,
+) {
+    let (i, r) = one(p, rays);
+    let mut index = [0u32; 16];
+    L::istore(best.index, &mut index);
+    let mut b = PrimHit {
+        index: index[i],
+        t: best.t.lane(i),
+        u: best.u.lane(i),
+        v: best.v.lane(i),
+    };
+    let improved = if start.1 > 0 {
+        prims.nearest_one(start.0, start.1, &r, t_min, &mut b)
+    } else {
+        let range = Interval::new(t_min, b.t);
+        bvh.closest_leaf_from(&r.setup, start, range, |c, k, _| {
+            prims
+                .nearest_one(c, k, &r, t_min, &mut b)
+                .then_some((b.index, b.t))
+        })
+        .is_some()
+    };
+    if improved {
+        let m = p.mask(rays);
+        best.t = L::select(m, p.splat(b.t), best.t);
+        best.u = L::select(m, p.splat(b.u), best.u);
+        best.v = L::select(m, p.splat(b.v), best.v);
+        best.index = L::iselect(m, L::isplat(p.cpu, b.index), best.index);
+        best.hit = L::or(best.hit, m);
+    }
+}
+
 /// A waiting child of the nearest-hit walk.
 #[derive(Clone, Copy)]
 struct Entry<L> {
@@ -212,6 +292,7 @@ fn walk_any<L: Lanes, P: Leaves<L>, const MIXED: bool>(
     let t_lo = p.splat(t_min);
     let t_hi = L::load(p.cpu, t_max);
     let mut blocked = 0u16;
+    let alone = goes_alone(bvh);
     // Uninitialised: zeroing it would cost more than a short walk. The tree's depth is checked
     // against `STACK` when it is built, so a push never finds it full.
     let mut stack = [MaybeUninit::<(u32, u16)>::uninit(); STACK];
@@ -223,6 +304,18 @@ fn walk_any<L: Lanes, P: Leaves<L>, const MIXED: bool>(
         let (node, rays) = unsafe { stack[sp].assume_init() };
         let rays = rays & !blocked;
         if rays == 0 {
+            continue;
+        }
+        if alone && is_one(rays) {
+            // A ray alone below here goes on by itself (see `one`).
+            let (i, r) = one(p, rays);
+            let range = Interval::new(t_min, t_max[i]);
+            if bvh.any_leaf_from(&r.setup, node, range, |c, k| prims.any_one(c, k, &r, range)) {
+                blocked |= rays;
+                if lanes & !blocked == 0 {
+                    return blocked;
+                }
+            }
             continue;
         }
         let n = &bvh.nodes[node as usize];
@@ -237,7 +330,17 @@ fn walk_any<L: Lanes, P: Leaves<L>, const MIXED: bool>(
                 continue;
             }
             if n.count[slot] > 0 {
-                blocked |= prims.any(n.child[slot], n.count[slot], bits, p, t_lo, t_hi);
+                blocked |= if alone && is_one(bits) {
+                    let (i, r) = one(p, bits);
+                    let range = Interval::new(t_min, t_max[i]);
+                    if prims.any_one(n.child[slot], n.count[slot], &r, range) {
+                        bits
+                    } else {
+                        0
+                    }
+                } else {
+                    prims.any(n.child[slot], n.count[slot], bits, p, t_lo, t_hi)
+                };
                 if lanes & !blocked == 0 {
                     return blocked;
                 }
@@ -266,6 +369,7 @@ fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
     let nodes = &bvh.nodes[..];
     let t_lo = p.splat(t_min);
     let slack = p.splat(CULL_SLACK);
+    let alone = goes_alone(bvh);
     // Uninitialised, and never overflowing, as in `walk_any`.
     let mut stack = [MaybeUninit::<Entry<L>>::uninit(); STACK];
     let mut sp = 0usize;
@@ -276,7 +380,10 @@ fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
         tnear: t_lo,
     };
     loop {
-        if cur.count > 0 {
+        if alone && is_one(cur.rays) {
+            // A ray alone below here goes on by itself (see `one`).
+            nearest_alone(bvh, prims, p, cur.rays, (cur.child, cur.count), t_min, best);
+        } else if cur.count > 0 {
             prims.nearest(cur.child, cur.count, cur.rays, p, t_lo, best);
         } else {
             let n = &nodes[cur.child as usize];
