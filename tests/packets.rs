@@ -6,7 +6,7 @@
 mod common;
 
 use common::Rng;
-use glint::accel::packet16::{Kernel, RayPacket};
+use glint::accel::packet16::{Kernel, RayPacket, ALONE_NODES};
 use glint::accel::PrimHit;
 use glint::geometry::{Sphere, Triangle};
 use glint::math::{Interval, Mat4, Ray, Vec3};
@@ -122,11 +122,21 @@ fn packet(g: &mut Rng, k: usize) -> ([Ray; 16], u16) {
     (rays, lanes)
 }
 
+/// The soups' trees must be big enough for the walks to hand rays left alone in a subtree to
+/// the single ray's code, so that the tests below test that too.
+fn assert_big_enough(nodes: usize) {
+    assert!(
+        nodes > ALONE_NODES,
+        "a tree of {nodes} nodes: no ray would be handed off (more than {ALONE_NODES} needed)"
+    );
+}
+
 #[test]
 fn triangle_packets_give_the_single_ray_answers() {
     for kernel in kernels() {
         let mut g = Rng::new(11);
         let tris = triangle_soup(&mut g);
+        assert_big_enough(tris.stats().nodes);
         let mut hits = 0;
         for k in 0..600 {
             let (rays, lanes) = packet(&mut g, k);
@@ -158,6 +168,7 @@ fn triangle_packets_give_the_single_ray_any_hits() {
     for kernel in kernels() {
         let mut g = Rng::new(12);
         let tris = triangle_soup(&mut g);
+        assert_big_enough(tris.stats().nodes);
         let (mut blocked, mut open) = (0, 0);
         for k in 0..600 {
             let (rays, lanes) = packet(&mut g, k);
@@ -187,6 +198,7 @@ fn sphere_packets_give_the_single_ray_answers() {
     for kernel in kernels() {
         let mut g = Rng::new(13);
         let balls = sphere_soup(&mut g);
+        assert_big_enough(balls.stats().nodes);
         let (mut hits, mut blocked) = (0, 0);
         for k in 0..600 {
             let (rays, lanes) = packet(&mut g, k);

@@ -156,13 +156,19 @@ impl SceneHits {
     }
 }
 
-/// Whether a ray left alone in a subtree of `bvh` finishes it alone (see `one`): not in a
-/// tree of one node, whose subtrees are single leaves: there (the Cornell box's 12 faces) the
-/// ray's own test of a leaf measured no faster than the packet's.
+/// Whether a ray left alone in a subtree of `bvh` finishes it alone (see `one`): only in a
+/// tree of more than `ALONE_NODES` nodes. In a small one, whose subtrees are a leaf or two,
+/// the hand-off costs more than it saves (measured on hw4/mis, 2 nodes: 1.05x the time with
+/// it; the Cornell box, 1 node, 1.015x; scene5's 1000 spheres, 333 nodes, 1.01x, even; the
+/// dragon, 12939 nodes, 0.93-0.96x).
 #[inline(always)]
 fn goes_alone(bvh: &Bvh4) -> bool {
-    bvh.nodes.len() > 1
+    bvh.nodes.len() > ALONE_NODES
 }
+
+/// The size of tree (in 4-wide nodes) above which a ray left alone in a subtree finishes it
+/// alone (see `goes_alone`).
+pub const ALONE_NODES: usize = 64;
 
 /// Whether `rays` is a single ray.
 #[inline(always)]
