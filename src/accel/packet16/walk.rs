@@ -184,19 +184,25 @@ fn is_one(rays: u16) -> bool {
 #[inline(always)]
 fn one<L: Lanes>(p: &Packet<L>, rays: u16) -> (usize, One) {
     let i = rays.trailing_zeros() as usize;
-    let v = |r: &[L; 3]| Vec3::new(r[0].lane(i), r[1].lane(i), r[2].lane(i));
     let ray = Ray {
-        origin: v(&p.o),
-        dir: v(&p.d),
+        origin: lane3(&p.o, i),
+        dir: lane3(&p.d, i),
     };
     (
         i,
         One {
             r4: Ray4::new(&ray),
             ray,
-            setup: RaySetup::of_terms(v(&p.inv), v(&p.oi)),
+            setup: RaySetup::of_terms(lane3(&p.inv, i), lane3(&p.oi, i)),
         },
     )
+}
+
+/// Lane `i` of three rows. A function, not a closure: a closure here was compiled as a
+/// function of its own, without the kernel's instruction set, which its lane reads need.
+#[inline(always)]
+fn lane3<L: Lanes>(r: &[L; 3], i: usize) -> Vec3 {
+    Vec3::new(r[0].lane(i), r[1].lane(i), r[2].lane(i))
 }
 
 /// The nearest-hit walk of the subtree below `start` (`(child, count)` as a node holds it)
