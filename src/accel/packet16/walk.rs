@@ -21,10 +21,15 @@ fn nearest<L: Lanes, P: Leaves<L>>(
     t_min: f32,
     best: &mut Best<L>,
 ) {
-    if p.mixed {
-        walk::<L, P, true>(bvh, prims, p, lanes, t_min, best)
-    } else {
-        walk::<L, P, false>(bvh, prims, p, lanes, t_min, best)
+    // A walk of a small tree carries no hand-off code at all (see `goes_alone`): the check
+    // in the loop, and the hand-off's code beside it, had cost the Cornell box's nearest-hit
+    // walks 3% more instructions. (The any-hit walk keeps its check: compiled twice as well,
+    // it measured slower, not faster.)
+    match (p.mixed, goes_alone(bvh)) {
+        (true, true) => walk::<L, P, true, true>(bvh, prims, p, lanes, t_min, best),
+        (true, false) => walk::<L, P, true, false>(bvh, prims, p, lanes, t_min, best),
+        (false, true) => walk::<L, P, false, true>(bvh, prims, p, lanes, t_min, best),
+        (false, false) => walk::<L, P, false, false>(bvh, prims, p, lanes, t_min, best),
     }
 }
 
@@ -370,7 +375,7 @@ fn walk_any<L: Lanes, P: Leaves<L>, const MIXED: bool>(
 /// Nearest hit: nearest children first; a leaf is tested for exactly the rays that enter its
 /// box before their current nearest hit (with the walks' common slack).
 #[inline(always)]
-fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
+fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool, const ALONE: bool>(
     bvh: &Bvh4,
     prims: &P,
     p: &Packet<L>,
@@ -381,7 +386,6 @@ fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
     let nodes = &bvh.nodes[..];
     let t_lo = p.splat(t_min);
     let slack = p.splat(CULL_SLACK);
-    let alone = goes_alone(bvh);
     // Uninitialised, and never overflowing, as in `walk_any`.
     let mut stack = [MaybeUninit::<Entry<L>>::uninit(); STACK];
     let mut sp = 0usize;
@@ -392,7 +396,7 @@ fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool>(
         tnear: t_lo,
     };
     loop {
-        if alone && is_one(cur.rays) {
+        if ALONE && is_one(cur.rays) {
             // A ray alone below here goes on by itself (see `one`).
             nearest_alone(bvh, prims, p, cur.rays, (cur.child, cur.count), t_min, best);
         } else if cur.count > 0 {
