@@ -1,7 +1,8 @@
 //! The hit record every primitive query answers with, whatever the shape and however the ray
 //! was traced (alone, or in a packet of sixteen), and the nearest-hit rule a single ray keeps.
 
-use crate::geometry::{Ray4, Triangle4};
+use crate::geometry::{Ray4, Sphere, Triangle4};
+use crate::math::{Interval, Ray};
 
 /// The nearest hit of a ray on one set of primitives (a scene's triangles or its spheres).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,6 +92,27 @@ impl PrimHit {
             let lane = mask.trailing_zeros() as usize;
             mask &= mask - 1;
             improved |= self.offer(4 * pack + lane as u32, t[lane], u[lane], v[lane]);
+        }
+        improved
+    }
+
+    /// Offers the spheres `first..first + count` of `shapes` that `ray` hits beyond `t_min`;
+    /// whether one was taken.
+    #[inline(always)]
+    pub fn offer_spheres(
+        &mut self,
+        shapes: &[Sphere],
+        first: u32,
+        count: u32,
+        ray: &Ray,
+        t_min: f32,
+    ) -> bool {
+        let mut improved = false;
+        for p in first..first + count {
+            let range = Interval::new(t_min, self.bound());
+            if let Some(t) = shapes[p as usize].intersect(ray, range) {
+                improved |= self.offer(p, t, 0.0, 0.0);
+            }
         }
         improved
     }

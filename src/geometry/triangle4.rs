@@ -156,6 +156,12 @@ impl Triangle4 {
             & t.cmplt(Vec4::splat(t_max));
         (ok.bitmask(), t, u, v)
     }
+
+    /// Whether the ray hits one of the four inside the open interval `(t_min, t_max)`.
+    #[inline(always)]
+    pub fn any_hit(&self, r: &Ray4, t_min: f32, t_max: f32, quads: u32) -> bool {
+        self.intersect(r, t_min, t_max, quads).0 != 0
+    }
 }
 
 #[cfg(test)]

@@ -76,15 +76,8 @@ impl Spheres {
         let shapes = &self.shapes[..];
         let mut best = PrimHit::none(range.max);
         self.bvh.closest_leaf(ray, range, |first, count, _| {
-            let mut improved = false;
-            for p in first..first + count {
-                // Inclusive of the best distance so far, for the tie rule.
-                let range = Interval::new(range.min, best.bound());
-                if let Some(t) = shapes[p as usize].intersect(ray, range) {
-                    improved |= best.offer(p, t, 0.0, 0.0);
-                }
-            }
-            improved.then_some((best.index, best.t))
+            best.offer_spheres(shapes, first, count, ray, range.min)
+                .then_some((best.index, best.t))
         })?;
         Some(best)
     }

@@ -283,11 +283,7 @@ impl Triangles {
         let r4 = Ray4::new(ray);
         let packs = &self.packs[..];
         self.bvh.any_leaf(ray, range, |pack, count| {
-            let quads = count >> Bvh4::TAG_SHIFT;
-            packs[pack as usize]
-                .intersect(&r4, range.min, range.max, quads)
-                .0
-                != 0
+            packs[pack as usize].any_hit(&r4, range.min, range.max, count >> Bvh4::TAG_SHIFT)
         })
     }
 }

@@ -93,11 +93,7 @@ impl<L: Lanes> Leaves<L> for Tris<'_> {
 
     #[inline(always)]
     fn any_one(&self, child: u32, count: u32, r: &One, range: Interval) -> bool {
-        let quads = count >> Bvh4::TAG_SHIFT;
-        self.0[child as usize]
-            .intersect(&r.r4, range.min, range.max, quads)
-            .0
-            != 0
+        self.0[child as usize].any_hit(&r.r4, range.min, range.max, count >> Bvh4::TAG_SHIFT)
     }
 }
 
@@ -139,14 +135,7 @@ impl<L: Lanes> Leaves<L> for Balls<'_> {
 
     #[inline(always)]
     fn nearest_one(&self, child: u32, count: u32, r: &One, t_min: f32, best: &mut PrimHit) -> bool {
-        let mut improved = false;
-        for index in child..child + count {
-            let range = Interval::new(t_min, best.bound());
-            if let Some(t) = self.0[index as usize].intersect(&r.ray, range) {
-                improved |= best.offer(index, t, 0.0, 0.0);
-            }
-        }
-        improved
+        best.offer_spheres(self.0, child, count, &r.ray, t_min)
     }
 
     #[inline(always)]
