@@ -1068,11 +1068,14 @@ mod tests {
     #[test]
     fn shading_points_in_lanes_are_the_general_codes_bits() {
         let mut scene = shapes_scene();
-        let mut g = Rng::new(9);
         let (mut taken, mut faces, mut inside, mut left) = (0u32, 0u32, 0u32, 0u32);
-        for kernel in Kernel::available() {
+        let kernels = Kernel::available();
+        for &kernel in &kernels {
             scene.kernel = kernel;
-            for round in 0..300 {
+            // The same rays for every kernel, so that the counts below are one kernel's
+            // whatever this CPU has.
+            let mut g = Rng::new(9);
+            for round in 0..900 {
                 let rays: [Ray; 16] = std::array::from_fn(|_| {
                     let o = Vec3::new(g.uniform(), g.uniform(), g.uniform()) * 5.0 - 2.5;
                     let d = Vec3::new(g.uniform(), g.uniform(), g.uniform()) * 2.0 - 1.0;
@@ -1141,6 +1144,8 @@ mod tests {
                 }
             }
         }
+        let n = kernels.len() as u32;
+        let (taken, faces, inside, left) = (taken / n, faces / n, inside / n, left / n);
         assert!(
             taken > 3000 && faces > 1000 && taken - faces > 1000,
             "{taken} taken, {faces} faces"
