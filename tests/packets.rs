@@ -639,3 +639,65 @@ fn every_kernel_renders_the_same_monte_carlo_image() {
         }
     }
 }
+
+/// A room (the walls of [-1, 1]³, which block no ray between two points inside it) with a
+/// box, a ball and a quad light: the walls are left out of the shadow rays' BVH, and every
+/// shadow-ray query still answers as a test of every triangle and sphere does, single rays
+/// and packets, for every kernel, for segments between random points of the room.
+#[test]
+fn shadow_rays_in_a_room_answer_as_with_every_triangle() {
+    let text = format!(
+        "size 8 8\ncamera 0 0 3 0 0 0 0 1 0 45\n{}\
+         quadLight -0.3 0.99 -0.3 0 0 0.6 0.6 0 0 5 5 5\n\
+         pushTransform\ntranslate 0.2 -0.6 0\nrotate 0 1 0 30\nscale 0.3 0.4 0.3\n{}popTransform\n\
+         sphere -0.4 -0.5 0.3 0.3\n",
+        common::inward_cube(),
+        common::inward_cube().replace("maxverts 8\n", "")
+    );
+    let mut scene = common::scene(&text);
+    let all = scene.triangles.face_count();
+    let shadow = scene
+        .occluders
+        .as_ref()
+        .expect("the walls left out of shadow rays")
+        .face_count();
+    // Out: the six walls, and the box's bottom, which lies in the floor's plane. In: the
+    // box's other five faces and the light.
+    assert_eq!((all, shadow), (13, 6), "faces in all, for shadow rays");
+    let mut g = Rng::new(5);
+    let mut blocked = 0;
+    for k in 0..300 {
+        let ends: [(Vec3, Vec3); 16] = std::array::from_fn(|_| (g.signed_vec3(), g.signed_vec3()));
+        let rays: [Ray; 16] = ends.map(|(p, q)| Ray::new(p, (q - p).normalize()));
+        let t_max: [f32; 16] = ends.map(|(p, q)| (q - p).length());
+        let want: Vec<bool> = (0..16)
+            .map(|i| brute_occluded(&scene, &rays[i], Interval::new(1e-4, t_max[i])))
+            .collect();
+        for i in 0..16 {
+            let got = scene.occluded(&rays[i], Interval::new(1e-4, t_max[i]));
+            assert_eq!(got, want[i], "segment {k}/{i}");
+            blocked += usize::from(want[i]);
+        }
+        let bits = want
+            .iter()
+            .enumerate()
+            .fold(0u16, |m, (i, &b)| m | u16::from(b) << i);
+        let o = std::array::from_fn(|a| std::array::from_fn(|i| rays[i].origin[a]));
+        let d = std::array::from_fn(|a| std::array::from_fn(|i| rays[i].dir[a]));
+        for kernel in Kernel::available() {
+            scene.kernel = kernel;
+            assert_eq!(
+                scene.occluded16(&rays, 0xFFFF, 1e-4, &t_max),
+                bits,
+                "{kernel:?} {k}"
+            );
+            assert_eq!(
+                scene.occluded_rows(&o, &d, 0xFFFF, 1e-4, &t_max),
+                bits,
+                "{kernel:?} {k}, as rows"
+            );
+        }
+    }
+    // Both answers are common, so both are tested.
+    assert!(blocked > 300 && blocked < 4500, "{blocked} of 4800 blocked");
+}

@@ -4,7 +4,7 @@
 use super::{BuildOptions, Geometry};
 use crate::camera::Camera;
 use crate::geometry::Triangle;
-use crate::math::Vec3;
+use crate::math::{Aabb, Vec3};
 use crate::scene::{PrimInfo, Scene, Spheres, Triangles};
 use crate::scene_file::{Diagnostic, Diagnostics};
 
@@ -45,13 +45,37 @@ impl Interpreted {
                 geo.triangle_infos.push(info);
             }
         }
+        // The triangles shadow rays can meet, where that leaves out enough of them.
+        let shapes = geo
+            .triangles
+            .iter()
+            .map(Triangle::bounds)
+            .chain(geo.spheres.iter().map(|s| s.bounds()))
+            .fold(Aabb::EMPTY, Aabb::union);
+        let occluders = crate::scene::blockers(&geo.triangles, shapes, &geo.lights).map(|keep| {
+            let (tris, infos): (Vec<Triangle>, Vec<PrimInfo>) = geo
+                .triangles
+                .iter()
+                .zip(&geo.triangle_infos)
+                .zip(keep)
+                .filter(|(_, keep)| *keep)
+                .map(|((t, i), _)| (*t, *i))
+                .unzip();
+            Triangles::new(tris, infos)
+        });
         let triangles = Triangles::new(geo.triangles, geo.triangle_infos);
         let spheres = Spheres::new(geo.spheres, geo.sphere_infos);
         if options.validate_bvh {
             for (what, check) in [
                 ("triangle", triangles.validate()),
                 ("sphere", spheres.validate()),
-            ] {
+            ]
+            .into_iter()
+            .chain(
+                occluders
+                    .as_ref()
+                    .map(|o| ("shadow rays' triangle", o.validate())),
+            ) {
                 if let Err(e) = check {
                     diags.push(Diagnostic::file_error(format!(
                         "internal error: invalid {what} BVH: {e}"
@@ -68,6 +92,7 @@ impl Interpreted {
             settings: self.settings,
             camera: self.camera,
             triangles,
+            occluders,
             spheres,
             vertex_normals: geo.shading_normals,
             lane_materials: geo

@@ -2,9 +2,11 @@
 //! BVH's leaf order; materials, shading normals, lights and camera; and the two ray queries the
 //! integrators use, `closest_hit` and `occluded`.
 
+mod shadows;
 mod spheres;
 mod triangles;
 
+pub use shadows::blockers;
 pub use spheres::Spheres;
 pub use triangles::Triangles;
 
@@ -137,6 +139,10 @@ pub struct Scene {
     pub camera: Camera,
     /// Every triangle, under one BVH.
     pub triangles: Triangles,
+    /// The triangles a shadow ray can meet, under a BVH of their own, where that leaves out
+    /// enough of them (`blockers`: a room's walls block no ray between two points inside it);
+    /// `None`: all of `triangles`. `occluded` and its packet forms use these.
+    pub occluders: Option<Triangles>,
     /// Every sphere and ellipsoid, under one BVH.
     pub spheres: Spheres,
     /// World-space vertex normals of `trinormal` triangles.
@@ -208,9 +214,16 @@ impl Scene {
             .collect()
     }
 
+    /// The triangles shadow rays are tested against (see `occluders`).
+    #[inline]
+    pub fn shadow_triangles(&self) -> &Triangles {
+        self.occluders.as_ref().unwrap_or(&self.triangles)
+    }
+
     /// Bytes the scene's geometry holds (shapes, shading data, BVHs, vertex normals).
     pub fn memory_bytes(&self) -> usize {
         self.triangles.memory_bytes()
+            + self.occluders.as_ref().map_or(0, Triangles::memory_bytes)
             + self.spheres.memory_bytes()
             + self.vertex_normals.len() * std::mem::size_of::<[Vec3; 3]>()
     }
@@ -220,6 +233,9 @@ impl Scene {
         let mut v = Vec::new();
         if !self.triangles.is_empty() {
             v.push(("triangles", self.triangles.stats()));
+        }
+        if let Some(o) = &self.occluders {
+            v.push(("shadow rays' triangles", o.stats()));
         }
         if !self.spheres.is_empty() {
             v.push(("spheres", self.spheres.stats()));
@@ -286,8 +302,9 @@ impl Scene {
 
     /// `occluded16` for the rays of a packet (made with the scene's kernel), in its lanes.
     pub fn occluded_of(&self, packet: &RayPacket, t_min: f32, t_max: &[f32; 16]) -> u16 {
+        let tris = self.shadow_triangles();
         packet16::occluded_scene16(
-            (&self.triangles.bvh, &self.triangles.packs),
+            (&tris.bvh, &tris.packs),
             (&self.spheres.bvh, &self.spheres.shapes),
             packet,
             0xFFFF,
@@ -306,8 +323,9 @@ impl Scene {
         t_min: f32,
         t_max: &[f32; 16],
     ) -> u16 {
+        let tris = self.shadow_triangles();
         packet16::occluded_scene16_rows(
-            (&self.triangles.bvh, &self.triangles.packs),
+            (&tris.bvh, &tris.packs),
             (&self.spheres.bvh, &self.spheres.shapes),
             self.kernel,
             o,
@@ -318,10 +336,13 @@ impl Scene {
         )
     }
 
-    /// Whether anything blocks the ray inside `range`.
+    /// Whether anything blocks the ray inside `range`: a shadow ray, between two points of
+    /// the scene (its shapes and point lights) or from one towards a directional light. (For
+    /// such rays the triangles left out of `occluders` change no answer; for other rays use
+    /// `triangles.any` and `spheres.any`.)
     #[inline]
     pub fn occluded(&self, ray: &Ray, range: Interval) -> bool {
-        self.triangles.any(ray, range) || self.spheres.any(ray, range)
+        self.shadow_triangles().any(ray, range) || self.spheres.any(ray, range)
     }
 
     /// The material at a hit, with its texture (if any) applied to `diffuse`.
