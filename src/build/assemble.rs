@@ -45,14 +45,21 @@ impl Interpreted {
                 geo.triangle_infos.push(info);
             }
         }
-        // The triangles shadow rays can meet, where that leaves out enough of them.
-        let shapes = geo
-            .triangles
-            .iter()
-            .map(Triangle::bounds)
-            .chain(geo.spheres.iter().map(|s| s.bounds()))
-            .fold(Aabb::EMPTY, Aabb::union);
-        let occluders = crate::scene::blockers(&geo.triangles, shapes, &geo.lights).map(|keep| {
+        // The triangles shadow rays can meet, where that leaves out enough of them (and where
+        // there are lights: without, no shadow ray is ever traced).
+        let lit = !geo.lights.is_empty() || !geo.quads.is_empty();
+        let blockers = lit
+            .then(|| {
+                let shapes = geo
+                    .triangles
+                    .iter()
+                    .map(Triangle::bounds)
+                    .chain(geo.spheres.iter().map(|s| s.bounds()))
+                    .fold(Aabb::EMPTY, Aabb::union);
+                crate::scene::blockers(&geo.triangles, shapes, &geo.lights)
+            })
+            .flatten();
+        let occluders = blockers.map(|keep| {
             let (tris, infos): (Vec<Triangle>, Vec<PrimInfo>) = geo
                 .triangles
                 .iter()
