@@ -641,20 +641,26 @@ fn every_kernel_renders_the_same_monte_carlo_image() {
 }
 
 /// A room (the walls of [-1, 1]³, which block no ray between two points inside it) with a
-/// box, a ball and a quad light: the walls are left out of the shadow rays' BVH, and every
-/// shadow-ray query still answers as a test of every triangle and sphere does, single rays
-/// and packets, for every kernel, for segments between random points of the room.
-#[test]
-fn shadow_rays_in_a_room_answer_as_with_every_triangle() {
+/// box, a ball and a quad light, and `lights` besides.
+fn lit_room(lights: &str) -> Scene {
     let text = format!(
-        "size 8 8\ncamera 0 0 3 0 0 0 0 1 0 45\n{}\
+        "size 8 8\ncamera 0 0 3 0 0 0 0 1 0 45\n{lights}{}\
          quadLight -0.3 0.99 -0.3 0 0 0.6 0.6 0 0 5 5 5\n\
          pushTransform\ntranslate 0.2 -0.6 0\nrotate 0 1 0 30\nscale 0.3 0.4 0.3\n{}popTransform\n\
          sphere -0.4 -0.5 0.3 0.3\n",
         common::inward_cube(),
         common::inward_cube().replace("maxverts 8\n", "")
     );
-    let mut scene = common::scene(&text);
+    common::scene(&text)
+}
+
+/// In the room with a point light as well as the quad light, the walls are left out of the
+/// shadow rays' BVH, and every shadow-ray query still answers as a test of every triangle
+/// and sphere does, single rays and packets, for every kernel, for segments between random
+/// points of the room.
+#[test]
+fn shadow_rays_in_a_room_answer_as_with_every_triangle() {
+    let mut scene = lit_room("point 0.5 0.5 0.5 1 1 1\n");
     let all = scene.triangles.face_count();
     let shadow = scene
         .occluders
@@ -699,5 +705,45 @@ fn shadow_rays_in_a_room_answer_as_with_every_triangle() {
         }
     }
     // Both answers are common, so both are tested.
+    assert!(blocked > 300 && blocked < 4500, "{blocked} of 4800 blocked");
+}
+
+/// In the room lit by its quad light alone, the light's own face is left out too (a shadow
+/// ray ends on it, so meets its plane nowhere before), and shadow rays from random points of
+/// the room to random points of the light, with the integrators' range, answer as a test of
+/// every triangle and sphere does.
+#[test]
+fn shadow_rays_to_the_only_light_answer_as_with_every_triangle() {
+    let mut scene = lit_room("");
+    let shadow = scene.occluders.as_ref().expect("walls and light left out");
+    assert_eq!(shadow.face_count(), 5, "the box's five faces");
+    let q = scene.quads[0];
+    let mut g = Rng::new(6);
+    let mut blocked = 0;
+    for k in 0..300 {
+        let ends: [(Vec3, Vec3); 16] = std::array::from_fn(|_| {
+            let on_light = q.a + q.ab * g.uniform() + q.ac * g.uniform();
+            (g.signed_vec3() * 0.98, on_light)
+        });
+        let rays: [Ray; 16] = ends.map(|(p, q)| Ray::new(p, (q - p).normalize()));
+        // As direct lighting bounds a light sample's shadow ray (`mc.rs`).
+        let t_max: [f32; 16] = ends.map(|(p, q)| (q - p).length() * (1.0 - 1e-5) - 1e-4);
+        let mut bits = 0u16;
+        for i in 0..16 {
+            let range = Interval::new(1e-4, t_max[i]);
+            let want = brute_occluded(&scene, &rays[i], range);
+            assert_eq!(scene.occluded(&rays[i], range), want, "ray {k}/{i}");
+            bits |= u16::from(want) << i;
+            blocked += usize::from(want);
+        }
+        for kernel in Kernel::available() {
+            scene.kernel = kernel;
+            assert_eq!(
+                scene.occluded16(&rays, 0xFFFF, 1e-4, &t_max),
+                bits,
+                "{kernel:?} {k}"
+            );
+        }
+    }
     assert!(blocked > 300 && blocked < 4500, "{blocked} of 4800 blocked");
 }

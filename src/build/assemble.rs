@@ -56,7 +56,11 @@ impl Interpreted {
                     .map(Triangle::bounds)
                     .chain(geo.spheres.iter().map(|s| s.bounds()))
                     .fold(Aabb::EMPTY, Aabb::union);
-                crate::scene::blockers(&geo.triangles, shapes, &geo.lights)
+                // A scene's only light, where that is a quad light: its two triangles, the
+                // last (added above).
+                let n = geo.triangles.len();
+                let sole = (geo.quads.len() == 1).then(|| n - 2..n);
+                crate::scene::blockers(&geo.triangles, shapes, &geo.lights, sole)
             })
             .flatten();
         let occluders = blockers.map(|keep| {

@@ -10,6 +10,10 @@
 //! into that side. Such triangles are left out of the shadow rays' BVH (`Scene::occluders`):
 //! in the course's Cornell boxes the five walls are five of the twelve faces.
 //!
+//! Where a scene's only light is one quad light, its own two triangles block no shadow ray
+//! either: every shadow ray ends on the light, and a plane that a ray meets at its end it
+//! meets nowhere before.
+//!
 //! The test allows a point of `B` to be behind the plane by `SLACK` times `B`'s diagonal:
 //! the walls' planes, made by rotating a square by 90°, are tilted by float rounding (their
 //! far corners sit 1e-7 off). A point that close behind a wall could only be shadowed by it
@@ -29,9 +33,15 @@ const SLACK: f32 = 1e-5;
 const WORTH: usize = 8;
 
 /// For each of `tris`, whether it can block a shadow ray to one of `lights` (quad lights are
-/// among the triangles) in a scene whose shapes lie in `shapes`. `None` where so few cannot
-/// (fewer than one in `WORTH`) that every triangle may as well be tested.
-pub fn blockers(tris: &[Triangle], shapes: Aabb, lights: &[Light]) -> Option<Vec<bool>> {
+/// among the triangles) in a scene whose shapes lie in `shapes`; `sole`: the triangles of the
+/// scene's one and only light, where that is a quad light. `None` where so few cannot (fewer
+/// than one in `WORTH`) that every triangle may as well be tested.
+pub fn blockers(
+    tris: &[Triangle],
+    shapes: Aabb,
+    lights: &[Light],
+    sole: Option<std::ops::Range<usize>>,
+) -> Option<Vec<bool>> {
     let mut scene = shapes;
     let mut away = Vec::new();
     for light in lights {
@@ -51,11 +61,16 @@ pub fn blockers(tris: &[Triangle], shapes: Aabb, lights: &[Light]) -> Option<Vec
         )
     });
     let slack = SLACK * scene.extent().length();
-    let block: Vec<bool> = tris
+    let mut block: Vec<bool> = tris
         .par_iter()
         .with_min_len(4096)
         .map(|t| can_block(t, &corners, slack, &away))
         .collect();
+    if let Some(own) = sole.filter(|_| lights.is_empty()) {
+        for b in &mut block[own] {
+            *b = false;
+        }
+    }
     let out = block.iter().filter(|&&b| !b).count();
     (out > 0 && out * WORTH >= tris.len()).then_some(block)
 }
@@ -113,11 +128,17 @@ mod tests {
             color: Vec3::ONE,
             attenuation: Vec3::X,
         };
-        let b = blockers(&tris, unit_box(), &[point(0.5)]).expect("walls to leave out");
+        let b = blockers(&tris, unit_box(), &[point(0.5)], None).expect("walls to leave out");
         assert_eq!(b, [false, false, true, true, false, false]);
         // A point light behind the far wall: that wall can block it now.
-        let b = blockers(&tris, unit_box(), &[point(2.0)]).expect("one wall to leave out");
+        let b = blockers(&tris, unit_box(), &[point(2.0)], None).expect("one wall to leave out");
         assert_eq!(b, [false, false, true, true, true, true]);
+        // The middle square as the only light, a quad light: it blocks nothing either. Not
+        // with a point light as well, which rays reach past it.
+        let b = blockers(&tris, unit_box(), &[], Some(2..4)).expect("walls and light out");
+        assert_eq!(b, [false; 6]);
+        let b = blockers(&tris, unit_box(), &[point(0.5)], Some(2..4)).expect("walls out");
+        assert_eq!(b, [false, false, true, true, false, false]);
     }
 
     /// A directional light shining out through a wall's plane is blocked by it; one shining
@@ -131,11 +152,11 @@ mod tests {
         };
         // The wall is at z = -1 with the scene at z >= -1: light from +z passes it by.
         assert_eq!(
-            blockers(&tris, unit_box(), &[sun(Vec3::Z)]),
+            blockers(&tris, unit_box(), &[sun(Vec3::Z)], None),
             Some(vec![false, false])
         );
         // Light from -z comes through the wall.
-        assert_eq!(blockers(&tris, unit_box(), &[sun(-Vec3::Z)]), None);
+        assert_eq!(blockers(&tris, unit_box(), &[sun(-Vec3::Z)], None), None);
     }
 
     /// Too few to leave out: every triangle is tested, with no second BVH.
@@ -145,6 +166,6 @@ mod tests {
         for k in 0..20 {
             tris.extend(square_z(-0.9 + 0.05 * k as f32, 0.1));
         }
-        assert_eq!(blockers(&tris, unit_box(), &[]), None);
+        assert_eq!(blockers(&tris, unit_box(), &[], None), None);
     }
 }
