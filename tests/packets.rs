@@ -688,21 +688,7 @@ fn shadow_rays_in_a_room_answer_as_with_every_triangle() {
             .iter()
             .enumerate()
             .fold(0u16, |m, (i, &b)| m | u16::from(b) << i);
-        let o = std::array::from_fn(|a| std::array::from_fn(|i| rays[i].origin[a]));
-        let d = std::array::from_fn(|a| std::array::from_fn(|i| rays[i].dir[a]));
-        for kernel in Kernel::available() {
-            scene.kernel = kernel;
-            assert_eq!(
-                scene.occluded16(&rays, 0xFFFF, 1e-4, &t_max),
-                bits,
-                "{kernel:?} {k}"
-            );
-            assert_eq!(
-                scene.occluded_rows(&o, &d, 0xFFFF, 1e-4, &t_max),
-                bits,
-                "{kernel:?} {k}, as rows"
-            );
-        }
+        packets_block(&mut scene, &rays, &t_max, bits, k);
     }
     // Both answers are common, so both are tested.
     assert!(blocked > 300 && blocked < 4500, "{blocked} of 4800 blocked");
@@ -736,14 +722,21 @@ fn shadow_rays_to_the_only_light_answer_as_with_every_triangle() {
             bits |= u16::from(want) << i;
             blocked += usize::from(want);
         }
-        for kernel in Kernel::available() {
-            scene.kernel = kernel;
-            assert_eq!(
-                scene.occluded16(&rays, 0xFFFF, 1e-4, &t_max),
-                bits,
-                "{kernel:?} {k}"
-            );
-        }
+        packets_block(&mut scene, &rays, &t_max, bits, k);
     }
     assert!(blocked > 300 && blocked < 4500, "{blocked} of 4800 blocked");
+}
+
+/// With every kernel, the packet shadow queries (`occluded16`, and `occluded_rows` on the
+/// same rays as rows) answer `bits` for `rays` over `(1e-4, t_max[i])` (packet `k`).
+fn packets_block(scene: &mut Scene, rays: &[Ray; 16], t_max: &[f32; 16], bits: u16, k: usize) {
+    let o = std::array::from_fn(|a| std::array::from_fn(|i| rays[i].origin[a]));
+    let d = std::array::from_fn(|a| std::array::from_fn(|i| rays[i].dir[a]));
+    for kernel in Kernel::available() {
+        scene.kernel = kernel;
+        let got = scene.occluded16(rays, 0xFFFF, 1e-4, t_max);
+        assert_eq!(got, bits, "{kernel:?} {k}");
+        let got = scene.occluded_rows(&o, &d, 0xFFFF, 1e-4, t_max);
+        assert_eq!(got, bits, "{kernel:?} {k}, as rows");
+    }
 }
