@@ -4,7 +4,7 @@
 use super::{BuildOptions, Geometry};
 use crate::camera::Camera;
 use crate::geometry::Triangle;
-use crate::math::{Aabb, Vec3};
+use crate::math::Aabb;
 use crate::scene::{PrimInfo, Scene, Spheres, Triangles};
 use crate::scene_file::{Diagnostic, Diagnostics};
 
@@ -131,12 +131,7 @@ impl Interpreted {
 fn behind_camera(scene: &Scene) -> bool {
     let b = scene.bounds();
     let f = scene.camera.forward();
-    (0..8).all(|i| {
-        let corner = Vec3::new(
-            if i & 1 == 0 { b.min.x } else { b.max.x },
-            if i & 2 == 0 { b.min.y } else { b.max.y },
-            if i & 4 == 0 { b.min.z } else { b.max.z },
-        );
-        (corner - scene.camera.eye).dot(f) <= 0.0
-    })
+    b.corners()
+        .iter()
+        .all(|&corner| (corner - scene.camera.eye).dot(f) <= 0.0)
 }

@@ -67,6 +67,19 @@ impl Aabb {
         0.5 * (self.min + self.max)
     }
 
+    /// The eight corners; corner `i` takes `max` on axis `k` where bit `k` of `i` is set.
+    #[inline]
+    pub fn corners(&self) -> [Vec3; 8] {
+        let (lo, hi) = (self.min, self.max);
+        std::array::from_fn(|i| {
+            Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+    }
+
     /// `max - min`.
     #[inline]
     pub fn extent(&self) -> Vec3 {

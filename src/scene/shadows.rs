@@ -53,13 +53,7 @@ pub fn blockers(
     if tris.is_empty() || scene.is_empty() || !scene.extent().is_finite() {
         return None;
     }
-    let corners: [Vec3; 8] = std::array::from_fn(|i| {
-        Vec3::new(
-            if i & 1 == 0 { scene.min.x } else { scene.max.x },
-            if i & 2 == 0 { scene.min.y } else { scene.max.y },
-            if i & 4 == 0 { scene.min.z } else { scene.max.z },
-        )
-    });
+    let corners = scene.corners();
     let slack = SLACK * scene.extent().length();
     let mut block: Vec<bool> = tris
         .par_iter()
