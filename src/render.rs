@@ -273,15 +273,10 @@ impl Accumulator {
             if x.abs() < 9.0e18 {
                 // `x.round()` (half away from zero) without its library call: the truncation
                 // and the fraction it leaves are exact here.
+                // Branch-free: which way a fraction falls is a coin toss for the predictor.
                 let t = x as i64;
                 let frac = x - t as f64;
-                let r = if frac >= 0.5 {
-                    t + 1
-                } else if frac <= -0.5 {
-                    t - 1
-                } else {
-                    t
-                };
+                let r = t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5);
                 i128::from(r)
             } else {
                 x.round().clamp(-1e36, 1e36) as i128

@@ -91,6 +91,21 @@ pub(crate) fn safe_recip1(x: f32) -> f32 {
 /// packets and single rays agree. Distances are never negative, so scaling is enough.
 pub(crate) const CULL_SLACK: f32 = 1.0 + 1.0 / 1024.0;
 
+/// Asks for node `i`'s two cache lines ahead of its visit (a hint; no effect on results).
+#[inline(always)]
+fn prefetch_node(nodes: &[Node4], i: u32) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(n) = nodes.get(i as usize) {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let p = (n as *const Node4).cast::<i8>();
+        // SAFETY: a prefetch only hints; `p` and the line after it lie inside the node.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(p);
+            _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64));
+        }
+    }
+}
+
 /// One ray's precomputed slab-test terms.
 pub(crate) struct RaySetup {
     /// Which bounds row is the near plane per axis (min or max, by the direction's sign).
@@ -317,6 +332,9 @@ impl Bvh4 {
                         for e in hits[1..k].iter().rev() {
                             // Never full: the depth is checked against `STACK` when built.
                             debug_assert!(sp < STACK, "traversal stack overflow");
+                            if e.count == 0 {
+                                prefetch_node(&self.nodes, e.child);
+                            }
                             stack[sp] = MaybeUninit::new(*e);
                             sp += 1;
                         }
@@ -390,6 +408,7 @@ impl Bvh4 {
                 } else {
                     // Never full: the depth is checked against `STACK` when built.
                     debug_assert!(sp < STACK, "traversal stack overflow");
+                    prefetch_node(&self.nodes, n.child[i]);
                     stack[sp] = MaybeUninit::new(n.child[i]);
                     sp += 1;
                 }
