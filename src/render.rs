@@ -272,8 +272,9 @@ impl Accumulator {
             let x = f64::from(c) * FIXED_SCALE;
             if x.abs() < 9.0e18 {
                 // `x.round()` (half away from zero) without its library call: the truncation
-                // and the fraction it leaves are exact here.
-                // Branch-free: which way a fraction falls is a coin toss for the predictor.
+                // and the fraction it leaves are exact here. Branch-free: which way a
+                // fraction falls is a coin toss for the branch predictor. (Integer shifts of
+                // the mantissa instead, also exact, ran 1.05x slower at `maxdepth 0`.)
                 let t = x as i64;
                 let frac = x - t as f64;
                 let r = t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5);
@@ -592,6 +593,24 @@ mod tests {
             values.extend([half, -half, half * 1.000_001, -half * 0.999_999]);
             values.push((k as f32 * 0.7319).exp() * if k % 2 == 0 { 1.0 } else { -1.0 });
         }
+        // Every exponent, subnormals included, with random mantissas and signs.
+        let mut rng = crate::sampling::Rng::new(7);
+        for _ in 0..200_000 {
+            values.push(f32::from_bits(rng.next_u64() as u32));
+        }
+        values.extend([
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            4194303.5,
+        ]);
+        values.extend([
+            4194304.0,
+            -4194304.0,
+            8388607.0,
+            2.0f32.powi(-41),
+            2.0f32.powi(-40),
+        ]);
         for c in values.into_iter().filter(|c| c.is_finite()) {
             let got = Accumulator::fixed(Vec3::splat(c))[0];
             assert_eq!(got, reference(c), "{c:e}");
