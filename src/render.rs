@@ -336,7 +336,7 @@ pub struct SampledOutput {
 }
 
 /// Renders samples `range.first..range.end` of every pixel (of `range.crop`, if given) with a
-/// sample integrator, in progressive passes over the image (1, 1, 2, 4, … samples a pass), so
+/// sample integrator, in progressive passes over the image (1, 3, 12, 48, … samples a pass), so
 /// that an interrupt after any pass, or inside one, leaves every pixel the mean of the samples
 /// it got. Sample `i` of pixel `p` draws its numbers from (seed, p, i), `p` numbered over the
 /// whole image, and sums are exact, so the image is the same bytes whatever the thread count
@@ -535,11 +535,11 @@ fn sample_passes(
             break;
         }
         first = end;
-        pass = if first - range.first <= 1 {
-            1
-        } else {
-            pass * 2
-        };
+        // Each pass takes three times the samples before it, so a pixel has 1, 4, 16, 64, …
+        // after each: an interrupt inside a pass leaves bands at most four times apart, and
+        // the big passes make big batches (doubling instead measured 1.03x slower on
+        // cornellNEE, 1.04x on hw3/dragon).
+        pass = (first - range.first).saturating_mul(3);
     }
     bar.finish_and_clear();
     (counters, interrupted)
