@@ -271,7 +271,8 @@ fn load(name: &str, bytes: Vec<u8>) -> (glint::Scene, Vec<[f32; 3]>) {
     let vertices = scene
         .triangles
         .iter()
-        .flat_map(|(_, t)| t.vertices().map(Into::into))
+        .flat_map(|(_, f)| f.triangles())
+        .flat_map(|t| t.vertices().map(Into::into))
         .collect();
     (scene, vertices)
 }
