@@ -493,4 +493,34 @@ fn incoherent(dir: &std::path::Path, threads: usize) {
         mrays(e_any),
         e_any / g_any
     );
+    // The same rays parted by outcome, on one thread, in nanoseconds a ray: where the two
+    // renderers' walks differ (the rays that hit walk deep and far; those that leave, little).
+    let one = common::pool(1);
+    let range = Interval::new(RAY_EPSILON, f32::INFINITY);
+    for (label, hits) in [("rays that hit", true), ("rays that leave", false)] {
+        let part: Vec<Ray> = rays
+            .iter()
+            .copied()
+            .filter(|r| scene.closest_hit(r, range).is_some() == hits)
+            .collect();
+        let ns = |t: f64| t * 1e9 / part.len().max(1) as f64;
+        let g_near = time_items(&one, 7, &part, |r| {
+            usize::from(scene.closest_hit(r, range).is_some())
+        });
+        let e_near = time_items(&one, 7, &part, |r| {
+            usize::from(embree.intersect(r, RAY_EPSILON, f32::INFINITY).is_some())
+        });
+        let g_any = time_items(&one, 7, &part, |r| usize::from(scene.occluded(r, range)));
+        let e_any = time_items(&one, 7, &part, |r| {
+            usize::from(embree.occluded(r, RAY_EPSILON, f32::INFINITY))
+        });
+        println!(
+            "{label:<16} ({:6}), 1 thread: nearest Glint {:4.0} ns, Embree {:4.0} ns; any Glint {:4.0} ns, Embree {:4.0} ns a ray",
+            part.len(),
+            ns(g_near),
+            ns(e_near),
+            ns(g_any),
+            ns(e_any)
+        );
+    }
 }
