@@ -187,6 +187,16 @@ fn pop() {
     );
 }
 
+/// A quad light alone is something to see (camera rays that meet it see its radiance), so
+/// the scene is not called empty.
+#[test]
+fn a_quad_light_alone_is_not_an_empty_scene() {
+    check(
+        b"size 10 10\nintegrator pathtracer\ncamera 0 0 4 0 0 0 0 1 0 45\nquadLight -1 -1 0 0 2 0 2 0 0 1 1 1\n",
+        "=> builds\n",
+    );
+}
+
 #[test]
 fn radius() {
     check(

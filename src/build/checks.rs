@@ -75,7 +75,10 @@ impl Builder<'_> {
                 .materials
                 .iter()
                 .any(|m| m.emission.max_element() > 0.0 || m.ambient.max_element() > 0.0);
-        let empty = self.geo.triangles.is_empty() && self.geo.spheres.is_empty();
+        // A quad light is a surface too: camera rays see it.
+        let empty = self.geo.triangles.is_empty()
+            && self.geo.spheres.is_empty()
+            && self.geo.quads.is_empty();
         if !lit && !empty {
             self.diags.push(Diagnostic::file_warning(
                 "the scene has no light and nothing emissive or ambient: the image will be black",
