@@ -161,10 +161,28 @@ fn check_flag_renders_nothing() {
     assert!(o.status.success());
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("s.test: ok: 32x24, 1 primitives, 1 lights"),
+        out.contains(
+            "s.test: ok: 32x24, 1 primitives, 1 point light, 1 materials, up to 4 mirror bounces"
+        ),
         "{out}"
     );
     assert!(!dir.join("s.png").exists());
+}
+
+/// `check` counts quad lights among the lights and says how deep a path tracer's paths go.
+#[test]
+fn check_names_the_kinds_of_light_and_the_integrators_depth() {
+    let dir = scratch("check_kinds");
+    let scene = "size 32 24\nintegrator pathtracer\nmaxdepth 3\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 2 2 4 1 1 1\nquadLight -1 2 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\n";
+    write_scene(&dir, "s.test", scene);
+    let o = run_in(&dir, &["check", "s.test"]);
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("2 lights (1 point, 1 quad)")
+            && out.contains("pathtracer, up to 3 bounces a path"),
+        "{out}"
+    );
 }
 
 #[test]

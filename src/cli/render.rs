@@ -119,6 +119,51 @@ fn skipped_note(n: usize) -> String {
     }
 }
 
+/// A scene's lights for `check` and `--stats`: how many, and of which kinds (quad lights
+/// included: they are lights of the Monte Carlo integrators).
+fn lights_text(s: &Scene) -> String {
+    let point = s
+        .lights
+        .iter()
+        .filter(|l| matches!(l, glint::lights::Light::Point { .. }))
+        .count();
+    let kinds = [
+        (point, "point"),
+        (s.lights.len() - point, "directional"),
+        (s.quads.len(), "quad"),
+    ];
+    let total: usize = kinds.iter().map(|k| k.0).sum();
+    let plural = |n: usize| if n == 1 { "light" } else { "lights" };
+    let named: Vec<String> = kinds
+        .iter()
+        .filter(|k| k.0 > 0)
+        .map(|&(n, kind)| format!("{n} {kind}"))
+        .collect();
+    match named.len() {
+        0 => "no lights".to_string(),
+        1 => format!("{} {}", named[0], plural(total)),
+        _ => format!("{total} lights ({})", named.join(", ")),
+    }
+}
+
+/// How deep the scene's rays go, in its integrator's terms, for `check`.
+fn depth_text(s: &Scene) -> String {
+    use glint::settings::IntegratorKind;
+    let st = &s.settings;
+    match st.integrator {
+        IntegratorKind::Raytracer => format!("up to {} mirror bounces", s.max_bounces),
+        IntegratorKind::PathTracer if s.path_bounces >= glint::build::UNLIMITED_BOUNCES => {
+            "pathtracer, paths ended by Russian roulette".to_string()
+        }
+        IntegratorKind::PathTracer => format!(
+            "pathtracer, up to {} bounce{} a path",
+            s.path_bounces,
+            if s.path_bounces == 1 { "" } else { "s" }
+        ),
+        k => k.name().to_string(),
+    }
+}
+
 /// `glint check`.
 pub fn check(args: &SceneArgs) -> ExitCode {
     install_interrupt_handler();
@@ -129,14 +174,14 @@ pub fn check(args: &SceneArgs) -> ExitCode {
     if !args.quiet {
         let s = &l.scene;
         outln!(
-            "{}: ok: {}x{}, {} primitives, {} lights, {} materials, up to {} mirror bounces{}",
+            "{}: ok: {}x{}, {} primitives, {}, {} materials, {}{}",
             l.file_name,
             s.width,
             s.height,
             s.primitive_count(),
-            s.lights.len(),
+            lights_text(s),
             s.materials.len(),
-            s.max_bounces,
+            depth_text(s),
             skipped_note(l.skipped)
         );
     }
@@ -441,11 +486,11 @@ fn print_stats(scene: &Scene, out: &RenderOutput, bytes: usize, t: [Duration; 5]
         String::new()
     };
     errln!(
-        "primitives:  {} ({} triangles{paired}, {} spheres), {} lights, {} materials",
+        "primitives:  {} ({} triangles{paired}, {} spheres), {}, {} materials",
         scene.primitive_count(),
         scene.triangles.len(),
         scene.spheres.len(),
-        scene.lights.len(),
+        lights_text(scene),
         scene.materials.len()
     );
     let bytes_scene = scene.memory_bytes();
