@@ -167,6 +167,7 @@ pub fn load(
         }
     }
     diags.extend(more);
+    diags.sort_by_place();
     report(&diags, &desc.sources());
     drop(desc);
     let scene = interpreted.and_then(|i| {

@@ -328,7 +328,7 @@ fn output_names() {
 fn settled_surprises_warn() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nmaxdepth 0\npoint 0 0 4 -1 1 1\nsphere 0 0 0 1\n",
-        "bad.test:4:13: warning: a negative light colour: this light takes light away from what it reaches\n 4 | point 0 0 4 -1 1 1\n   |             ^^\nbad.test:3:10: warning: maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)\n 3 | maxdepth 0\n   |          ^\n=> builds\n",
+        "bad.test:3:10: warning: maxdepth 0 renders as maxdepth 1 under the ray tracer: the camera rays, without reflections (maxdepth counts the rays of a path, the camera ray included)\n 3 | maxdepth 0\n   |          ^\nbad.test:4:13: warning: a negative light colour: this light takes light away from what it reaches\n 4 | point 0 0 4 -1 1 1\n   |             ^^\n=> builds\n",
     );
 }
 
@@ -447,7 +447,7 @@ fn fifty_errors_of_each_phase_are_shown_and_the_rest_counted() {
 fn monte_carlo_commands_are_checked_where_they_are_given() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtrace\nspp 0\nlightsamples -3\ngamma 0\nroughness -1\nnexteventestimation maybe\nquadLight 0 0 0 1 0 0 2 0 0 1 1 1\nquadLight 0 0 0 1 0 0 0 1 0 -1 1 1\nmaxdepth -1\n",
-        "bad.test:3:12: error: 'integrator' takes one of 'raytracer', 'analyticdirect', 'direct', 'pathtracer', found 'pathtrace'; did you mean 'pathtracer'?\n 3 | integrator pathtrace\n   |            ^^^^^^^^^\nbad.test:8:21: error: 'nexteventestimation' takes one of 'off', 'on', 'mis', found 'maybe'\n 8 | nexteventestimation maybe\n   |                     ^^^^^\nbad.test:4:5: error: spp must be 1 or more, found 0\n 4 | spp 0\n   |     ^\nbad.test:5:14: error: lightsamples must be 1 or more, found -3\n 5 | lightsamples -3\n   |              ^^\nbad.test:6:7: error: gamma must be positive, found 0\n 6 | gamma 0\n   |       ^\nbad.test:7:11: error: roughness must not be negative, found -1\n 7 | roughness -1\n   |           ^^\nbad.test:9:1: error: this quad light has no area: its edges ab and ac are parallel or zero\n 9 | quadLight 0 0 0 1 0 0 2 0 0 1 1 1\n   | ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\nbad.test:10:29: error: a quad light's radiance must not be negative\n 10 | quadLight 0 0 0 1 0 0 0 1 0 -1 1 1\n    |                             ^^\nbad.test:11:10: warning: maxdepth -1 (unlimited): the ray tracer uses 64\n 11 | maxdepth -1\n    |          ^^\n=> refused\n",
+        "bad.test:3:12: error: 'integrator' takes one of 'raytracer', 'analyticdirect', 'direct', 'pathtracer', found 'pathtrace'; did you mean 'pathtracer'?\n 3 | integrator pathtrace\n   |            ^^^^^^^^^\nbad.test:4:5: error: spp must be 1 or more, found 0\n 4 | spp 0\n   |     ^\nbad.test:5:14: error: lightsamples must be 1 or more, found -3\n 5 | lightsamples -3\n   |              ^^\nbad.test:6:7: error: gamma must be positive, found 0\n 6 | gamma 0\n   |       ^\nbad.test:7:11: error: roughness must not be negative, found -1\n 7 | roughness -1\n   |           ^^\nbad.test:8:21: error: 'nexteventestimation' takes one of 'off', 'on', 'mis', found 'maybe'\n 8 | nexteventestimation maybe\n   |                     ^^^^^\nbad.test:9:1: error: this quad light has no area: its edges ab and ac are parallel or zero\n 9 | quadLight 0 0 0 1 0 0 2 0 0 1 1 1\n   | ^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^^\nbad.test:10:29: error: a quad light's radiance must not be negative\n 10 | quadLight 0 0 0 1 0 0 0 1 0 -1 1 1\n    |                             ^^\nbad.test:11:10: warning: maxdepth -1 (unlimited): the ray tracer uses 64\n 11 | maxdepth -1\n    |          ^^\n=> refused\n",
     );
 }
 
@@ -468,7 +468,7 @@ fn unlimited_depth_without_roulette_is_capped_with_a_warning() {
 fn absorption_is_checked() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nabsorption 0.1 -2 0\nabsorption 1 1\nsphere 0 0 0 1\n",
-        "bad.test:4:15: error: 'absorption' expects 3 arguments (r g b), found 2: missing 'b'\n 4 | absorption 1 1\n   |               ^\nbad.test:3:1: error: absorption must be finite and not negative\n 3 | absorption 0.1 -2 0\n   | ^^^^^^^^^^^^^^^^^^^\n=> refused\n",
+        "bad.test:3:1: error: absorption must be finite and not negative\n 3 | absorption 0.1 -2 0\n   | ^^^^^^^^^^^^^^^^^^^\nbad.test:4:15: error: 'absorption' expects 3 arguments (r g b), found 2: missing 'b'\n 4 | absorption 1 1\n   |               ^\n=> refused\n",
     );
 }
 
@@ -476,7 +476,7 @@ fn absorption_is_checked() {
 fn glass_quad_plane_and_lens_commands_are_checked() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nior 0\ntransparency -1 0 0\nquad 0 0 0 1 0 0 2 0 0\nplane 0 0 0 1\nlens 0 1\nlens 3 -1\nbrdf glass\n",
-        "bad.test:9:6: error: 'brdf' takes one of 'phong', 'ggx', 'dielectric', found 'glass'\n 9 | brdf glass\n   |      ^^^^^\nbad.test:3:5: error: ior must be positive, found 0\n 3 | ior 0\n   |     ^\nbad.test:4:1: error: transparency must not be negative\n 4 | transparency -1 0 0\n   | ^^^^^^^^^^^^^^^^^^^\nbad.test:5:1: error: this quad has no area: its edges ab and ac are parallel or zero\n 5 | quad 0 0 0 1 0 0 2 0 0\n   | ^^^^^^^^^^^^^^^^^^^^^^\nbad.test:6:7: error: a plane needs a non-zero normal (a, b, c)\n 6 | plane 0 0 0 1\n   |       ^\nbad.test:7:6: error: the focal distance must be positive, found 0\n 7 | lens 0 1\n   |      ^\nbad.test:8:8: error: the aperture must not be negative, found -1\n 8 | lens 3 -1\n   |        ^^\n=> refused\n",
+        "bad.test:3:5: error: ior must be positive, found 0\n 3 | ior 0\n   |     ^\nbad.test:4:1: error: transparency must not be negative\n 4 | transparency -1 0 0\n   | ^^^^^^^^^^^^^^^^^^^\nbad.test:5:1: error: this quad has no area: its edges ab and ac are parallel or zero\n 5 | quad 0 0 0 1 0 0 2 0 0\n   | ^^^^^^^^^^^^^^^^^^^^^^\nbad.test:6:7: error: a plane needs a non-zero normal (a, b, c)\n 6 | plane 0 0 0 1\n   |       ^\nbad.test:7:6: error: the focal distance must be positive, found 0\n 7 | lens 0 1\n   |      ^\nbad.test:8:8: error: the aperture must not be negative, found -1\n 8 | lens 3 -1\n   |        ^^\nbad.test:9:6: error: 'brdf' takes one of 'phong', 'ggx', 'dielectric', found 'glass'\n 9 | brdf glass\n   |      ^^^^^\n=> refused\n",
     );
 }
 
@@ -484,6 +484,6 @@ fn glass_quad_plane_and_lens_commands_are_checked() {
 fn texture_commands_are_checked() {
     check(
         b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nchecker 0 1 1 1 0 0 0\ntexture nowhere.png\nvertextex 0 0 0 0 0\ntritex 0 1 2\n",
-        "bad.test:4:9: error: cannot read the texture 'nowhere.png': No such file or directory (os error 2)\n 4 | texture nowhere.png\n   |         ^^^^^^^^^^^\nbad.test:3:9: error: the checker's scale must be positive, found 0\n 3 | checker 0 1 1 1 0 0 0\n   |         ^\nbad.test:6:10: error: vertex index 1 is out of range for 'tritex': 1 'vertextex' entry so far\n 6 | tritex 0 1 2\n   |          ^\n=> refused\n",
+        "bad.test:3:9: error: the checker's scale must be positive, found 0\n 3 | checker 0 1 1 1 0 0 0\n   |         ^\nbad.test:4:9: error: cannot read the texture 'nowhere.png': No such file or directory (os error 2)\n 4 | texture nowhere.png\n   |         ^^^^^^^^^^^\nbad.test:6:10: error: vertex index 1 is out of range for 'tritex': 1 'vertextex' entry so far\n 6 | tritex 0 1 2\n   |          ^\n=> refused\n",
     );
 }

@@ -386,6 +386,17 @@ impl Diagnostics {
         self.skipped_lines += other.skipped_lines;
     }
 
+    /// Puts the diagnostics in the order of the places they point at, file by file (the scene
+    /// file first), each file's problems with the file as a whole after its located ones;
+    /// diagnostics at the same place keep their order. The checks run in stages (the reader's,
+    /// then the build's), and a reader wants them in the order of the lines.
+    pub fn sort_by_place(&mut self) {
+        self.items.sort_by_key(|d| {
+            let (line, col) = d.span.map_or((u32::MAX, u32::MAX), |s| (s.line, s.col));
+            (d.file.0, line, col)
+        });
+    }
+
     /// Every diagnostic rendered against its file, then a line for the errors not shown.
     pub fn render(&self, sources: &Sources, color: bool) -> String {
         let mut out: String = self
