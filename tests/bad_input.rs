@@ -197,6 +197,15 @@ fn a_quad_light_alone_is_not_an_empty_scene() {
     );
 }
 
+/// `analyticdirect` has no light from point and directional lights, and says so.
+#[test]
+fn analyticdirect_with_a_point_light_warns() {
+    check(
+        b"size 10 10\nintegrator analyticdirect\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 2 2 4 1 1 1\nsphere 0 0 0 1\n",
+        "bad.test: warning: analyticdirect lights with quad lights only: the scene's 1 point or directional light gives no light (integrator direct or pathtracer lights with it)\n=> builds\n",
+    );
+}
+
 #[test]
 fn radius() {
     check(

@@ -84,6 +84,22 @@ impl Builder<'_> {
                 "the scene has no light and nothing emissive or ambient: the image will be black",
             ));
         }
+        // The closed form is for quad lights: point and directional lights give it nothing.
+        if self.settings.integrator == crate::settings::IntegratorKind::AnalyticDirect
+            && !self.geo.lights.is_empty()
+            && !self.diags.has_errors()
+        {
+            let n = self.geo.lights.len();
+            let (them, give) = if n == 1 {
+                ("it", "gives")
+            } else {
+                ("them", "give")
+            };
+            self.diags.push(Diagnostic::file_warning(format!(
+                "analyticdirect lights with quad lights only: the scene's {n} point or directional light{} {give} no light (integrator direct or pathtracer lights with {them})",
+                if n == 1 { "" } else { "s" },
+            )));
+        }
         if empty && !self.diags.has_errors() {
             self.diags.push(Diagnostic::file_warning(
                 "the scene holds no geometry: the image will be black",
