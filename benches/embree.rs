@@ -430,7 +430,6 @@ fn main() {
 /// tracer spends its time on: from each camera hit, one ray in a random direction on the
 /// camera's side, traced alone for the nearest hit and for any hit.
 fn incoherent(dir: &std::path::Path, threads: usize) {
-    use glint::math::Vec3;
     let path = dir.join("cse168/hw3/dragon.test");
     let Ok(bytes) = std::fs::read(&path) else {
         println!("\n{} not found", path.display());
@@ -439,23 +438,7 @@ fn incoherent(dir: &std::path::Path, threads: usize) {
     let pool = pool(threads);
     let (scene, vertices) = load("dragon", bytes);
     let embree = Embree::new(threads, &vertices, true);
-    let mut g = glint::sampling::Rng::new(7);
-    let rays: Vec<Ray> = camera_rays(&scene)
-        .iter()
-        .filter_map(|r| {
-            let t = scene.closest_hit(r, Interval::POSITIVE)?.t;
-            let mut d = loop {
-                let v = Vec3::new(g.range(-1.0, 1.0), g.range(-1.0, 1.0), g.range(-1.0, 1.0));
-                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
-                    break v.normalize();
-                }
-            };
-            if d.dot(r.dir) > 0.0 {
-                d = -d;
-            }
-            Some(Ray::new(r.at(t), d))
-        })
-        .collect();
+    let rays = common::scattered_rays(&scene);
     let agree = rays
         .iter()
         .filter(|r| {

@@ -192,9 +192,48 @@ fn obj_against_scene_format(n: usize) {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// Single rays on the CSE 168 dragon, scattered as a path tracer's bounces are
+/// (`common::scattered_rays`), parted by outcome: nanoseconds a ray on one thread for the
+/// nearest-hit and the any-hit walk, the figures that say where a walk change pays.
+fn scattered_dragon(dir: &Path) {
+    let Ok(bytes) = std::fs::read(dir.join("cse168/hw3/dragon.test")) else {
+        println!("\ncse168/hw3/dragon.test not found; skipping the scattered rays");
+        return;
+    };
+    let scene = glint::load("dragon", bytes, BuildOptions::default(), |_, _| {})
+        .scene
+        .expect("the dragon builds");
+    let rays = common::scattered_rays(&scene);
+    let range = Interval::new(RAY_EPSILON, f32::INFINITY);
+    println!(
+        "\n== hw3/dragon: {} scattered rays (one from each camera hit), one at a time, 1 thread, median of 7",
+        rays.len()
+    );
+    let one = pool(1);
+    for (label, hits) in [("rays that hit", true), ("rays that leave", false)] {
+        let part: Vec<Ray> = rays
+            .iter()
+            .copied()
+            .filter(|r| scene.closest_hit(r, range).is_some() == hits)
+            .collect();
+        let ns = |t: f64| t * 1e9 / part.len().max(1) as f64;
+        let near = time_items(&one, 7, &part, |r| {
+            usize::from(scene.closest_hit(r, range).is_some())
+        });
+        let any = time_items(&one, 7, &part, |r| usize::from(scene.occluded(r, range)));
+        println!(
+            "{label:<16} {:7}: nearest hit {:5.0} ns a ray, any hit {:5.0} ns a ray",
+            part.len(),
+            ns(near),
+            ns(any)
+        );
+    }
+}
+
 fn main() {
     // `cargo bench` passes `--bench`; nothing else is taken.
     if let Some(dir) = testscenes() {
+        scattered_dragon(&dir);
         let s7 = dir.join("scene7.test");
         bench_scene("scene7 (100k triangles)", std::fs::read(&s7).unwrap());
         println!("\n== whole process, release binary, all cores (median of 7)");

@@ -129,3 +129,27 @@ pub fn shadow_blocks(
         .filter(|b| b.1 != 0)
         .collect()
 }
+
+/// The rays a path tracer spends its time on (on the CSE 168 dragon, say): from each camera hit
+/// (pixel centres), one ray in a direction uniform on the unit sphere, turned to the camera's
+/// side (against the camera ray). A fixed seed, so every run traces the same rays.
+pub fn scattered_rays(scene: &glint::Scene) -> Vec<Ray> {
+    use glint::math::{Interval, Vec3};
+    let mut g = glint::sampling::Rng::new(7);
+    camera_rays(scene)
+        .iter()
+        .filter_map(|r| {
+            let t = scene.closest_hit(r, Interval::POSITIVE)?.t;
+            let mut d = loop {
+                let v = Vec3::new(g.range(-1.0, 1.0), g.range(-1.0, 1.0), g.range(-1.0, 1.0));
+                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
+                    break v.normalize();
+                }
+            };
+            if d.dot(r.dir) > 0.0 {
+                d = -d;
+            }
+            Some(Ray::new(r.at(t), d))
+        })
+        .collect()
+}
