@@ -228,6 +228,59 @@ fn scattered_dragon(dir: &Path) {
             ns(any)
         );
     }
+    // The shadow rays of the scattered rays' hits (a path's second vertex) toward a uniform
+    // point on each quad light, in the order of their pixels: traced one by one, and as
+    // packets of sixteen consecutive rays (origins apart, directions toward one light).
+    let mut g = glint::sampling::Rng::new(11);
+    let mut shadow: Vec<(Ray, f32)> = Vec::new();
+    for q in &scene.quads {
+        for r in &rays {
+            let Some(hit) = scene.closest_hit(r, range) else {
+                continue;
+            };
+            let p = r.at(hit.t);
+            let s = q.sample(p, [g.uniform(), g.uniform()]);
+            if s.cos_light > 0.0 {
+                let t_max = s.distance * (1.0 - 1e-5) - RAY_EPSILON;
+                shadow.push((Ray::new(p, s.dir), t_max));
+            }
+        }
+    }
+    // Origin rows, direction rows, the lanes in use, each lane's far end.
+    type Rows16 = ([[f32; 16]; 3], [[f32; 16]; 3], u16, [f32; 16]);
+    let packets: Vec<Rows16> = shadow
+        .chunks(16)
+        .map(|c| {
+            let (mut o, mut d, mut t) = ([[0.0; 16]; 3], [[0.0; 16]; 3], [0.0; 16]);
+            for (i, (r, t_max)) in c.iter().enumerate() {
+                for k in 0..3 {
+                    o[k][i] = r.origin[k];
+                    d[k][i] = r.dir[k];
+                }
+                t[i] = *t_max;
+            }
+            (o, d, (1u32 << c.len()).wrapping_sub(1) as u16, t)
+        })
+        .collect();
+    let one_by_one = time_items(&one, 7, &shadow, |(r, t_max)| {
+        usize::from(scene.occluded(r, Interval::new(RAY_EPSILON, *t_max)))
+    });
+    let packed = time_items(&one, 7, &packets, |(o, d, lanes, t)| {
+        scene
+            .occluded_rows(o, d, *lanes, RAY_EPSILON, t)
+            .count_ones() as usize
+    });
+    let blocked = shadow
+        .iter()
+        .filter(|(r, t_max)| scene.occluded(r, Interval::new(RAY_EPSILON, *t_max)))
+        .count();
+    let ns = |t: f64| t * 1e9 / shadow.len().max(1) as f64;
+    println!(
+        "their hits' shadow rays {:7} ({blocked} blocked): one by one {:5.0} ns a ray, in packets of 16 {:5.0} ns a ray",
+        shadow.len(),
+        ns(one_by_one),
+        ns(packed)
+    );
 }
 
 fn main() {
