@@ -480,12 +480,7 @@ fn incoherent(dir: &std::path::Path, threads: usize) {
     // renderers' walks differ (the rays that hit walk deep and far; those that leave, little).
     let one = common::pool(1);
     let range = Interval::new(RAY_EPSILON, f32::INFINITY);
-    for (label, hits) in [("rays that hit", true), ("rays that leave", false)] {
-        let part: Vec<Ray> = rays
-            .iter()
-            .copied()
-            .filter(|r| scene.closest_hit(r, range).is_some() == hits)
-            .collect();
+    for (label, part) in common::by_outcome(&scene, &rays) {
         let ns = |t: f64| t * 1e9 / part.len().max(1) as f64;
         let g_near = time_items(&one, 7, &part, |r| {
             usize::from(scene.closest_hit(r, range).is_some())

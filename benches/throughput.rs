@@ -210,12 +210,7 @@ fn scattered_dragon(dir: &Path) {
         rays.len()
     );
     let one = pool(1);
-    for (label, hits) in [("rays that hit", true), ("rays that leave", false)] {
-        let part: Vec<Ray> = rays
-            .iter()
-            .copied()
-            .filter(|r| scene.closest_hit(r, range).is_some() == hits)
-            .collect();
+    for (label, part) in common::by_outcome(&scene, &rays) {
         let ns = |t: f64| t * 1e9 / part.len().max(1) as f64;
         let near = time_items(&one, 7, &part, |r| {
             usize::from(scene.closest_hit(r, range).is_some())
@@ -232,48 +227,38 @@ fn scattered_dragon(dir: &Path) {
     // point on each quad light, in the order of their pixels: traced one by one, and as
     // packets of sixteen consecutive rays (origins apart, directions toward one light).
     let mut g = glint::sampling::Rng::new(11);
+    let hits: Vec<_> = rays
+        .iter()
+        .filter_map(|r| Some(r.at(scene.closest_hit(r, range)?.t)))
+        .collect();
     let mut shadow: Vec<(Ray, f32)> = Vec::new();
     for q in &scene.quads {
-        for r in &rays {
-            let Some(hit) = scene.closest_hit(r, range) else {
-                continue;
-            };
-            let p = r.at(hit.t);
+        for &p in &hits {
             let s = q.sample(p, [g.uniform(), g.uniform()]);
             if s.cos_light > 0.0 {
+                // The far end as the integrators set it (`shadow_t_max` in `mc.rs`).
                 let t_max = s.distance * (1.0 - 1e-5) - RAY_EPSILON;
                 shadow.push((Ray::new(p, s.dir), t_max));
             }
         }
     }
-    // Origin rows, direction rows, the lanes in use, each lane's far end.
-    type Rows16 = ([[f32; 16]; 3], [[f32; 16]; 3], u16, [f32; 16]);
-    let packets: Vec<Rows16> = shadow
+    let blocks: Vec<common::ShadowBlock> = shadow
         .chunks(16)
         .map(|c| {
-            let (mut o, mut d, mut t) = ([[0.0; 16]; 3], [[0.0; 16]; 3], [0.0; 16]);
-            for (i, (r, t_max)) in c.iter().enumerate() {
-                for k in 0..3 {
-                    o[k][i] = r.origin[k];
-                    d[k][i] = r.dir[k];
-                }
-                t[i] = *t_max;
+            let mut b = ([c[0].0; 16], 0u16, [0.0f32; 16]);
+            for (i, &(r, t_max)) in c.iter().enumerate() {
+                (b.0[i], b.2[i]) = (r, t_max);
+                b.1 |= 1 << i;
             }
-            (o, d, (1u32 << c.len()).wrapping_sub(1) as u16, t)
+            b
         })
         .collect();
-    let one_by_one = time_items(&one, 7, &shadow, |(r, t_max)| {
-        usize::from(scene.occluded(r, Interval::new(RAY_EPSILON, *t_max)))
+    let occluded = |&(r, t_max): &(Ray, f32)| scene.occluded(&r, Interval::new(RAY_EPSILON, t_max));
+    let one_by_one = time_items(&one, 7, &shadow, |s| usize::from(occluded(s)));
+    let packed = time_items(&one, 7, &blocks, |(r, lanes, t)| {
+        scene.occluded16(r, *lanes, RAY_EPSILON, t).count_ones() as usize
     });
-    let packed = time_items(&one, 7, &packets, |(o, d, lanes, t)| {
-        scene
-            .occluded_rows(o, d, *lanes, RAY_EPSILON, t)
-            .count_ones() as usize
-    });
-    let blocked = shadow
-        .iter()
-        .filter(|(r, t_max)| scene.occluded(r, Interval::new(RAY_EPSILON, *t_max)))
-        .count();
+    let blocked = shadow.iter().filter(|s| occluded(s)).count();
     let ns = |t: f64| t * 1e9 / shadow.len().max(1) as f64;
     println!(
         "their hits' shadow rays {:7} ({blocked} blocked): one by one {:5.0} ns a ray, in packets of 16 {:5.0} ns a ray",

@@ -603,8 +603,6 @@ mod tests {
             -f32::MIN_POSITIVE,
             f32::from_bits(1),
             4194303.5,
-        ]);
-        values.extend([
             4194304.0,
             -4194304.0,
             8388607.0,

@@ -153,3 +153,14 @@ pub fn scattered_rays(scene: &glint::Scene) -> Vec<Ray> {
         })
         .collect()
 }
+
+/// `rays` parted by outcome in `scene`: those that hit something, then those that leave, each
+/// with its label for the benchmarks' tables.
+pub fn by_outcome(scene: &glint::Scene, rays: &[Ray]) -> [(&'static str, Vec<Ray>); 2] {
+    use glint::math::{Interval, RAY_EPSILON};
+    let range = Interval::new(RAY_EPSILON, f32::INFINITY);
+    let (hit, leave): (Vec<Ray>, Vec<Ray>) = rays
+        .iter()
+        .partition(|r| scene.closest_hit(r, range).is_some());
+    [("rays that hit", hit), ("rays that leave", leave)]
+}
