@@ -12,9 +12,9 @@
 //! throughput) and is divided by it, and `maxdepth -1` leaves the length to the roulette.
 //!
 //! Paths go depth by depth, sixteen at a time (`PathTracer::trace`), regrouped at each depth
-//! so that packets stay full; on big scenes only camera rays go as packets, bounce rays one by
-//! one (the first bounce's put in order of direction, `sort_by_direction`). Phong and GGX
-//! vertices are shaded in SIMD lanes (`wide.rs`).
+//! so that packets stay full (on big scenes the first bounce rays are also put in order of
+//! direction, `sort_by_direction`); Phong and GGX vertices are shaded in SIMD lanes
+//! (`wide.rs`).
 
 use super::mc::{direct_light16, reads_every_point, Shading};
 use super::wide::{lane, Points, RawNormals};
@@ -65,14 +65,13 @@ fn direction_key(d: Vec3) -> u32 {
 }
 
 /// Orders the paths `live` (indices into `paths`) by the direction of their rays, so that
-/// rays traced one after another mostly go the same way: the first bounce rays of a batch
-/// leave from one pixel block's camera hits, and with alike directions as well they walk
-/// much the same nodes, still in cache. Ties keep the index order, so the order is the same
-/// on every run, and a path's value does not depend on it anyway. (Measured on hw3/dragon
-/// when these rays went as packets: 5% fewer instructions, 0.94–0.98x the time; as single
-/// rays, leaving it out measured within the noise (pairs 0.94–1.10, with the 8-wide tree
-/// tried then), so it stays; on the Cornell box, whose rays all go as packets, no gain at
-/// the first bounce, and at every depth more work than it saves.)
+/// each sixteen of them in a row, which go as one packet, mostly go the same way: the
+/// first bounce rays of a batch leave from one pixel block's camera hits, and with alike
+/// directions as well they share more of the tree's nodes. Ties keep the index order, so
+/// the order is the same on every run, and a path's value does not depend on it anyway.
+/// (Measured on hw3/dragon: 5% fewer instructions, 0.94–0.98x the time; on the Cornell box,
+/// whose rays all go as packets, no gain at the first bounce, and at every depth more work
+/// than it saves.)
 fn sort_by_direction(live: &mut [u32], paths: &[Path]) {
     let mut keys: Vec<u64> = live
         .iter()
@@ -202,12 +201,13 @@ impl PathTracer {
             c.bounce += n;
         }
         // Camera rays as one packet; bounce rays, which scatter, one by one unless the scene
-        // is small enough for all of them to walk the same few nodes anyway. (The first
-        // bounce went as packets, which had measured 0.97x the singles' time; since the
-        // packets' lone rays finish alone and the first bounce is sorted by direction, single
-        // rays take hw3/dragon to 1.075x: see the README's "How fast".)
+        // is small enough for all of them to walk the same few nodes anyway, or they are the
+        // first bounce.
         let coherent = depth == 0 || ctx.small;
-        let packets = coherent;
+        // The first bounce rays leave from a pixel block's camera hits, close together: as a
+        // packet they share the nodes near their origins (measured on the dragon: 0.97x the
+        // time of single rays; from the second bounce on, single rays win).
+        let packets = coherent || depth == 1;
         // The rays as rows: the packet the kernel traces, and what the SIMD lanes shade from.
         let packet = RayPacket::new(scene.kernel, &rays, alive);
         let hits = if packets {
