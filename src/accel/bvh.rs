@@ -508,7 +508,8 @@ impl<'r> Subtree<'r> {
     /// object median's. The children's references are partitioned in place.
     fn split(self, policy: LeafPolicy) -> Result<[Subtree<'r>; 2], Subtree<'r>> {
         let split = if self.depth < MEDIAN_DEPTH {
-            sah_split(self.refs, &self.bounds, &self.cbounds, policy)
+            let lone = self.depth < LONE_DEPTH;
+            sah_split(self.refs, &self.bounds, &self.cbounds, policy, lone)
         } else {
             median_split(self.refs, &self.cbounds)
         };
@@ -582,6 +583,7 @@ fn sah_split(
     bounds: &Bounds4,
     cbounds: &Bounds4,
     policy: LeafPolicy,
+    lone: bool,
 ) -> Option<Split> {
     let n = refs.len();
     let extent = cbounds.max - cbounds.min;
@@ -699,6 +701,11 @@ fn sah_split(
     }
     let (cost, axis, bin) = (best_cost, best_axis, best_bin);
     let area = bounds.half_area().max(f32::MIN_POSITIVE);
+    if lone {
+        if let Some(split) = lone_split(refs, area, cost, policy) {
+            return Some(split);
+        }
+    }
     let split_cost = TRAVERSAL_COST + INTERSECT_COST * cost / area;
     if split_cost >= INTERSECT_COST * policy.groups(n as u32) && n <= policy.max {
         return None;
@@ -728,6 +735,53 @@ fn sah_split(
         right: (rb, rc),
     })
 }
+
+/// The split that sets the largest primitive apart from the rest, where it is cheaper by the
+/// SAH than `best` (the binned split's cost, in the same units): a ground plane's huge face
+/// under a detailed model, whose centroid lies among the model's, would otherwise inflate
+/// one side of every binned split. Taken in nodes of more than `LONE_MIN` primitives whose
+/// largest is at least a quarter of the node's area; it partitions `refs` with it first.
+/// (hw3/dragon: 0.97x and 0.98x the time in two paired series, the same image.)
+fn lone_split(refs: &mut [PrimRef], area: f32, best: f32, policy: LeafPolicy) -> Option<Split> {
+    let n = refs.len();
+    if n <= LONE_MIN {
+        return None;
+    }
+    let half_area = |r: &PrimRef| {
+        Bounds4 {
+            min: r.min,
+            max: r.max,
+        }
+        .half_area()
+    };
+    let (big, big_area) = refs
+        .iter()
+        .map(half_area)
+        .enumerate()
+        .fold((0, 0.0f32), |a, (i, x)| if x > a.1 { (i, x) } else { a });
+    if big_area < 0.25 * area {
+        return None;
+    }
+    let mut rest = Bounds4::EMPTY;
+    for (i, r) in refs.iter().enumerate() {
+        if i != big {
+            rest.grow_box(r);
+        }
+    }
+    let cost = big_area * policy.groups(1) + rest.half_area() * policy.groups(n as u32 - 1);
+    if cost >= best {
+        return None;
+    }
+    refs.swap(0, big);
+    Some(split_at(refs, 1))
+}
+
+/// Nodes this close to the root look for a primitive to set apart (`lone_split`): a huge one
+/// is found at the top, and the scan stays a few passes over the primitives in all.
+const LONE_DEPTH: usize = 4;
+/// Nodes of at most this many primitives never set one apart: in a small scene (the Cornell
+/// box's walls are each a third of the room's area) the binned split already serves.
+const LONE_MIN: usize = 64;
 
 /// Splits at `mid` as the primitives lie, working out both sides' boxes.
 fn split_at(refs: &mut [PrimRef], mid: usize) -> Split {
@@ -801,6 +855,31 @@ mod tests {
         let mut bvh = Bvh::build(&b);
         bvh.nodes[0].max = [0.0; 3];
         assert!(bvh.validate(&b).is_err());
+    }
+
+    #[test]
+    fn a_huge_primitive_among_small_ones_is_set_apart_at_the_root() {
+        // A ground-like flat box through the middle of 1,000 small ones: its centroid lies among
+        // theirs, so only the lone split can give it a leaf of its own under the root.
+        let mut boxes = boxes(1000, 9);
+        let huge = boxes.len();
+        boxes.push(Aabb::new(
+            Vec3::new(-1e3, 0.5, -1e3),
+            Vec3::new(1e3, 0.5, 1e3),
+        ));
+        let bvh = Bvh::build(&boxes);
+        bvh.validate(&boxes).unwrap();
+        let root = &bvh.nodes[0];
+        let children = [&bvh.nodes[1], &bvh.nodes[root.offset as usize]];
+        let alone = children
+            .iter()
+            .any(|c| c.count == 1 && bvh.order[c.offset as usize] as usize == huge);
+        assert!(alone, "the huge box is not alone under the root");
+        // Without one, the same small boxes build no such leaf.
+        let small = Bvh::build(&boxes[..huge]);
+        let root = &small.nodes[0];
+        let kids = [&small.nodes[1], &small.nodes[root.offset as usize]];
+        assert!(kids.iter().all(|c| c.count != 1));
     }
 
     #[test]
