@@ -236,8 +236,8 @@ fn scattered_dragon(dir: &Path) {
         for &p in &hits {
             let s = q.sample(p, [g.uniform(), g.uniform()]);
             if s.cos_light > 0.0 {
-                // The far end as the integrators set it (`shadow_t_max` in `mc.rs`).
-                let t_max = s.distance * (1.0 - 1e-5) - RAY_EPSILON;
+                // The far end as the integrators set it.
+                let t_max = glint::integrators::shadow_t_max(s.distance);
                 shadow.push((Ray::new(p, s.dir), t_max));
             }
         }

@@ -156,6 +156,15 @@ impl PrimRef {
         self.min.w.to_bits() & !INDEX_TAG
     }
 
+    /// Its box.
+    #[inline(always)]
+    fn bounds(&self) -> Bounds4 {
+        Bounds4 {
+            min: self.min,
+            max: self.max,
+        }
+    }
+
     /// Twice the centroid (the factor of 2 cancels in every use).
     #[inline(always)]
     fn center2(&self) -> Vec4 {
@@ -741,22 +750,15 @@ fn sah_split(
 /// under a detailed model, whose centroid lies among the model's, would otherwise inflate
 /// one side of every binned split. Taken in nodes of more than `LONE_MIN` primitives whose
 /// largest is at least a quarter of the node's area; it partitions `refs` with it first.
-/// (hw3/dragon: 0.97x and 0.98x the time in two paired series, the same image.)
+/// (hw3/dragon: 0.97–0.98x the time in three paired series, the same image.)
 fn lone_split(refs: &mut [PrimRef], area: f32, best: f32, policy: LeafPolicy) -> Option<Split> {
     let n = refs.len();
     if n <= LONE_MIN {
         return None;
     }
-    let half_area = |r: &PrimRef| {
-        Bounds4 {
-            min: r.min,
-            max: r.max,
-        }
-        .half_area()
-    };
     let (big, big_area) = refs
         .iter()
-        .map(half_area)
+        .map(|r| r.bounds().half_area())
         .enumerate()
         .fold((0, 0.0f32), |a, (i, x)| if x > a.1 { (i, x) } else { a });
     if big_area < 0.25 * area {

@@ -102,7 +102,7 @@ pub(super) fn light_point(k: u32, n: u32, u: [f32; 2]) -> [f32; 2] {
 /// How far a shadow ray toward something `distance` away looks: stopping short of the far end,
 /// because a point sampled on a light lies on the light's own triangles.
 #[inline]
-fn shadow_t_max(distance: f32) -> f32 {
+pub fn shadow_t_max(distance: f32) -> f32 {
     distance * (1.0 - 1e-5) - RAY_EPSILON
 }
 

@@ -14,6 +14,7 @@ mod wide;
 
 pub use analytic::AnalyticDirect;
 pub use direct::Direct;
+pub use mc::shadow_t_max;
 pub use path::PathTracer;
 pub use whitted::Whitted;
 
