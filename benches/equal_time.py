@@ -5,9 +5,11 @@ and both images' RMSE against the converged reference is printed, the reference'
 taken out. Skipped (exit 0) when Mitsuba is absent.
 
 Usage, from the repository root after `cargo build --release`:
-    python3 benches/equal_time.py [TESTSCENES] [GLINT_SPP] [VARIANT]
+    python3 benches/equal_time.py [TESTSCENES] [GLINT_SPP] [VARIANT] [SAMPLERS]
 VARIANT is scalar_rgb (default) or llvm_ad_rgb (set DRJIT_LIBLLVM_PATH to Debian's
-libLLVM-19.so).
+libLLVM-19.so). SAMPLERS, comma-separated, are Mitsuba's samplers to try (default
+independent,multijitter: its default and its best-spread one here; ldsampler and stratified
+also exist), each calibrated to Glint's time on its own.
 """
 import json
 import os
@@ -38,6 +40,7 @@ def main():
     scenes = sys.argv[1] if len(sys.argv) > 1 else "../shared/testscenes"
     spp = int(sys.argv[2]) if len(sys.argv) > 2 else 256
     variant = sys.argv[3] if len(sys.argv) > 3 else "scalar_rgb"
+    samplers = (sys.argv[4] if len(sys.argv) > 4 else "independent,multijitter").split(",")
     try:
         import mitsuba as mi
         mi.set_variant(variant)
@@ -67,24 +70,29 @@ def main():
     ns = {}
     exec(compile(src, "mitsuba_reference.py", "exec"), ns)
     s = json.load(open(js))
-    sc = mi.load_dict(build(ns, mi, s, os.path.join(tmp, "m")))
-    mi.render(sc, seed=0, spp=4)  # warm-up (JIT compilation for the LLVM variant)
-    # Calibrate: scale the sample count until the render time matches Glint's (within 10%).
-    m_spp = 64
-    for attempt in range(8):
-        # The first render at a new sample count compiles its kernels (LLVM variant); time
-        # the second.
-        mi.render(sc, seed=100 + attempt, spp=m_spp)
-        t0 = time.time()
-        img = mi.render(sc, seed=2 + attempt, spp=m_spp)
-        t_mi = time.time() - t0
-        if abs(t_mi / t_glint - 1) < 0.1:
-            break
-        m_spp = max(1, int(m_spp * t_glint / t_mi))
-    m = [float(x) for x in img.array]
     print(f"Lambertian Cornell box, 64x64, converged reference of 2 x 8192 spp (Mitsuba)")
     print(f"glint:   {spp:6d} spp in {t_glint:.3f} s render time, RMSE {rmse(g, ref, ref_var):.5f}")
-    print(f"mitsuba: {m_spp:6d} spp in {t_mi:.3f} s render time ({variant}), RMSE {rmse(m, ref, ref_var):.5f}")
+    for sampler in samplers:
+        d = build(ns, mi, s, os.path.join(tmp, "m"))
+        d["sensor"]["sampler"]["type"] = sampler
+        sc = mi.load_dict(d)
+        mi.render(sc, seed=0, spp=4)  # warm-up (JIT compilation for the LLVM variant)
+        # Calibrate: scale the sample count until the render time matches Glint's (within
+        # 10%).
+        m_spp = 64
+        for attempt in range(8):
+            # The first render at a new sample count compiles its kernels (LLVM variant);
+            # time the second.
+            mi.render(sc, seed=100 + attempt, spp=m_spp)
+            t0 = time.time()
+            img = mi.render(sc, seed=2 + attempt, spp=m_spp)
+            t_mi = time.time() - t0
+            if abs(t_mi / t_glint - 1) < 0.1:
+                break
+            m_spp = max(1, int(m_spp * t_glint / t_mi))
+        m = [float(x) for x in img.array]
+        print(f"mitsuba: {m_spp:6d} spp in {t_mi:.3f} s render time ({variant}, {sampler}), "
+              f"RMSE {rmse(m, ref, ref_var):.5f}")
 
 
 def build(ns, mi, s, prefix):

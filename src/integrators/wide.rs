@@ -1267,7 +1267,9 @@ mod tests {
                 let mut lanes_s: [Sampler; 16] =
                     std::array::from_fn(|i| Sampler::new(round, i as u64 * 7 + 1, round % 5));
                 for (i, s) in lanes_s.iter_mut().enumerate() {
-                    for _ in 0..(round as usize + i) % 4 {
+                    // Zero to six draws first, so that lanes sit on both sides of the
+                    // last stratified dimension (`SOBOL_DRAWS`).
+                    for _ in 0..(round as usize + i) % 7 {
                         s.next_1d();
                     }
                 }
