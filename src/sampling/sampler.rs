@@ -188,16 +188,20 @@ impl Sampler {
     /// becomes SIMD code where the caller enables it (`integrators::wide::draw_1d`).
     #[inline(always)]
     pub fn next_1d_lanes(s: &mut [Sampler; 16], lanes: u16) -> [f32; 16] {
-        let (key, at, sobol) = Sampler::step_lanes(s, lanes);
+        let (key, at, kinds) = Sampler::step_lanes(s, lanes);
         let mut out = [0.0; 16];
-        for i in 0..16 {
-            out[i] = unit24((hash(key[i], at[i]) >> 40) as u32);
+        // Each kind only where some lane drawn needs it (at a path's first vertex, every
+        // lane draws the same stratified dimension).
+        if kinds.hashed {
+            for i in 0..16 {
+                out[i] = unit24((hash(key[i], at[i]) >> 40) as u32);
+            }
         }
-        if sobol {
+        if kinds.sobol {
             let (x, _) = sobol_lanes::<false>(&key, &at);
             // Selected by comparisons, not by the bits of a mask, so that it stays SIMD code.
             for i in 0..16 {
-                out[i] = if at[i] < LAST_SOBOL {
+                out[i] = if !kinds.hashed || at[i] < LAST_SOBOL {
                     unit24(x[i])
                 } else {
                     out[i]
@@ -210,15 +214,18 @@ impl Sampler {
     /// `next_2d` of each sampler in `lanes`, as `next_1d_lanes`.
     #[inline(always)]
     pub fn next_2d_lanes(s: &mut [Sampler; 16], lanes: u16) -> [[f32; 2]; 16] {
-        let (key, at, sobol) = Sampler::step_lanes(s, lanes);
+        let (key, at, kinds) = Sampler::step_lanes(s, lanes);
         let mut out = [[0.0; 2]; 16];
-        for i in 0..16 {
-            out[i] = pair(hash(key[i], at[i])).map(unit24);
+        if kinds.hashed {
+            for i in 0..16 {
+                out[i] = pair(hash(key[i], at[i])).map(unit24);
+            }
         }
-        if sobol {
+        if kinds.sobol {
             let (x, y) = sobol_lanes::<true>(&key, &at);
             for i in 0..16 {
-                if at[i] < LAST_SOBOL {
+                // Every lane where none drawn is hashed (its slots of no use either way).
+                if !kinds.hashed || at[i] < LAST_SOBOL {
                     out[i] = [unit24(x[i]), unit24(y[i])];
                 }
             }
@@ -227,16 +234,17 @@ impl Sampler {
     }
 
     /// Every sampler's key and `at` for its next dimension, the samplers in `lanes` moved on
-    /// to it, and whether any of those draws a stratified dimension.
+    /// to it, and which kinds of dimension those draw.
     #[inline(always)]
-    fn step_lanes(s: &mut [Sampler; 16], lanes: u16) -> ([u64; 16], [u64; 16], bool) {
+    fn step_lanes(s: &mut [Sampler; 16], lanes: u16) -> ([u64; 16], [u64; 16], Kinds) {
         let (mut key, mut at) = ([0u64; 16], [0u64; 16]);
-        let mut sobol = 0u64;
+        let (mut sobol, mut hashed) = (0u64, 0u64);
         for (i, s) in s.iter().enumerate() {
             let on = u64::from(lanes >> i & 1);
             key[i] = s.key;
             at[i] = s.at.wrapping_add(on << 32);
             sobol |= on & u64::from(at[i] < LAST_SOBOL);
+            hashed |= on & u64::from(at[i] >= LAST_SOBOL);
         }
         // Whole samplers written back, which the compiler interleaves and stores as vectors
         // (writing the dimensions alone became a scatter).
@@ -246,8 +254,21 @@ impl Sampler {
                 at: at[i],
             };
         }
-        (key, at, sobol != 0)
+        (
+            key,
+            at,
+            Kinds {
+                sobol: sobol != 0,
+                hashed: hashed != 0,
+            },
+        )
     }
+}
+
+/// Which kinds of dimension the lanes drawn draw.
+struct Kinds {
+    sobol: bool,
+    hashed: bool,
 }
 
 /// `at` of the first dimension past the stratified ones (sample index 0): `at` is below it
