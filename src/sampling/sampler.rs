@@ -85,6 +85,7 @@ fn sobol1_rev(mut y: u32) -> u32 {
 struct Seeds([u32; 3]);
 
 impl Seeds {
+    /// The scrambles of dimension `dim` under the pixel's 32-bit key.
     #[inline(always)]
     fn new(pixel: u32, dim: u32) -> Seeds {
         let index = mix32(pixel.wrapping_add(dim.wrapping_mul(0x9E37_79B9)));
@@ -107,8 +108,8 @@ impl Seeds {
     }
 
     /// `point` without the index shuffle, for sample `index`: dimension 0, the place in the
-    /// pixel. (The shuffle decorrelates dimensions from each other; one of them may go
-    /// without, and this one is taken for every sample.)
+    /// pixel. (The shuffles decorrelate the dimensions from each other, so one of them may go
+    /// without; every sample draws this one, so leaving it out saves the most.)
     #[inline(always)]
     fn point_unshuffled(self, index: u32) -> [u32; 2] {
         let [_, s_x, s_y] = self.0;
