@@ -164,7 +164,7 @@ impl Sampler {
     pub fn next_1d(&mut self) -> f32 {
         self.at = self.at.wrapping_add(DIM);
         let (dim, rev) = parts(self.at);
-        unit24(if dim <= SOBOL_DRAWS {
+        unit24(if self.at < LAST_SOBOL {
             Seeds::new(pixel32(self.key), dim).point1(rev)
         } else {
             (hash(self.key, self.at) >> 40) as u32
@@ -176,7 +176,7 @@ impl Sampler {
     pub fn next_2d(&mut self) -> [f32; 2] {
         self.at = self.at.wrapping_add(DIM);
         let (dim, rev) = parts(self.at);
-        if dim <= SOBOL_DRAWS {
+        if self.at < LAST_SOBOL {
             Seeds::new(pixel32(self.key), dim).point(rev)
         } else {
             pair(hash(self.key, self.at))
@@ -273,7 +273,7 @@ struct Kinds {
 }
 
 /// `at` of the first dimension past the stratified ones (sample index 0): `at` is below it
-/// exactly where the dimension is stratified.
+/// exactly where the dimension is stratified (every test of that, scalar and in lanes).
 const LAST_SOBOL: u64 = (SOBOL_DRAWS as u64 + 1) << 32;
 
 /// `Seeds::point` (with `TWO`) or `point1` of sixteen samplers, as rows of 32-bit lanes
@@ -287,11 +287,11 @@ fn sobol_lanes<const TWO: bool>(key: &[u64; 16], at: &[u64; 16]) -> ([u32; 16], 
     }
     let (mut x, mut y) = ([0u32; 16], [0u32; 16]);
     for i in 0..16 {
-        let [s_index, s_x, s_y] = Seeds::new(pixel[i], dim[i]).0;
-        let j = lk(rev[i], s_index).reverse_bits();
-        x[i] = lk(j, s_x).reverse_bits() >> 8;
+        let seeds = Seeds::new(pixel[i], dim[i]);
         if TWO {
-            y[i] = lk(sobol1_rev(j), s_y).reverse_bits() >> 8;
+            [x[i], y[i]] = seeds.point(rev[i]);
+        } else {
+            x[i] = seeds.point1(rev[i]);
         }
     }
     (x, y)
