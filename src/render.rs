@@ -3,6 +3,7 @@
 //! so the image is the same bytes whatever the thread count. A cancel flag stops the workers
 //! between rows; what was not reached stays black.
 
+use crate::accel::packet16::{run_lanes, Kernel, LaneFn, Lanes};
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
@@ -459,8 +460,14 @@ fn sample_passes(
                             let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                             let key = PixelKey::new(range.seed, pixel);
                             let offsets = PixelOffsets::new(range.seed, pixel);
+                            let mut places = [[0.0f32; 2]; 16];
                             for i in first..end {
-                                let [ox, oy] = offsets.at(u64::from(i));
+                                // Sixteen samples' places at a time, in SIMD code.
+                                let lane = ((i - first) % 16) as usize;
+                                if lane == 0 {
+                                    places = places16(scene.kernel, &offsets, i);
+                                }
+                                let [ox, oy] = places[lane];
                                 // The lens has its own numbers, apart from the integrator's.
                                 let lens = if scene.camera.aperture > 0.0 {
                                     Sampler::new(range.seed ^ LENS_STREAM, pixel, u64::from(i))
@@ -545,6 +552,22 @@ fn sample_passes(
     (counters, interrupted)
 }
 
+/// `offsets.at16(first)` in the scene's SIMD instructions (the same numbers).
+fn places16(kernel: Kernel, offsets: &PixelOffsets, first: u32) -> [[f32; 2]; 16] {
+    run_lanes(kernel, Places(offsets, first))
+}
+
+struct Places<'a>(&'a PixelOffsets, u32);
+
+impl LaneFn for Places<'_> {
+    type Out = [[f32; 2]; 16];
+
+    #[inline(always)]
+    fn call<L: Lanes>(self, _: L::Cpu) -> [[f32; 2]; 16] {
+        self.0.at16(self.1)
+    }
+}
+
 /// Whether `render_scene` renders `scene` in sample passes (a Monte Carlo integrator, more than
 /// one sample a pixel, or a lens), rather than in tiles with the ray tracer: interrupted, a
 /// sampled render gives each pixel the mean of the samples it got, a tiled one lacks the tiles
@@ -581,6 +604,29 @@ pub fn render_scene(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The places of sixteen samples at once are `PixelOffsets::at`'s bits, with every
+    /// kernel: from sample 0 (the centre), across the first power-of-two blocks, at an odd
+    /// start, and up to the last 32-bit index.
+    #[test]
+    fn places_in_lanes_are_the_offsets_bits() {
+        for kernel in Kernel::available() {
+            for (seed, pixel) in [(0, 0), (3, 12345), (u64::MAX, 7)] {
+                let offsets = PixelOffsets::new(seed, pixel);
+                for first in [0, 1, 16, 37, 1000, u32::MAX - 15] {
+                    let got = places16(kernel, &offsets, first);
+                    for (l, g) in got.iter().enumerate() {
+                        let want = offsets.at(u64::from(first) + l as u64);
+                        assert_eq!(
+                            g.map(f32::to_bits),
+                            want.map(f32::to_bits),
+                            "{kernel:?} {first}+{l}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     /// `Accumulator::fixed` rounds exactly as `f64::round` (half away from zero), at exact
     /// halves, around zero, and at every scale up to the clamp.

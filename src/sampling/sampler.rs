@@ -358,6 +358,28 @@ impl PixelOffsets {
         };
         seeds.point_unshuffled(index as u32).map(unit24)
     }
+
+    /// `at` of the sixteen samples `first..first + 16` (indices past `u32::MAX` wrap to 0),
+    /// branch-free over whole arrays, so that it becomes SIMD code where the caller enables
+    /// it (`render::places16`).
+    #[inline(always)]
+    pub fn at16(&self, first: u32) -> [[f32; 2]; 16] {
+        let [_, s_x, s_y] = self.seeds.0;
+        let (mut x, mut y) = ([0u32; 16], [0u32; 16]);
+        for (l, (x, y)) in x.iter_mut().zip(&mut y).enumerate() {
+            let index = first.wrapping_add(l as u32);
+            *x = lk(index, s_x).reverse_bits() >> 8;
+            *y = lk(sobol1_rev(index), s_y).reverse_bits() >> 8;
+        }
+        let mut out = [[0.0; 2]; 16];
+        for (l, o) in out.iter_mut().enumerate() {
+            // Selected by a comparison, not a branch, so that it stays SIMD code.
+            let centre = first.wrapping_add(l as u32) == 0;
+            o[0] = if centre { 0.5 } else { unit24(x[l]) };
+            o[1] = if centre { 0.5 } else { unit24(y[l]) };
+        }
+        out
+    }
 }
 
 #[cfg(test)]
