@@ -6,7 +6,9 @@
 //!   (which no light sample reaches) wherever they are met.
 //! - `mis`: both, quad-light samples and BSDF samples weighted by the power heuristic.
 //!
-//! Bounce directions come from `importancesampling` (hemisphere, cosine or BRDF lobes).
+//! Bounce directions come from `importancesampling` (hemisphere, cosine or BRDF lobes). A
+//! vertex draws only the numbers its bounce reads (a lobe's only where it has a choice: BRDF
+//! sampling, glass), so that more of a path's first draws fall in the stratified dimensions.
 //! `maxdepth N` is N bounces in every mode, so all of them converge to the same image; with
 //! `russianroulette on` a path continues with probability min(1, max channel of its
 //! throughput) and is divided by it, and `maxdepth -1` leaves the length to the roulette.
@@ -230,6 +232,9 @@ impl PathTracer {
         let mut whole_points: Option<[Shading; 16]> = None;
         points.clear();
         let (mut have, mut delta) = (0u16, 0u16);
+        // The lanes whose bounce reads a number to choose a lobe with: under BRDF sampling
+        // every lane, otherwise only glass (reflect or refract), rough glass among them.
+        let mut chooses = 0u16;
         // The lanes the SIMD lanes shade whole (`Points::take_hit`), and their normals.
         let mut lanes = 0u16;
         let mut normals = RawNormals::new();
@@ -269,6 +274,9 @@ impl PathTracer {
             }
             if s.bsdf.is_delta() {
                 delta |= 1 << i;
+            }
+            if s.bsdf.is_delta() || s.bsdf.is_rough_dielectric() {
+                chooses |= 1 << i;
             }
             have |= 1 << i;
         }
@@ -313,11 +321,21 @@ impl PathTracer {
             go &= delta;
             alive &= !(have & !delta);
         }
-        let (u_lobe, u) = if go != 0 {
-            let u_lobe = super::wide::draw_1d(scene, &mut samplers, go);
-            (u_lobe, super::wide::draw_2d(scene, &mut samplers, go))
+        // Each lane draws only the numbers its bounce reads: the lobe's where it chooses one,
+        // the direction's where it is not a delta one (whose direction the lobe decides).
+        if odds {
+            chooses = go;
+        }
+        let (chooses, places) = (go & chooses, go & !delta);
+        let u_lobe = if chooses != 0 {
+            super::wide::draw_1d(scene, &mut samplers, chooses)
         } else {
-            ([0.0; 16], [[0.0; 2]; 16])
+            [0.0; 16]
+        };
+        let u = if places != 0 {
+            super::wide::draw_2d(scene, &mut samplers, places)
+        } else {
+            [[0.0; 2]; 16]
         };
         let wide = if go != 0 {
             super::wide::phong_bounces(scene, points, go, &u_lobe, &u, st.importance)
@@ -325,6 +343,8 @@ impl PathTracer {
             super::wide::Bounces::NONE
         };
         let wide_lanes = points.wide();
+        // Russian roulette: the lanes that play it and each one's chance to go on.
+        let (mut roulette, mut survive) = (0u16, [1.0f32; 16]);
         for i in ones(go) {
             let s = &shading[i];
             let bsdf = s.bsdf();
@@ -353,17 +373,25 @@ impl PathTracer {
                 continue;
             }
             if st.russian_roulette {
-                let q = beta[i].max_element().min(1.0);
-                if samplers[i].next_1d() >= q {
-                    alive &= !(1 << i);
-                    continue;
-                }
-                beta[i] /= q;
+                survive[i] = beta[i].max_element().min(1.0);
+                roulette |= 1 << i;
             }
             let p = points.p(i);
             prev_pdf[i] = pdf;
             prev_p[i] = p;
             rays[i] = Ray::new(p, wi);
+        }
+        // The roulette's numbers for all its lanes together (in SIMD code), each the lane's
+        // next number as drawing alone would give it.
+        if roulette != 0 {
+            let u = super::wide::draw_1d(scene, &mut samplers, roulette);
+            for i in ones(roulette) {
+                if u[i] >= survive[i] {
+                    alive &= !(1 << i);
+                } else {
+                    beta[i] /= survive[i];
+                }
+            }
         }
         for (i, &k) in chunk.iter().enumerate() {
             let path = &mut paths[k as usize];

@@ -205,7 +205,7 @@ impl Bsdf {
 
     /// Whether this is a rough dielectric, which scatters to both sides of the surface.
     #[inline]
-    fn is_rough_dielectric(&self) -> bool {
+    pub fn is_rough_dielectric(&self) -> bool {
         self.brdf == BrdfKind::Dielectric && self.roughness > 0.0 && !self.light
     }
 

@@ -4,12 +4,12 @@
 //!
 //! The dimensions that decide most of a pixel's noise are stratified over its samples: where
 //! in the pixel a sample falls (dimension 0) and the first `SOBOL_DRAWS` draws of each sample
-//! (at a path's first vertex: its light samples and its bounce) are points of Sobol's (0,2)
-//! sequence, Owen-scrambled and shuffled per pixel and dimension (Burley's hash-based scheme,
-//! "Practical Hash-based Owen Scrambling", 2020), so the first 4^k samples of a pixel put one
-//! point in each cell of a 2^k x 2^k grid (and of every grid of 4^k cells whose sides are
-//! powers of two). Later draws are plain hashes: stratifying them too cost more than it gave
-//! (see the README).
+//! (a path's first vertex's light samples and bounce, and with one light the second's) are
+//! points of Sobol's (0,2) sequence, Owen-scrambled and shuffled per pixel and dimension
+//! (Burley's hash-based scheme, "Practical Hash-based Owen Scrambling", 2020), so the first
+//! 4^k samples of a pixel put one point in each cell of a 2^k x 2^k grid (and of every grid
+//! of 4^k cells whose sides are powers of two). Later draws are plain hashes: stratifying
+//! them too cost more than it gave (see the README).
 
 /// The random numbers of one sample of one pixel, drawn dimension by dimension.
 #[derive(Clone, Debug)]
