@@ -286,6 +286,59 @@ impl Accumulator {
         })
     }
 
+    /// The sum of `fixed` over `values`, the same integers added in any order. Where every
+    /// channel is finite and below 2^11 in size (all but a few runs), four samples at a time
+    /// in branch-free code, which becomes SIMD code where the caller enables it
+    /// (`render::fixed_sums`): there `x = c · 2^40` is below 2^51, so adding 2^52 + 2^51
+    /// rounds it to the nearest integer (ties to even) exactly and leaves that integer in the
+    /// low bits, and the ties are then moved away from zero as `fixed` rounds them; runs of
+    /// 1,024 samples keep the 64-bit sums below 2^61.
+    #[inline(always)]
+    pub fn fixed_sum(values: &[Vec3]) -> [i128; 3] {
+        const MAGIC: f64 = 6_755_399_441_055_744.0;
+        // (A comparison per channel, which a NaN fails; `max_element` would pass over it.)
+        let small = values
+            .iter()
+            .all(|v| v.abs().cmplt(Vec3::splat(2048.0)).all());
+        let mut total = [0i128; 3];
+        if !small {
+            for v in values {
+                for (t, f) in total.iter_mut().zip(Accumulator::fixed(*v)) {
+                    *t += f;
+                }
+            }
+            return total;
+        }
+        for block in values.chunks(1024) {
+            let mut acc = [[0i64; 4]; 3];
+            let mut quads = block.chunks_exact(4);
+            for q in &mut quads {
+                for (c, acc) in acc.iter_mut().enumerate() {
+                    for (a, v) in acc.iter_mut().zip(q) {
+                        let x = f64::from(v[c]) * FIXED_SCALE;
+                        // The nearest integer, ties to even, and its 64 bits; then the ties
+                        // moved away from zero (the remainder is exact: x is within ½ of it).
+                        let y = x + MAGIC;
+                        let near = y.to_bits() as i64 - MAGIC.to_bits() as i64;
+                        let d = x - (y - MAGIC);
+                        let up = i64::from(d == 0.5 && x > 0.0);
+                        let down = i64::from(d == -0.5 && x < 0.0);
+                        *a += near + up - down;
+                    }
+                }
+            }
+            for v in quads.remainder() {
+                for (t, f) in total.iter_mut().zip(Accumulator::fixed(*v)) {
+                    *t += f;
+                }
+            }
+            for (t, a) in total.iter_mut().zip(acc) {
+                *t += i128::from(a.iter().sum::<i64>());
+            }
+        }
+        total
+    }
+
     /// Adds the sums of `part`, a rectangle whose top-left pixel is (`x0`, `y0`) here; it
     /// must lie inside.
     pub fn add(&mut self, part: &Accumulator, x0: u32, y0: u32) {
@@ -509,19 +562,13 @@ fn sample_passes(
                         let mut i = 0;
                         while i < target.len() {
                             let k = target[i];
-                            let (mut acc, mut n) = ([0i128; 3], 0u32);
-                            while i < target.len() && target[i] == k {
-                                let f = Accumulator::fixed(values[i]);
-                                for (a, f) in acc.iter_mut().zip(f) {
-                                    *a += f;
-                                }
-                                n += 1;
-                                i += 1;
-                            }
+                            let n = target[i..].iter().take_while(|&&t| t == k).count();
+                            let acc = fixed_sums(scene.kernel, &values[i..i + n]);
                             for (s, a) in sum[k].iter_mut().zip(acc) {
                                 *s += a;
                             }
-                            count[k] += n;
+                            count[k] += n as u32;
+                            i += n;
                         }
                     }
                 }
@@ -550,6 +597,22 @@ fn sample_passes(
     }
     bar.finish_and_clear();
     (counters, interrupted)
+}
+
+/// `Accumulator::fixed_sum(values)` in `kernel`'s SIMD instructions (the same integers).
+fn fixed_sums(kernel: Kernel, values: &[Vec3]) -> [i128; 3] {
+    run_lanes(kernel, FixedSums(values))
+}
+
+struct FixedSums<'a>(&'a [Vec3]);
+
+impl LaneFn for FixedSums<'_> {
+    type Out = [i128; 3];
+
+    #[inline(always)]
+    fn call<L: Lanes>(self, _: L::Cpu) -> [i128; 3] {
+        Accumulator::fixed_sum(self.0)
+    }
 }
 
 /// `offsets.at16(first)` in the scene's SIMD instructions (the same numbers).
@@ -624,6 +687,62 @@ mod tests {
                         );
                     }
                 }
+            }
+        }
+    }
+
+    /// The sum of a run of samples in SIMD code is the sum of their `fixed` values, with every
+    /// kernel: runs of every length to past a block of 1,024, of values near the 2^11 edge of
+    /// the fast path and beyond it, exact halves of the fixed-point unit, and non-finite
+    /// samples (black).
+    #[test]
+    fn fixed_sums_in_lanes_are_the_sums_of_fixed() {
+        let mut rng = crate::sampling::Rng::new(11);
+        let unit = 1.0 / FIXED_SCALE as f32;
+        for kernel in Kernel::available() {
+            for round in 0..400 {
+                let n = match round % 5 {
+                    0 => round % 9,
+                    4 => 1020 + round % 13,
+                    _ => round % 70,
+                };
+                let values: Vec<Vec3> = (0..n)
+                    .map(|k| {
+                        // Each channel its own kind of value (a NaN beside finite ones).
+                        let c = |g: &mut crate::sampling::Rng| match (round
+                            + k
+                            + g.next_u64() as usize % 3)
+                            % 11
+                        {
+                            0 => (g.uniform() - 0.5) * 4100.0,
+                            1 => 2047.999 * if g.uniform() < 0.5 { -1.0 } else { 1.0 },
+                            2 => {
+                                let half = (g.next_u64() % 1000) as f32 * unit + unit * 0.5;
+                                if g.uniform() < 0.5 {
+                                    -half
+                                } else {
+                                    half
+                                }
+                            }
+                            3 if round % 7 == 0 => f32::NAN,
+                            4 if round % 13 == 0 => f32::INFINITY,
+                            5 => f32::from_bits(g.next_u64() as u32 & 0x3FFF_FFFF),
+                            _ => (g.uniform() - 0.2) * 30.0,
+                        };
+                        Vec3::new(c(&mut rng), c(&mut rng), c(&mut rng))
+                    })
+                    .collect();
+                let mut want = [0i128; 3];
+                for v in &values {
+                    for (w, f) in want.iter_mut().zip(Accumulator::fixed(*v)) {
+                        *w += f;
+                    }
+                }
+                assert_eq!(
+                    fixed_sums(kernel, &values),
+                    want,
+                    "{kernel:?} round {round}"
+                );
             }
         }
     }
