@@ -514,13 +514,19 @@ fn sample_passes(
                             let key = PixelKey::new(range.seed, pixel);
                             let offsets = PixelOffsets::new(range.seed, pixel);
                             let mut places = [[0.0f32; 2]; 16];
+                            // Sixteen samples' places at a time, in SIMD code, unless the pass
+                            // has only a few (then one by one, the same numbers).
+                            let few = end - first < FEW;
                             for i in first..end {
-                                // Sixteen samples' places at a time, in SIMD code.
                                 let lane = ((i - first) % 16) as usize;
-                                if lane == 0 {
-                                    places = places16(scene.kernel, &offsets, i);
-                                }
-                                let [ox, oy] = places[lane];
+                                let [ox, oy] = if few {
+                                    offsets.at(u64::from(i))
+                                } else {
+                                    if lane == 0 {
+                                        places = places16(scene.kernel, &offsets, i);
+                                    }
+                                    places[lane]
+                                };
                                 // The lens has its own numbers, apart from the integrator's.
                                 let lens = if scene.camera.aperture > 0.0 {
                                     Sampler::new(range.seed ^ LENS_STREAM, pixel, u64::from(i))
@@ -563,7 +569,18 @@ fn sample_passes(
                         while i < target.len() {
                             let k = target[i];
                             let n = target[i..].iter().take_while(|&&t| t == k).count();
-                            let acc = fixed_sums(scene.kernel, &values[i..i + n]);
+                            let run = &values[i..i + n];
+                            let acc = if n < FEW as usize {
+                                let mut acc = [0i128; 3];
+                                for v in run {
+                                    for (a, f) in acc.iter_mut().zip(Accumulator::fixed(*v)) {
+                                        *a += f;
+                                    }
+                                }
+                                acc
+                            } else {
+                                fixed_sums(scene.kernel, run)
+                            };
                             for (s, a) in sum[k].iter_mut().zip(acc) {
                                 *s += a;
                             }
@@ -598,6 +615,11 @@ fn sample_passes(
     bar.finish_and_clear();
     (counters, interrupted)
 }
+
+/// Below this many samples of a pixel in a pass, its places and its sums are computed one
+/// sample at a time, not in sixteen or four lanes (which the first passes, of 1 and 3, would
+/// mostly leave empty).
+const FEW: u32 = 4;
 
 /// `Accumulator::fixed_sum(values)` in `kernel`'s SIMD instructions (the same integers).
 fn fixed_sums(kernel: Kernel, values: &[Vec3]) -> [i128; 3] {
