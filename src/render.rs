@@ -286,7 +286,19 @@ impl Accumulator {
         })
     }
 
-    /// The sum of `fixed` over `values`, the same integers added in any order. Where every
+    /// The sum of `fixed` over `values`, one sample at a time.
+    #[inline(always)]
+    pub fn fixed_sum_each(values: &[Vec3]) -> [i128; 3] {
+        let mut total = [0i128; 3];
+        for v in values {
+            for (t, f) in total.iter_mut().zip(Accumulator::fixed(*v)) {
+                *t += f;
+            }
+        }
+        total
+    }
+
+    /// `fixed_sum_each`, the same integers added in another order. Where every
     /// channel is finite and below 2^11 in size (all but a few runs), four samples at a time
     /// in branch-free code, which becomes SIMD code where the caller enables it
     /// (`render::fixed_sums`): there `x = c · 2^40` is below 2^51, so adding 2^52 + 2^51
@@ -300,15 +312,10 @@ impl Accumulator {
         let small = values
             .iter()
             .all(|v| v.abs().cmplt(Vec3::splat(2048.0)).all());
-        let mut total = [0i128; 3];
         if !small {
-            for v in values {
-                for (t, f) in total.iter_mut().zip(Accumulator::fixed(*v)) {
-                    *t += f;
-                }
-            }
-            return total;
+            return Accumulator::fixed_sum_each(values);
         }
+        let mut total = [0i128; 3];
         for block in values.chunks(1024) {
             let mut acc = [[0i64; 4]; 3];
             let mut quads = block.chunks_exact(4);
@@ -327,13 +334,9 @@ impl Accumulator {
                     }
                 }
             }
-            for v in quads.remainder() {
-                for (t, f) in total.iter_mut().zip(Accumulator::fixed(*v)) {
-                    *t += f;
-                }
-            }
-            for (t, a) in total.iter_mut().zip(acc) {
-                *t += i128::from(a.iter().sum::<i64>());
+            let rest = Accumulator::fixed_sum_each(quads.remainder());
+            for ((t, a), r) in total.iter_mut().zip(acc).zip(rest) {
+                *t += i128::from(a.iter().sum::<i64>()) + r;
             }
         }
         total
@@ -571,13 +574,7 @@ fn sample_passes(
                             let n = target[i..].iter().take_while(|&&t| t == k).count();
                             let run = &values[i..i + n];
                             let acc = if n < FEW as usize {
-                                let mut acc = [0i128; 3];
-                                for v in run {
-                                    for (a, f) in acc.iter_mut().zip(Accumulator::fixed(*v)) {
-                                        *a += f;
-                                    }
-                                }
-                                acc
+                                Accumulator::fixed_sum_each(run)
                             } else {
                                 fixed_sums(scene.kernel, run)
                             };

@@ -326,14 +326,14 @@ impl PathTracer {
         if odds {
             chooses = go;
         }
-        let (chooses, places) = (go & chooses, go & !delta);
+        let (chooses, aimed) = (go & chooses, go & !delta);
         let u_lobe = if chooses != 0 {
             super::wide::draw_1d(scene, &mut samplers, chooses)
         } else {
             [0.0; 16]
         };
-        let u = if places != 0 {
-            super::wide::draw_2d(scene, &mut samplers, places)
+        let u = if aimed != 0 {
+            super::wide::draw_2d(scene, &mut samplers, aimed)
         } else {
             [[0.0; 2]; 16]
         };

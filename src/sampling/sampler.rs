@@ -364,12 +364,9 @@ impl PixelOffsets {
     /// it (`render::places16`).
     #[inline(always)]
     pub fn at16(&self, first: u32) -> [[f32; 2]; 16] {
-        let [_, s_x, s_y] = self.seeds.0;
         let (mut x, mut y) = ([0u32; 16], [0u32; 16]);
         for (l, (x, y)) in x.iter_mut().zip(&mut y).enumerate() {
-            let index = first.wrapping_add(l as u32);
-            *x = lk(index, s_x).reverse_bits() >> 8;
-            *y = lk(sobol1_rev(index), s_y).reverse_bits() >> 8;
+            [*x, *y] = self.seeds.point_unshuffled(first.wrapping_add(l as u32));
         }
         let mut out = [[0.0; 2]; 16];
         for (l, o) in out.iter_mut().enumerate() {
