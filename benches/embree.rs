@@ -7,9 +7,9 @@
 //! rays from its camera hits, one at a time (nearest and any hit). Prints Glint's throughput as a
 //! multiple of Embree's. Bindings are our own: the few functions used are declared below.
 
-use glint::accel::packet16::Kernel;
-use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::BuildOptions;
+use glint::accel::packet16::Kernel;
+use glint::math::{Interval, RAY_EPSILON, Ray};
 use std::ffi::{c_char, c_void};
 mod common;
 
@@ -305,8 +305,13 @@ fn main() {
         })
     });
     let t_embree_build = time(7, || drop(Embree::new(threads, &vertices, true)));
-    println!("BVH build:       Glint {:6.1} ms (parse + whole build {:.1} ms)   Embree (high quality) {:6.1} ms   ratio {:.2}x",
-        t_glint_bvh * 1e3, t_glint_build * 1e3, t_embree_build * 1e3, t_embree_build / t_glint_bvh);
+    println!(
+        "BVH build:       Glint {:6.1} ms (parse + whole build {:.1} ms)   Embree (high quality) {:6.1} ms   ratio {:.2}x",
+        t_glint_bvh * 1e3,
+        t_glint_build * 1e3,
+        t_embree_build * 1e3,
+        t_embree_build / t_glint_bvh
+    );
 
     let embree = Embree::new(threads, &vertices, true);
     let (w, h) = (scene.width, scene.height);
@@ -368,7 +373,12 @@ fn main() {
     let e_sh = time_items(&pool, 7, &shadow, |(r, d)| {
         usize::from(embree.occluded(r, RAY_EPSILON, *d))
     });
-    println!("camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(rays.len(), g_cam), mrays(rays.len(), e_cam), e_cam / g_cam);
+    println!(
+        "camera rays:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x",
+        mrays(rays.len(), g_cam),
+        mrays(rays.len(), e_cam),
+        e_cam / g_cam
+    );
     for (k, t) in &g_pkts {
         let name = k.name();
         println!(
@@ -414,7 +424,13 @@ fn main() {
     let e_sh16 = time_items(&pool, 7, &shadow_blocks, |(r, l, d)| {
         embree.occluded16(r, *l, RAY_EPSILON, d)
     });
-    println!("shadow rays:     Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x  ({} rays)", mrays(shadow.len(), g_sh), mrays(shadow.len(), e_sh), e_sh / g_sh, shadow.len());
+    println!(
+        "shadow rays:     Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x  ({} rays)",
+        mrays(shadow.len(), g_sh),
+        mrays(shadow.len(), e_sh),
+        e_sh / g_sh,
+        shadow.len()
+    );
     println!(
         "shadow packets:  Glint 16 lanes {:6.2} Mrays/s   {:.2}x of rtcOccluded1 ({:.2} Mrays/s on the same rays)   Embree rtcOccluded16 {:6.2} Mrays/s   ({} rays in 4x4-block packets)",
         mrays(n_sh16, g_sh16),
@@ -469,7 +485,12 @@ fn incoherent(dir: &std::path::Path, threads: usize) {
     let e_any = time_items(&pool, 7, &rays, |r| {
         usize::from(embree.occluded(r, RAY_EPSILON, f32::INFINITY))
     });
-    println!("nearest hit:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x", mrays(g_near), mrays(e_near), e_near / g_near);
+    println!(
+        "nearest hit:     Glint {:6.2} Mrays/s   Embree rtcIntersect1 {:6.2} Mrays/s   ratio {:.2}x",
+        mrays(g_near),
+        mrays(e_near),
+        e_near / g_near
+    );
     println!(
         "any hit:         Glint {:6.2} Mrays/s   Embree rtcOccluded1 {:6.2} Mrays/s   ratio {:.2}x",
         mrays(g_any),

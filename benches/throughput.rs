@@ -7,9 +7,9 @@
 //! `GLINT_KERNEL=portable` (or `avx2`, `avx512`) the packet kernel, to see what a CPU without
 //! AVX-512 or AVX2 gets.
 
-use glint::accel::packet16::Kernel;
-use glint::math::{Interval, Ray, RAY_EPSILON};
 use glint::BuildOptions;
+use glint::accel::packet16::Kernel;
+use glint::math::{Interval, RAY_EPSILON, Ray};
 mod common;
 
 use common::{camera_packets, camera_rays, pool, shadow_blocks, testscenes, time, time_items};

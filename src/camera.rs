@@ -1,7 +1,7 @@
 //! The pinhole camera of `gluLookAt` + `gluPerspective`: eye, target, an up vector that need not be
 //! perpendicular to the view (it is orthogonalised), and the vertical field of view in degrees.
 
-use crate::accel::packet16::{run_lanes, Kernel, LaneFn, Lanes};
+use crate::accel::packet16::{Kernel, LaneFn, Lanes, run_lanes};
 use crate::math::{Ray, Vec3};
 
 /// A pinhole camera: the eye and an orthonormal frame (`w` points backwards, away from the view).

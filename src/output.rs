@@ -389,7 +389,7 @@ fn write_tga(rgb: &[u8], w: u32, h: u32, out: &mut dyn Write) -> std::io::Result
         _ => {
             return Err(std::io::Error::other(
                 "TGA holds at most 65535 pixels a side",
-            ))
+            ));
         }
     };
     let mut header = [0u8; 18];

@@ -123,7 +123,14 @@ pub fn merge(parts: &[(String, PartInfo, Accumulator)]) -> Result<(Film, usize),
         {
             return Err(format!(
                 "{name} is part of another render ({}x{}, seed {}, gamma {}; the first part is {}x{}, seed {}, gamma {})",
-                p.width, p.height, p.seed, p.gamma, first.width, first.height, first.seed, first.gamma
+                p.width,
+                p.height,
+                p.seed,
+                p.gamma,
+                first.width,
+                first.height,
+                first.seed,
+                first.gamma
             ));
         }
     }
@@ -180,8 +187,10 @@ mod tests {
         let bytes = encode(&info, &a);
         assert_eq!(decode(&bytes).unwrap(), (info, a));
         assert!(decode(b"P6\n").is_err());
-        assert!(decode(&bytes[..bytes.len() - 1])
-            .unwrap_err()
-            .contains("truncated"));
+        assert!(
+            decode(&bytes[..bytes.len() - 1])
+                .unwrap_err()
+                .contains("truncated")
+        );
     }
 }

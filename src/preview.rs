@@ -10,9 +10,9 @@
 
 use crate::camera::Camera;
 use crate::film::Film;
-use crate::integrators::{for_scene, RayCounters, Whitted};
+use crate::integrators::{RayCounters, Whitted, for_scene};
 use crate::math::Vec3;
-use crate::render::{render_samples, render_scene, Accumulator, RenderError, RenderOptions};
+use crate::render::{Accumulator, RenderError, RenderOptions, render_samples, render_scene};
 use crate::render::{BandFn, SampleRange};
 use crate::scene::Scene;
 use crate::settings::IntegratorKind;

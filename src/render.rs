@@ -3,7 +3,7 @@
 //! so the image is the same bytes whatever the thread count. A cancel flag stops the workers
 //! between rows; what was not reached stays black.
 
-use crate::accel::packet16::{run_lanes, Kernel, LaneFn, Lanes};
+use crate::accel::packet16::{Kernel, LaneFn, Lanes, run_lanes};
 use crate::film::Film;
 use crate::integrators::{Integrator, RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
@@ -737,11 +737,7 @@ mod tests {
                             1 => 2047.999 * if g.uniform() < 0.5 { -1.0 } else { 1.0 },
                             2 => {
                                 let half = (g.next_u64() % 1000) as f32 * unit + unit * 0.5;
-                                if g.uniform() < 0.5 {
-                                    -half
-                                } else {
-                                    half
-                                }
+                                if g.uniform() < 0.5 { -half } else { half }
                             }
                             3 if round % 7 == 0 => f32::NAN,
                             4 if round % 13 == 0 => f32::INFINITY,

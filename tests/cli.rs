@@ -69,13 +69,17 @@ fn scene_output_and_flag_override() {
 fn size_and_quick_flags() {
     let dir = scratch("size-flags");
     write_scene(&dir, "s.test", SMALL);
-    assert!(run_in(&dir, &["s.test", "--size", "20x10", "-o", "a.png"])
-        .status
-        .success());
+    assert!(
+        run_in(&dir, &["s.test", "--size", "20x10", "-o", "a.png"])
+            .status
+            .success()
+    );
     assert_eq!(image::open(dir.join("a.png")).unwrap().width(), 20);
-    assert!(run_in(&dir, &["s.test", "--quick", "-o", "b.png"])
-        .status
-        .success());
+    assert!(
+        run_in(&dir, &["s.test", "--quick", "-o", "b.png"])
+            .status
+            .success()
+    );
     let b = image::open(dir.join("b.png")).unwrap();
     assert_eq!((b.width(), b.height()), (8, 6));
     let o = run_in(&dir, &["s.test", "--size", "0x10"]);
@@ -139,9 +143,11 @@ fn same_bytes_whatever_the_thread_count() {
     let dir = scratch("threads");
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.test");
     let demo = demo.to_str().unwrap();
-    assert!(run_in(&dir, &[demo, "--quick", "-t", "1", "-o", "one.png"])
-        .status
-        .success());
+    assert!(
+        run_in(&dir, &[demo, "--quick", "-t", "1", "-o", "one.png"])
+            .status
+            .success()
+    );
     assert!(
         run_in(&dir, &[demo, "--quick", "-t", "3", "-o", "three.png"])
             .status
@@ -398,10 +404,12 @@ fn a_replaced_image_keeps_its_mode_and_symlinks_are_followed() {
     std::fs::create_dir(dir.join("real")).unwrap();
     std::os::unix::fs::symlink("real/target.png", dir.join("link.png")).unwrap();
     assert!(run_in(&dir, &["s.test", "-o", "link.png"]).status.success());
-    assert!(std::fs::symlink_metadata(dir.join("link.png"))
-        .unwrap()
-        .file_type()
-        .is_symlink());
+    assert!(
+        std::fs::symlink_metadata(dir.join("link.png"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
     assert_eq!(
         image::open(dir.join("real/target.png")).unwrap().width(),
         32
@@ -551,15 +559,19 @@ fn float_reflections_change_only_mirrored_pixels() {
     let dir = scratch("float-reflections");
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.test");
     let demo = demo.to_str().unwrap();
-    assert!(run_in(&dir, &[demo, "--quick", "-o", "a.png"])
+    assert!(
+        run_in(&dir, &[demo, "--quick", "-o", "a.png"])
+            .status
+            .success()
+    );
+    assert!(
+        run_in(
+            &dir,
+            &[demo, "--quick", "-o", "b.png", "--float-reflections"]
+        )
         .status
-        .success());
-    assert!(run_in(
-        &dir,
-        &[demo, "--quick", "-o", "b.png", "--float-reflections"]
-    )
-    .status
-    .success());
+        .success()
+    );
     let (a, b) = (
         image::open(dir.join("a.png")).unwrap().to_rgb8(),
         image::open(dir.join("b.png")).unwrap().to_rgb8(),

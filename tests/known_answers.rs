@@ -77,14 +77,18 @@ fn attenuation_does_not_dim_directional_lights() {
 #[test]
 fn specular_highlight_where_half_vector_meets_normal() {
     // Eye and light both straight above the centre: h = n, so the highlight is Ks · L exactly.
-    let s = scene("ambient 0 0 0\ndirectional 0 0 1 1 1 1\ndiffuse 0 0 0\nspecular 0.25 0.5 0.75\nshininess 30\nmaxdepth 1");
+    let s = scene(
+        "ambient 0 0 0\ndirectional 0 0 1 1 1 1\ndiffuse 0 0 0\nspecular 0.25 0.5 0.75\nshininess 30\nmaxdepth 1",
+    );
     assert_eq!(pixel(&s, 4, 4), [q(0.25), q(0.5), q(0.75)]);
 }
 
 #[test]
 fn shadow_leaves_only_ambient() {
     // A small sphere between the quad's centre and a point light straight above it.
-    let s = scene("ambient 0.1 0.1 0.1\npoint 0 0 5 1 1 1\ndiffuse 0.5 0.5 0.5\nsphere 0 0 3 0.2\nambient 0.1 0.1 0.1");
+    let s = scene(
+        "ambient 0.1 0.1 0.1\npoint 0 0 5 1 1 1\ndiffuse 0.5 0.5 0.5\nsphere 0 0 3 0.2\nambient 0.1 0.1 0.1",
+    );
     // The centre pixel sees the sphere itself (it is between camera and quad); look beside it
     // instead: a camera off to the side sees the shadowed centre of the quad.
     let s = s.replace(

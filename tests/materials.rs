@@ -2,8 +2,8 @@
 
 mod common;
 
-use glint::integrators::{for_scene, Whitted};
-use glint::render::{render_samples, RenderOptions, SampleRange};
+use glint::integrators::{Whitted, for_scene};
+use glint::render::{RenderOptions, SampleRange, render_samples};
 
 fn film(text: &str) -> Vec<[f32; 3]> {
     let film = glint::render_str(text).unwrap_or_else(|e| panic!("{e}"));
@@ -45,11 +45,7 @@ fn chord(scene: &glint::scene::Scene, x: u32, y: u32, r: f64) -> f64 {
     let d = ray.dir.as_dvec3().normalize();
     let b = o.dot(d);
     let disc = b * b - (o.dot(o) - r * r);
-    if disc > 0.0 {
-        2.0 * disc.sqrt()
-    } else {
-        0.0
-    }
+    if disc > 0.0 { 2.0 * disc.sqrt() } else { 0.0 }
 }
 
 /// Beer–Lambert, a known answer: through a sphere of index 1 (nothing bends, nothing

@@ -9,9 +9,9 @@
 
 mod common;
 
-use glint::integrators::{for_scene, Whitted};
-use glint::render::{render_samples, RenderOptions, SampleRange};
 use glint::Scene;
+use glint::integrators::{Whitted, for_scene};
+use glint::render::{RenderOptions, SampleRange, render_samples};
 
 /// How many standard errors a block may be off.
 const Z: f64 = 5.0;
@@ -327,7 +327,9 @@ fn direct_lighting_matches_the_course_references() {
         let mean_z = zs.iter().sum::<f64>() / n;
         let over3 = zs.iter().filter(|z| z.abs() > 3.0).count() as f64 / n;
         let ratio = var_ours / var_theirs;
-        eprintln!("{name}: {n} blocks, mean z {mean_z:.3}, share beyond 3 SE {over3:.4}, noise ratio {ratio:.3}");
+        eprintln!(
+            "{name}: {n} blocks, mean z {mean_z:.3}, share beyond 3 SE {over3:.4}, noise ratio {ratio:.3}"
+        );
         // Under the null, mean z has standard error 1/√n (0.013 here) and the share beyond
         // 3 SE is 0.0027 with standard error 0.0007.
         assert!(mean_z.abs() < Z / n.sqrt(), "{name}: mean z {mean_z}");

@@ -96,9 +96,11 @@ fn obj_normals_give_smooth_shading_as_trinormal_does() {
     )
     .unwrap();
     let head = "size 24 24\ncamera 0 0 3 0 0 0 0 1 0 50\ndirectional 0.3 0.2 1 1 1 1\ndiffuse 0.8 0.8 0.8\n";
-    assert!(render(&dir, &format!("{head}obj tri.obj\n"), "a.png")
-        .status
-        .success());
+    assert!(
+        render(&dir, &format!("{head}obj tri.obj\n"), "a.png")
+            .status
+            .success()
+    );
     let text = format!(
         "{head}maxvertnorms 3\nvertexnormal -1 -1 0 -0.5 0 1\nvertexnormal 1 -1 0 0.5 0 1\n\
          vertexnormal 0 1 0 0 0.5 1\ntrinormal 0 1 2\n"

@@ -6,12 +6,12 @@
 mod common;
 
 use common::Rng;
-use glint::accel::packet16::{Kernel, RayPacket, ALONE_NODES};
+use glint::Scene;
 use glint::accel::PrimHit;
+use glint::accel::packet16::{ALONE_NODES, Kernel, RayPacket};
 use glint::geometry::{Sphere, Triangle};
 use glint::math::{Interval, Mat4, Ray, Vec3};
 use glint::scene::{Hit, Hits16, Kind, PrimInfo, Spheres, Triangles};
-use glint::Scene;
 
 const INFO: PrimInfo = PrimInfo {
     material: 0,
@@ -564,7 +564,7 @@ fn whitted_blocks_shade_as_single_pixels_do() {
 /// packet kernel this CPU runs.
 #[test]
 fn every_kernel_renders_the_same_image() {
-    use glint::render::{render, RenderOptions};
+    use glint::render::{RenderOptions, render};
     let mut s = shading_scene("specular 0.7 0.7 0.7\nsphere 0 1.5 0 1.5\nsphere 2.5 1 1 0.8\n");
     let opts = RenderOptions::new(64, 48, 2);
     let kernels = kernels();
@@ -599,7 +599,7 @@ fn every_kernel_renders_the_same_image() {
 /// surfaces (the SIMD lanes), GGX and glass (the general code) in one scene.
 #[test]
 fn every_kernel_renders_the_same_monte_carlo_image() {
-    use glint::render::{render_scene, RenderOptions};
+    use glint::render::{RenderOptions, render_scene};
     let base = "size 24 16\ncamera 0 2 6 0 1 0 0 1 0 45\nspp 3\n\
         quadLight -3 3.5 -3 0 0 6 6 0 0 3 3 3\npoint 2 3 2 2 2 2\n\
         diffuse 0.6 0.6 0.6\nmaxverts 4\nvertex -5 0 -5\nvertex 5 0 -5\nvertex 5 0 5\nvertex -5 0 5\n\

@@ -99,7 +99,10 @@ fn check(name: &str, header: &str) {
 
 #[test]
 fn merged_parts_are_the_whole_render_byte_for_byte() {
-    check("split-path", "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\nrussianroulette on\nmaxdepth -1");
+    check(
+        "split-path",
+        "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\nrussianroulette on\nmaxdepth -1",
+    );
     check(
         "split-direct",
         "integrator direct\nlightsamples 4\nlightstratify on",

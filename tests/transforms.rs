@@ -1,8 +1,8 @@
 //! The transform stack, transformed lights and `trinormal`, checked on built scenes.
 
+use glint::Scene;
 use glint::lights::Light;
 use glint::math::{Interval, Ray, Vec3};
-use glint::Scene;
 
 mod common;
 
@@ -59,9 +59,14 @@ fn vertices_take_the_transform_current_at_the_tri_command() {
 
 #[test]
 fn lights_are_transformed_by_the_current_transform() {
-    let s = build("translate 1 2 3\nscale 2 2 2\npoint 1 0 0 1 1 1\nrotate 0 0 1 90\ndirectional 1 0 0 1 1 1\nsphere 0 0 0 1\n");
+    let s = build(
+        "translate 1 2 3\nscale 2 2 2\npoint 1 0 0 1 1 1\nrotate 0 0 1 90\ndirectional 1 0 0 1 1 1\nsphere 0 0 0 1\n",
+    );
     match s.lights[..] {
-        [Light::Point { position, .. }, Light::Directional { direction, .. }] => {
+        [
+            Light::Point { position, .. },
+            Light::Directional { direction, .. },
+        ] => {
             assert!(close(position, Vec3::new(3.0, 2.0, 3.0)), "{position}");
             // The direction takes only the linear part, and is normalised.
             assert!(close(direction, Vec3::new(0.0, 1.0, 0.0)), "{direction}");
@@ -95,7 +100,9 @@ fn normal_at(s: &Scene, origin: Vec3, dir: Vec3) -> Vec3 {
 
 #[test]
 fn trinormal_interpolates_vertex_normals() {
-    let s = build("maxvertnorms 3\nvertexnormal 0 0 0 1 0 1\nvertexnormal 1 0 0 0 1 1\nvertexnormal 0 1 0 0 0 1\ntrinormal 0 1 2\n");
+    let s = build(
+        "maxvertnorms 3\nvertexnormal 0 0 0 1 0 1\nvertexnormal 1 0 0 0 1 1\nvertexnormal 0 1 0 0 0 1\ntrinormal 0 1 2\n",
+    );
     // At a vertex the normal is that vertex's normal.
     let n = normal_at(&s, Vec3::new(0.001, 0.001, 5.0), -Vec3::Z);
     assert!(
@@ -114,7 +121,9 @@ fn trinormal_interpolates_vertex_normals() {
 #[test]
 fn trinormal_normals_use_the_inverse_transpose() {
     // A normal of (1, 1, 0) under scale 4 1 1 becomes (1/4, 1, 0), normalised.
-    let s = build("maxvertnorms 3\nvertexnormal 0 0 0 1 1 0\nvertexnormal 0 0 1 1 1 0\nvertexnormal 1 -1 0 1 1 0\nscale 4 1 1\ntrinormal 0 1 2\n");
+    let s = build(
+        "maxvertnorms 3\nvertexnormal 0 0 0 1 1 0\nvertexnormal 0 0 1 1 1 0\nvertexnormal 1 -1 0 1 1 0\nscale 4 1 1\ntrinormal 0 1 2\n",
+    );
     let n = normal_at(&s, Vec3::new(1.0, 5.0, 0.2), Vec3::new(0.3, -5.0, 0.05));
     let expect = Vec3::new(0.25, 1.0, 0.0).normalize();
     assert!((n - expect).length() < 1e-5, "{n} vs {expect}");
@@ -122,7 +131,9 @@ fn trinormal_normals_use_the_inverse_transpose() {
 
 #[test]
 fn tri_and_trinormal_use_separate_piles() {
-    let s = build("vertex 5 5 5\nvertex 6 5 5\nvertex 5 6 5\nvertexnormal 0 0 0 0 0 1\nvertexnormal 1 0 0 0 0 1\nvertexnormal 0 1 0 0 0 1\ntrinormal 0 1 2\n");
+    let s = build(
+        "vertex 5 5 5\nvertex 6 5 5\nvertex 5 6 5\nvertexnormal 0 0 0 0 0 1\nvertexnormal 1 0 0 0 0 1\nvertexnormal 0 1 0 0 0 1\ntrinormal 0 1 2\n",
+    );
     assert!(close(only_triangle(&s)[0], Vec3::ZERO));
 }
 

@@ -10,8 +10,8 @@ mod common;
 
 use glint::integrators::Whitted;
 use glint::math::Vec3;
-use glint::preview::{stages, to_window, Refiner, Stage, View};
-use glint::render::{render_scene, RenderOptions};
+use glint::preview::{Refiner, Stage, View, stages, to_window};
+use glint::render::{RenderOptions, render_scene};
 use std::path::Path;
 use std::process::Command;
 
@@ -60,9 +60,11 @@ fn a_ray_traced_view_refines_coarse_to_the_exact_file_render() {
     assert!(last.last);
     assert_eq!(last.film.to_rgb8(), file_render(&scene));
     // Low-resolution mode stops at the coarse frames.
-    assert!(stages(&scene, true)
-        .iter()
-        .all(|s| matches!(s, Stage::Coarse(n) if *n > 1)));
+    assert!(
+        stages(&scene, true)
+            .iter()
+            .all(|s| matches!(s, Stage::Coarse(n) if *n > 1))
+    );
 }
 
 #[test]

@@ -96,7 +96,7 @@ pub(crate) const CULL_SLACK: f32 = 1.0 + 1.0 / 1024.0;
 fn prefetch_node(nodes: &[Node4], i: u32) {
     #[cfg(target_arch = "x86_64")]
     if let Some(n) = nodes.get(i as usize) {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         let p = (n as *const Node4).cast::<i8>();
         // SAFETY: a prefetch only hints; `p` and the line after it lie inside the node.
         unsafe {

@@ -2,7 +2,7 @@
 //! or `camera`, an image size the machine cannot hold, an image that must come out black.
 
 use super::{
-    BuildOptions, Builder, Interpreted, DEFAULT_MAX_DEPTH, MAX_DEPTH_CAP, MAX_ERRORS,
+    BuildOptions, Builder, DEFAULT_MAX_DEPTH, Interpreted, MAX_DEPTH_CAP, MAX_ERRORS,
     NO_ROULETTE_BOUNCES, UNLIMITED_BOUNCES,
 };
 use crate::scene_file::Diagnostic;
@@ -39,7 +39,11 @@ impl Builder<'_> {
             let m = (f64::from(n).sqrt().round()) as u32;
             if m * m != n {
                 let loc = self.light_samples_loc;
-                let msg = format!("lightsamples {n} is not a square: stratifying the first {} samples in a {k}x{k} grid, the rest uniformly", (f64::from(n).sqrt().floor() as u32).pow(2), k = f64::from(n).sqrt().floor() as u32);
+                let msg = format!(
+                    "lightsamples {n} is not a square: stratifying the first {} samples in a {k}x{k} grid, the rest uniformly",
+                    (f64::from(n).sqrt().floor() as u32).pow(2),
+                    k = f64::from(n).sqrt().floor() as u32
+                );
                 match loc {
                     Some(loc) => self.warn_at(loc, 1, msg),
                     None => self.diags.push(Diagnostic::file_warning(msg)),

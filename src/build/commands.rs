@@ -8,7 +8,7 @@ pub const PLANE_SIZE: f32 = 2.0e5;
 use crate::camera::{Camera, CameraError};
 use crate::geometry::Sphere;
 use crate::lights::Light;
-use crate::math::{transform::rotation, Mat4, Transform, Vec3};
+use crate::math::{Mat4, Transform, Vec3, transform::rotation};
 use crate::scene::PrimInfo;
 use crate::scene_file::{CommandKind, Diagnostic, Lenient, Loc};
 
@@ -344,7 +344,7 @@ impl Builder<'_> {
     /// `output`: a second one replaces the first (with a warning); a name without an extension
     /// gets `.png`; an extension Glint does not write is an error here, where it can be shown.
     fn output(&mut self, loc: Loc, name: &str) {
-        use crate::output::{ExtensionError, ImageFormat, EXTENSIONS};
+        use crate::output::{EXTENSIONS, ExtensionError, ImageFormat};
         if self.output.is_some() {
             self.warn_at(
                 loc,

@@ -22,7 +22,7 @@ use crate::lights::Light;
 use crate::materials::Material;
 use crate::math::{Mat4, Vec3};
 use crate::scene::{PrimInfo, Scene};
-use crate::scene_file::{parser::MAX_ERRORS, CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc};
+use crate::scene_file::{CommandKind, Diagnostic, Diagnostics, Loc, SceneDesc, parser::MAX_ERRORS};
 use crate::settings::RenderSettings;
 use triangles::PendingTri;
 

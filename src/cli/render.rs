@@ -12,7 +12,7 @@ use glint::integrators::Whitted;
 use glint::output::{check_writable, partial_path, write_image};
 use glint::partial::PartInfo;
 use glint::render::{
-    is_sampled, render_samples, render_scene, RenderOptions, RenderOutput, SampleRange,
+    RenderOptions, RenderOutput, SampleRange, is_sampled, render_samples, render_scene,
 };
 use glint::{BuildOptions, Scene};
 use std::path::PathBuf;
@@ -33,7 +33,9 @@ fn install_interrupt_handler() {
         let again = INTERRUPTED.swap(true, Ordering::SeqCst);
         match STAGE.load(Ordering::SeqCst) {
             _ if again => {
-                console::err("\nglint: interrupted again: stopping at once; no image written (an existing one is untouched)\n");
+                console::err(
+                    "\nglint: interrupted again: stopping at once; no image written (an existing one is untouched)\n",
+                );
                 std::process::exit(130);
             }
             LOADING => {
@@ -41,7 +43,9 @@ fn install_interrupt_handler() {
                 std::process::exit(130);
             }
             RENDERING => {
-                console::err("\nglint: interrupted: finishing the rows in flight (interrupt again to stop at once)\n");
+                console::err(
+                    "\nglint: interrupted: finishing the rows in flight (interrupt again to stop at once)\n",
+                );
             }
             // A write finishes (it is atomic).
             _ => {}
@@ -227,7 +231,9 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("gpart"));
     if (args.crop.is_some() || args.samples.is_some()) && !partial {
-        errln!("glint: error: --crop and --samples make a partial render: write it to a .gpart file (-o NAME.gpart) and put the parts together with 'glint merge'");
+        errln!(
+            "glint: error: --crop and --samples make a partial render: write it to a .gpart file (-o NAME.gpart) and put the parts together with 'glint merge'"
+        );
         return ExitCode::from(2);
     }
     if let Some([x0, y0, x1, y1]) = args.crop {
@@ -502,7 +508,12 @@ fn print_stats(scene: &Scene, out: &RenderOutput, bytes: usize, t: [Duration; 5]
     for (name, s) in scene.bvh_stats() {
         errln!(
             "bvh ({name}): {} nodes, {} leaves, mean leaf size {:.2}, max leaf {}, depth {}, SAH cost {:.2}",
-            s.nodes, s.leaves, s.mean_leaf_size, s.max_leaf_size, s.max_depth, s.sah_cost
+            s.nodes,
+            s.leaves,
+            s.mean_leaf_size,
+            s.max_leaf_size,
+            s.max_depth,
+            s.sah_cost
         );
     }
     errln!(

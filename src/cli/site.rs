@@ -8,7 +8,7 @@
 use super::console::{errln, outln};
 use glint::compare::{compare, difference_image};
 use glint::integrators::Whitted;
-use glint::render::{render_scene, RenderOptions};
+use glint::render::{RenderOptions, render_scene};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -167,7 +167,15 @@ fn build(args: &SiteArgs) -> Result<PathBuf, String> {
                 let _ = writeln!(
                     features,
                     "<figure class=\"card\"><img src=\"{}\" alt=\"{}\"><figcaption><b>{}</b> · {} · {}x{} · {:.2} s · {:.1} Mrays/s<details><summary>scene text</summary><pre>{}</pre></details></figcaption></figure>",
-                    shot.image, esc(&shot.name), esc(&shot.name), shot.integrator, shot.size.0, shot.size.1, shot.seconds, shot.mrays, esc(&text)
+                    shot.image,
+                    esc(&shot.name),
+                    esc(&shot.name),
+                    shot.integrator,
+                    shot.size.0,
+                    shot.size.1,
+                    shot.seconds,
+                    shot.mrays,
+                    esc(&text)
                 );
                 works.push((
                     format!("scenes/{name}.test renders ({})", shot.integrator),
@@ -218,7 +226,12 @@ fn build(args: &SiteArgs) -> Result<PathBuf, String> {
                     let _ = writeln!(
                         official,
                         "<div class=\"row\"><figure><img src=\"{}\" alt=\"Glint\"><figcaption>Glint, {:.2} s</figcaption></figure><figure><img src=\"{refname}\" alt=\"course reference\"><figcaption>course reference</figcaption></figure><figure><img src=\"{heat}\" alt=\"heat map\"><figcaption>differences</figcaption></figure><p><b>{name}</b>: more than 0 / 1 / 2 / 8 levels off: {:.3}% / {:.3}% / {:.3}% / {:.3}% of pixels; grader's bar (≤ 0.5% over 8): {}</p></div>",
-                        shot.image, shot.seconds, c.percent_over(0), c.percent_over(1), c.percent_over(2), c.percent_over(8),
+                        shot.image,
+                        shot.seconds,
+                        c.percent_over(0),
+                        c.percent_over(1),
+                        c.percent_over(2),
+                        c.percent_over(8),
                         if passed { "passed" } else { "failed" }
                     );
                     works.push((format!("{name} against the course reference: {:.3}% of pixels more than 8 levels off", c.percent_over(8)), passed));

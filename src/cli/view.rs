@@ -12,17 +12,17 @@
 //! The rendering runs on a worker thread that owns the scene; the window's thread only draws
 //! frames and turns input into views. The logic is in `glint::preview`, tested without a window.
 
+use super::SceneArgs;
 use super::console::{errln, outln};
 use super::render::load;
-use super::SceneArgs;
-use glint::film::Film;
-use glint::preview::{next_integrator, title, to_window, Frame, Refiner, View};
 use glint::Scene;
+use glint::film::Film;
+use glint::preview::{Frame, Refiner, View, next_integrator, title, to_window};
 use minifb::{Key, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant, SystemTime};
 
 /// `view`'s arguments.
@@ -194,11 +194,15 @@ pub fn view(args: &ViewArgs) -> ExitCode {
     }) {
         Ok(Ok(win)) => win,
         Ok(Err(e)) => {
-            errln!("glint: error: cannot open a window ({e}); is there a display? (DISPLAY or WAYLAND_DISPLAY). `glint render` needs none");
+            errln!(
+                "glint: error: cannot open a window ({e}); is there a display? (DISPLAY or WAYLAND_DISPLAY). `glint render` needs none"
+            );
             return ExitCode::from(2);
         }
         Err(_) => {
-            errln!("glint: error: cannot open a window: there is no display. `glint render` needs none");
+            errln!(
+                "glint: error: cannot open a window: there is no display. `glint render` needs none"
+            );
             return ExitCode::from(2);
         }
     };

@@ -8,8 +8,8 @@
 //! line and a caret, and all of them are reported, as for the scene file.
 
 use crate::math::Vec3;
-use crate::scene_file::lexer::{quoted, Tokens};
-use crate::scene_file::{parse_f32, parse_int, Diagnostic, Diagnostics, FileId, Lenient, Span};
+use crate::scene_file::lexer::{Tokens, quoted};
+use crate::scene_file::{Diagnostic, Diagnostics, FileId, Lenient, Span, parse_f32, parse_int};
 
 /// A corner of a face: indices into the mesh's positions and (if given) normals.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -3,8 +3,8 @@
 //! with a shadow ray: L = Σ_lights (A/N) Σ_k L f V max(0, n·ω) max(0, n_l·(−ω)) / R², f the
 //! material's BRDF; plus what the hit emits. No indirect light.
 
-use super::mc::{direct_light16, Shading};
-use super::wide::{lane, Points};
+use super::mc::{Shading, direct_light16};
+use super::wide::{Points, lane};
 use super::{RayCounters, SampleIntegrator};
 use crate::math::{Interval, Ray, Vec3};
 use crate::sampling::Sampler;

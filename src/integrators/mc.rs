@@ -2,13 +2,13 @@
 //! the viewer: surfaces reflect on both sides), emitted radiance, and next-event estimation
 //! (every light sampled from a point, with shadow rays).
 
-use super::wide::lane;
 use super::wide::LightTerms;
-use super::{ones, RayCounters};
+use super::wide::lane;
+use super::{RayCounters, ones};
 use crate::lights::{Light, QuadLight};
 use crate::materials::Bsdf;
-use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
-use crate::sampling::{power_heuristic, Sampler};
+use crate::math::{Interval, RAY_EPSILON, Ray, Vec3};
+use crate::sampling::{Sampler, power_heuristic};
 use crate::scene::{Hit, Scene};
 use crate::settings::Importance;
 

@@ -18,12 +18,12 @@
 //! direction, `sort_by_direction`); Phong and GGX vertices are shaded in SIMD lanes
 //! (`wide.rs`).
 
-use super::mc::{direct_light16, reads_every_point, Shading};
-use super::wide::{lane, Points, RawNormals};
-use super::{ones, RayCounters, SampleIntegrator};
+use super::mc::{Shading, direct_light16, reads_every_point};
+use super::wide::{Points, RawNormals, lane};
+use super::{RayCounters, SampleIntegrator, ones};
 use crate::accel::packet16::RayPacket;
-use crate::math::{Interval, Ray, Vec3, RAY_EPSILON};
-use crate::sampling::{power_heuristic, Sampler};
+use crate::math::{Interval, RAY_EPSILON, Ray, Vec3};
+use crate::sampling::{Sampler, power_heuristic};
 use crate::scene::{Hits16, Scene};
 use crate::settings::{Importance, Nee};
 use glam::Vec3A;

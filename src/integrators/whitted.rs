@@ -16,7 +16,7 @@
 use super::{Integrator, RayCounters};
 use crate::lights::LightSample;
 use crate::materials::Material;
-use crate::math::{reflect, Interval, Ray, Vec3, RAY_EPSILON};
+use crate::math::{Interval, RAY_EPSILON, Ray, Vec3, reflect};
 use crate::scene::{Hit, Scene, SurfacePoint};
 
 /// The course's renderer: Blinn-Phong shading, hard shadows and recursive mirror reflection weighted by `specular`.

@@ -6,7 +6,7 @@
 
 use super::mc::Shading;
 use crate::accel::packet16::SceneHits;
-use crate::accel::packet16::{run_lanes, LaneFn, Lanes};
+use crate::accel::packet16::{LaneFn, Lanes, run_lanes};
 use crate::lights::QuadLight;
 use crate::math::{Ray, Vec3};
 use crate::sampling::Sampler;

@@ -25,7 +25,7 @@
 
 use super::{BrdfKind, Material};
 use crate::math::fast::pow;
-use crate::math::{reflect, Vec3};
+use crate::math::{Vec3, reflect};
 use crate::sampling::warp;
 use crate::settings::Importance;
 use std::f32::consts::PI;
@@ -695,11 +695,7 @@ mod tests {
                     let squeeze = f64::from(eta_i / eta_o).powi(2);
                     let e = sphere_quadrature(|wi| {
                         let v = f64::from(b.eval(wo, wi).x * wi.z.abs());
-                        if wi.z > 0.0 {
-                            v
-                        } else {
-                            v * squeeze
-                        }
+                        if wi.z > 0.0 { v } else { v * squeeze }
                     });
                     let floor = if alpha < 0.1 { 0.98 } else { 0.5 };
                     assert!(

@@ -34,7 +34,7 @@ pub fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
 mod tests {
     use super::*;
     use crate::geometry::Sphere;
-    use crate::math::{reflect, Interval, Mat4, Ray};
+    use crate::math::{Interval, Mat4, Ray, reflect};
 
     #[test]
     fn fresnel_at_normal_incidence_is_the_textbook_value() {

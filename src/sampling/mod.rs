@@ -8,7 +8,7 @@ mod sampler;
 pub mod warp;
 
 pub use rng::Rng;
-pub use sampler::{pixel_offset, PixelKey, PixelOffsets, Sampler};
+pub use sampler::{PixelKey, PixelOffsets, Sampler, pixel_offset};
 
 /// The power heuristic (β = 2) weight of a strategy taken `n_a` times with density `pdf_a`
 /// against one taken `n_b` times with density `pdf_b` (Veach 1997).

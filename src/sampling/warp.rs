@@ -47,11 +47,7 @@ pub fn uniform_hemisphere(n: Vec3, u: [f32; 2]) -> Vec3 {
 /// The density of `uniform_hemisphere`: 1/2π above the surface.
 #[inline]
 pub fn uniform_hemisphere_pdf(cos: f32) -> f32 {
-    if cos > 0.0 {
-        1.0 / (2.0 * PI)
-    } else {
-        0.0
-    }
+    if cos > 0.0 { 1.0 / (2.0 * PI) } else { 0.0 }
 }
 
 /// A direction around `n` with density cos θ / π (Malley's method).

@@ -3,7 +3,7 @@
 //! stack, the material state and index checks belong to the build step.
 
 use super::diagnostics::{FileId, Sources, Span};
-use super::lexer::{line_from, Tokens};
+use super::lexer::{Tokens, line_from};
 use crate::materials::BrdfKind;
 use crate::math::Vec3;
 use crate::settings::{Importance, IntegratorKind, Nee};

@@ -10,5 +10,5 @@ pub mod parser;
 
 pub use desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
 pub use diagnostics::{Diagnostic, Diagnostics, FileId, Lenient, Severity, Sources, Span};
-pub use numbers::{parse_f32, parse_int, NumError};
+pub use numbers::{NumError, parse_f32, parse_int};
 pub use parser::parse;

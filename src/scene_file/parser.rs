@@ -6,8 +6,8 @@
 
 use super::desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
 use super::diagnostics::{Diagnostic, Diagnostics, FileId, Lenient, Span};
-use super::lexer::{is_space, quoted, Tokens};
-use super::numbers::{parse_f32, parse_int, NumError};
+use super::lexer::{Tokens, is_space, quoted};
+use super::numbers::{NumError, parse_f32, parse_int};
 use crate::materials::BrdfKind;
 use crate::math::Vec3;
 use crate::settings::{Importance, IntegratorKind, Nee};
@@ -974,9 +974,11 @@ mod tests {
 cylinder 0 0 0 1 2
 ",
         );
-        assert!(diags.items[0]
-            .message
-            .starts_with("'aadepth' is a command of students' antialiasing extensions"));
+        assert!(
+            diags.items[0]
+                .message
+                .starts_with("'aadepth' is a command of students' antialiasing extensions")
+        );
         assert!(diags.items[1].message.contains("primitive extensions"));
     }
 

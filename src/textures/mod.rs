@@ -36,11 +36,7 @@ impl Texture {
             Texture::Checker { scale, a, b } => {
                 let c = (object / *scale).floor();
                 let parity = (c.x as i64 + c.y as i64 + c.z as i64).rem_euclid(2);
-                if parity == 0 {
-                    *a
-                } else {
-                    *b
-                }
+                if parity == 0 { *a } else { *b }
             }
             Texture::Image {
                 width,

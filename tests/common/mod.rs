@@ -4,7 +4,7 @@
 
 use glint::film::Film;
 use glint::integrators::Whitted;
-use glint::render::{render_scene, RenderOptions};
+use glint::render::{RenderOptions, render_scene};
 use glint::{BuildOptions, Scene};
 use std::path::{Path, PathBuf};
 

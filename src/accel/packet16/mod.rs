@@ -26,7 +26,7 @@ use crate::geometry::{Sphere, Triangle4};
 use crate::math::Ray;
 use packet::Rows;
 use portable::{Anywhere, Portable};
-pub use walk::{SceneHits, ALONE_NODES};
+pub use walk::{ALONE_NODES, SceneHits};
 
 /// A compiled version of the sixteen-lane kernel. Every version gives the same answers; they
 /// differ only in speed.

@@ -137,7 +137,7 @@ impl<L: Lanes> Best<L> {
 mod tests {
     use super::*;
     use crate::accel::bvh4::safe_recip1;
-    use crate::accel::packet16::{run_lanes, Kernel, LaneFn};
+    use crate::accel::packet16::{Kernel, LaneFn, run_lanes};
 
     /// A packet's prepared lanes, as plain rows.
     struct Prepared<'a>(&'a Rows<'a>);

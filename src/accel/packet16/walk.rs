@@ -4,9 +4,9 @@
 
 use super::lanes::Lanes;
 use super::leaves::{Balls, Leaves, One, Tris};
-use super::packet::{Best, Packet, Rows, NO_HIT};
-use crate::accel::bvh4::{Bvh4, Node4, RaySetup, CULL_SLACK, STACK};
+use super::packet::{Best, NO_HIT, Packet, Rows};
 use crate::accel::PrimHit;
+use crate::accel::bvh4::{Bvh4, CULL_SLACK, Node4, RaySetup, STACK};
 use crate::geometry::{Ray4, Sphere, Triangle4};
 use crate::math::{Interval, Ray, Vec3};
 use std::mem::MaybeUninit;
