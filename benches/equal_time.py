@@ -126,4 +126,5 @@ def build(ns, mi, s, prefix):
     return scene
 
 
-main()
+if __name__ == "__main__":
+    main()

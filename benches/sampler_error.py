@@ -12,17 +12,16 @@ Usage, from the repository root after `cargo build --release`:
 """
 import argparse
 import os
-import struct
 import subprocess
 import tempfile
 import time
 
+import equal_time  # benches/, beside this script
+
 
 def read_pfm(path):
-    b = open(path, "rb").read()
-    head = b.split(b"\n", 3)
-    w, h = map(int, head[1].split())
-    return struct.unpack(f"<{w * h * 3}f", head[3][: w * h * 12])
+    """The image's floats (rows top first; only compared with each other here)."""
+    return equal_time.read_pfm(path)[2]
 
 
 def render(glint, scene, size, spp, seed, out):

@@ -515,7 +515,7 @@ fn sample_passes(
                             let (x, y) = (x0 + ax, by0 + ay);
                             let pixel = u64::from(y) * u64::from(width) + u64::from(x);
                             let key = PixelKey::new(range.seed, pixel);
-                            let offsets = PixelOffsets::new(range.seed, pixel);
+                            let offsets = PixelOffsets::of_key(key);
                             let mut places = [[0.0f32; 2]; 16];
                             // Sixteen samples' places at a time, in SIMD code, unless the pass
                             // has only a few (then one by one, the same numbers).

@@ -232,8 +232,8 @@ impl PathTracer {
         let mut whole_points: Option<[Shading; 16]> = None;
         points.clear();
         let (mut have, mut delta) = (0u16, 0u16);
-        // The lanes whose bounce reads a number to choose a lobe with: under BRDF sampling
-        // every lane, otherwise only glass (reflect or refract), rough glass among them.
+        // The lanes whose bounce reads a number to choose a lobe with other than by BRDF
+        // sampling (under which every lane does): glass (reflect or refract), rough or not.
         let mut chooses = 0u16;
         // The lanes the SIMD lanes shade whole (`Points::take_hit`), and their normals.
         let mut lanes = 0u16;
@@ -323,10 +323,8 @@ impl PathTracer {
         }
         // Each lane draws only the numbers its bounce reads: the lobe's where it chooses one,
         // the direction's where it is not a delta one (whose direction the lobe decides).
-        if odds {
-            chooses = go;
-        }
-        let (chooses, aimed) = (go & chooses, go & !delta);
+        let chooses = if odds { go } else { go & chooses };
+        let aimed = go & !delta;
         let u_lobe = if chooses != 0 {
             super::wide::draw_1d(scene, &mut samplers, chooses)
         } else {

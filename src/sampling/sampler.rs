@@ -338,7 +338,12 @@ impl PixelOffsets {
     /// The offsets of pixel `pixel` under `seed`.
     #[inline]
     pub fn new(seed: u64, pixel: u64) -> PixelOffsets {
-        let key = PixelKey::new(seed, pixel);
+        PixelOffsets::of_key(PixelKey::new(seed, pixel))
+    }
+
+    /// The offsets of the pixel whose key is `key`.
+    #[inline]
+    pub fn of_key(key: PixelKey) -> PixelOffsets {
         PixelOffsets {
             key,
             seeds: Seeds::new(pixel32(key.0), 0),
