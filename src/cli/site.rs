@@ -92,11 +92,25 @@ fn performance_tables() -> String {
         return String::new();
     };
     let rest = &readme[start + 11..];
-    let section = &rest[..rest.find("\n## ").unwrap_or(rest.len())];
+    tables_of(&rest[..rest.find("\n## ").unwrap_or(rest.len())])
+}
+
+/// The tables of a README section as HTML, each under its subsection's heading (`### `) and
+/// the bold words that open the paragraph before it (`**Whole process** ...`), so that a
+/// table read alone still says what it measures.
+fn tables_of(section: &str) -> String {
+    let plain = |s: &str| esc(&s.replace("**", "").replace('`', ""));
     let mut html = String::new();
     let mut in_table = false;
+    let mut caption: Option<&str> = None;
     for line in section.lines() {
         let l = line.trim();
+        if let Some(h) = l.strip_prefix("### ") {
+            let _ = writeln!(html, "<h3>{}</h3>", plain(h));
+            caption = None;
+        } else if let Some(bold) = l.strip_prefix("**").and_then(|b| b.split("**").next()) {
+            caption = Some(bold);
+        }
         if l.starts_with('|') {
             let cells: Vec<&str> = l.trim_matches('|').split('|').map(str::trim).collect();
             if cells
@@ -106,16 +120,15 @@ fn performance_tables() -> String {
                 continue;
             }
             if !in_table {
+                if let Some(c) = caption.take() {
+                    let _ = write!(html, "<p><b>{}</b></p>", plain(c));
+                }
                 html.push_str("<div class=\"scroll\"><table>");
                 in_table = true;
             }
             html.push_str("<tr>");
             for c in cells {
-                let _ = write!(
-                    html,
-                    "<td>{}</td>",
-                    esc(&c.replace("**", "").replace('`', ""))
-                );
+                let _ = write!(html, "<td>{}</td>", plain(c));
             }
             html.push_str("</tr>\n");
         } else if in_table {
@@ -322,4 +335,23 @@ window.addEventListener("load", () => {{
     let index = out.join("index.html");
     std::fs::write(&index, page).map_err(|e| format!("cannot write '{}': {e}", index.display()))?;
     Ok(index)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tables_of;
+
+    #[test]
+    fn each_table_comes_with_its_heading_and_its_paragraphs_bold_words() {
+        let md = "Text with no table.\n\n### Monte Carlo\n\n**Whole process** (`glint`, 2 \
+                  threads):\nmore text\n\n| a | b |\n|---|---|\n| 1 | `x` & y |\n\nA plain \
+                  paragraph.\n\n| c |\n|---|\n| **2** |\n";
+        let want = "<h3>Monte Carlo</h3>\n\
+                    <p><b>Whole process</b></p>\
+                    <div class=\"scroll\"><table><tr><td>a</td><td>b</td></tr>\n\
+                    <tr><td>1</td><td>x &amp; y</td></tr>\n</table></div>\n\
+                    <div class=\"scroll\"><table><tr><td>c</td></tr>\n\
+                    <tr><td>2</td></tr>\n</table></div>\n";
+        assert_eq!(tables_of(md), want);
+    }
 }
