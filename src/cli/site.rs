@@ -103,14 +103,18 @@ fn tables_of(section: &str) -> String {
     let mut html = String::new();
     let mut in_table = false;
     let mut caption: Option<&str> = None;
+    let mut after_blank = true;
     for line in section.lines() {
         let l = line.trim();
         if let Some(h) = l.strip_prefix("### ") {
             let _ = writeln!(html, "<h3>{}</h3>", plain(h));
             caption = None;
-        } else if let Some(bold) = l.strip_prefix("**").and_then(|b| b.split("**").next()) {
-            caption = Some(bold);
+        } else if after_blank && !l.is_empty() && !l.starts_with('|') {
+            // A paragraph's first line: its bold words, or none (a table's caption is the
+            // paragraph just before it, not one further up).
+            caption = l.strip_prefix("**").and_then(|b| b.split("**").next());
         }
+        after_blank = l.is_empty();
         if l.starts_with('|') {
             let cells: Vec<&str> = l.trim_matches('|').split('|').map(str::trim).collect();
             if cells
@@ -344,8 +348,8 @@ mod tests {
     #[test]
     fn each_table_comes_with_its_heading_and_its_paragraphs_bold_words() {
         let md = "Text with no table.\n\n### Monte Carlo\n\n**Whole process** (`glint`, 2 \
-                  threads):\nmore text\n\n| a | b |\n|---|---|\n| 1 | `x` & y |\n\nA plain \
-                  paragraph.\n\n| c |\n|---|\n| **2** |\n";
+                  threads):\nmore text\n\n| a | b |\n|---|---|\n| 1 | `x` & y |\n\n**Bold** \
+                  but no table.\n\nA plain paragraph.\n\n| c |\n|---|\n| **2** |\n";
         let want = "<h3>Monte Carlo</h3>\n\
                     <p><b>Whole process</b></p>\
                     <div class=\"scroll\"><table><tr><td>a</td><td>b</td></tr>\n\
