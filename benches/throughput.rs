@@ -16,6 +16,10 @@ use common::{camera_packets, camera_rays, pool, shadow_blocks, testscenes, time,
 use std::path::Path;
 use std::process::Command;
 
+/// The `glint` command's allocator, so that parse and build times are the command's.
+#[global_allocator]
+static ALLOCATOR: glint::huge_pages::HugePages = glint::huge_pages::HugePages;
+
 fn bench_scene(label: &str, bytes: Vec<u8>) {
     let size = bytes.len();
     println!("\n== {label} ({:.1} MB)", size as f64 / 1e6);

@@ -20,6 +20,7 @@ pub mod compare;
 pub mod film;
 pub mod generate;
 pub mod geometry;
+pub mod huge_pages;
 pub mod import;
 pub mod integrators;
 pub mod lights;

@@ -7,6 +7,10 @@
 
 mod cli;
 
+/// Large blocks on huge pages: fewer page faults while a scene loads (`huge_pages.rs`).
+#[global_allocator]
+static ALLOCATOR: glint::huge_pages::HugePages = glint::huge_pages::HugePages;
+
 use clap::Parser;
 use cli::{Cli, Command};
 use std::process::ExitCode;

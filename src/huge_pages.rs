@@ -1,0 +1,278 @@
+//! The global allocator of the `glint` command: large blocks on huge pages.
+//!
+//! A scene's big arrays (the file's text, its parsed commands, triangles, BVH nodes, the film)
+//! are fresh memory, and each 4 KiB page of it costs a page fault when first written. On the
+//! virtual machines this project runs on a fault costs about 3.5 µs, so the 100k-triangle
+//! scene7 spent some 25 ms of its 0.15 s in about 7,600 of them. A block of 2 MiB or more is
+//! therefore mapped by itself, aligned to 2 MiB and marked for transparent huge pages
+//! (`madvise(MADV_HUGEPAGE)`), so that the kernel can back it with 2 MiB pages, one fault each;
+//! everything smaller goes to the system allocator as before. Where the kernel gives no huge
+//! pages the block works all the same, on small pages.
+//!
+//! Only Linux on x86-64 and AArch64 (whose `mmap` constants are the ones below); elsewhere
+//! every block goes to the system allocator.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+
+/// The huge page size, and the smallest block mapped by itself.
+const HUGE: usize = 2 << 20;
+
+/// The allocator: `#[global_allocator] static A: HugePages = HugePages;`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct HugePages;
+
+/// Whether a block of this layout is mapped by itself.
+fn is_big(size: usize, align: usize) -> bool {
+    cfg!(all(
+        target_os = "linux",
+        any(target_arch = "x86_64", target_arch = "aarch64")
+    )) && size >= HUGE
+        && align <= HUGE
+}
+
+/// `size` rounded up to whole huge pages (`None` past the address space).
+fn mapped_len(size: usize) -> Option<usize> {
+    size.checked_add(HUGE - 1).map(|s| s & !(HUGE - 1))
+}
+
+#[cfg(all(
+    target_os = "linux",
+    any(target_arch = "x86_64", target_arch = "aarch64")
+))]
+mod os {
+    use super::HUGE;
+    use std::ffi::{c_int, c_void};
+
+    unsafe extern "C" {
+        fn mmap(
+            addr: *mut c_void,
+            len: usize,
+            prot: c_int,
+            flags: c_int,
+            fd: c_int,
+            offset: i64,
+        ) -> *mut c_void;
+        fn munmap(addr: *mut c_void, len: usize) -> c_int;
+        fn madvise(addr: *mut c_void, len: usize, advice: c_int) -> c_int;
+    }
+    const PROT_READ: c_int = 1;
+    const PROT_WRITE: c_int = 2;
+    const MAP_PRIVATE: c_int = 2;
+    const MAP_ANONYMOUS: c_int = 0x20;
+    const MADV_HUGEPAGE: c_int = 14;
+
+    /// `len` bytes (a multiple of `HUGE`) of zeroed memory aligned to `HUGE`, or null.
+    pub fn map(len: usize) -> *mut u8 {
+        let Some(total) = len.checked_add(HUGE) else {
+            return std::ptr::null_mut();
+        };
+        // SAFETY: an anonymous private mapping at an address of the kernel's choosing touches
+        // no memory of this process; the two trims unmap only parts of that same mapping.
+        unsafe {
+            let p = mmap(
+                std::ptr::null_mut(),
+                total,
+                PROT_READ | PROT_WRITE,
+                MAP_PRIVATE | MAP_ANONYMOUS,
+                -1,
+                0,
+            );
+            if p as isize == -1 {
+                return std::ptr::null_mut();
+            }
+            let start = p as usize;
+            let aligned = (start + HUGE - 1) & !(HUGE - 1);
+            let head = aligned - start;
+            if head > 0 {
+                munmap(p, head);
+            }
+            let tail = total - head - len;
+            if tail > 0 {
+                munmap((aligned + len) as *mut c_void, tail);
+            }
+            // Advice only: without huge pages the block is still good memory.
+            madvise(aligned as *mut c_void, len, MADV_HUGEPAGE);
+            aligned as *mut u8
+        }
+    }
+
+    /// Gives back a block of `map(len)`.
+    ///
+    /// # Safety
+    /// `p` must come from `map(len)` with this `len`, and not be used again.
+    pub unsafe fn unmap(p: *mut u8, len: usize) {
+        // SAFETY: the caller's promise.
+        unsafe {
+            munmap(p.cast(), len);
+        }
+    }
+}
+
+#[cfg(not(all(
+    target_os = "linux",
+    any(target_arch = "x86_64", target_arch = "aarch64")
+)))]
+mod os {
+    // Never called: `is_big` is false on these targets.
+    pub fn map(_: usize) -> *mut u8 {
+        std::ptr::null_mut()
+    }
+    pub unsafe fn unmap(_: *mut u8, _: usize) {}
+}
+
+// SAFETY: every block is either the system allocator's, for the layouts `is_big` refuses, or
+// a mapping of its own of `mapped_len(size)` bytes aligned to `HUGE` (so to any alignment up
+// to it), given back by the same test on the same layout; mapped memory is zeroed.
+unsafe impl GlobalAlloc for HugePages {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if is_big(layout.size(), layout.align()) {
+            match mapped_len(layout.size()) {
+                Some(len) => os::map(len),
+                None => std::ptr::null_mut(),
+            }
+        } else {
+            // SAFETY: the caller's layout, passed on.
+            unsafe { System.alloc(layout) }
+        }
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        if is_big(layout.size(), layout.align()) {
+            // SAFETY: as `alloc`; a fresh mapping is zeroed already.
+            unsafe { self.alloc(layout) }
+        } else {
+            // SAFETY: the caller's layout, passed on.
+            unsafe { System.alloc_zeroed(layout) }
+        }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        if is_big(layout.size(), layout.align()) {
+            if let Some(len) = mapped_len(layout.size()) {
+                // SAFETY: `alloc` mapped this block with this length.
+                unsafe { os::unmap(ptr, len) }
+            }
+        } else {
+            // SAFETY: the system allocator's block, with its layout.
+            unsafe { System.dealloc(ptr, layout) }
+        }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let (old_big, new_big) = (
+            is_big(layout.size(), layout.align()),
+            is_big(new_size, layout.align()),
+        );
+        if !old_big && !new_big {
+            // SAFETY: the system allocator's block, with its layout.
+            return unsafe { System.realloc(ptr, layout, new_size) };
+        }
+        if old_big && new_big && mapped_len(layout.size()) == mapped_len(new_size) {
+            // The mapping already holds the new size.
+            return ptr;
+        }
+        // SAFETY: `GlobalAlloc::realloc`'s contract makes this layout valid (a non-zero size
+        // that does not overflow when rounded to the alignment); the old block holds at least
+        // the bytes copied, the new one too, and they are distinct blocks.
+        unsafe {
+            let new_layout = Layout::from_size_align_unchecked(new_size, layout.align());
+            let new = self.alloc(new_layout);
+            if !new.is_null() {
+                std::ptr::copy_nonoverlapping(ptr, new, layout.size().min(new_size));
+                self.dealloc(ptr, layout);
+            }
+            new
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIB: usize = 1 << 20;
+
+    fn layout(size: usize) -> Layout {
+        Layout::from_size_align(size, 8).unwrap()
+    }
+
+    /// Writes a pattern over `size` bytes at `p`.
+    unsafe fn fill(p: *mut u8, size: usize) {
+        for i in (0..size).step_by(4093) {
+            unsafe { *p.add(i) = (i % 251) as u8 }
+        }
+        unsafe { *p.add(size - 1) = 7 }
+    }
+
+    /// Whether the pattern of `fill(_, size)` is there over the first `upto` bytes.
+    unsafe fn holds(p: *const u8, size: usize, upto: usize) -> bool {
+        (0..upto)
+            .step_by(4093)
+            .all(|i| unsafe { *p.add(i) } == (i % 251) as u8)
+            && (upto < size || unsafe { *p.add(size - 1) } == 7)
+    }
+
+    #[test]
+    fn big_blocks_are_aligned_zeroed_and_hold_what_is_written() {
+        let a = HugePages;
+        for size in [2 * MIB, 2 * MIB + 1, 5 * MIB + 3, 64 * MIB] {
+            unsafe {
+                let p = a.alloc_zeroed(layout(size));
+                assert!(!p.is_null());
+                if cfg!(target_os = "linux") {
+                    assert_eq!(p as usize % HUGE, 0, "{size} bytes");
+                }
+                assert!((0..size).step_by(4096).all(|i| *p.add(i) == 0));
+                assert_eq!(*p.add(size - 1), 0);
+                fill(p, size);
+                assert!(holds(p, size, size));
+                a.dealloc(p, layout(size));
+            }
+        }
+    }
+
+    #[test]
+    fn small_blocks_stay_with_the_system_allocator() {
+        let a = HugePages;
+        unsafe {
+            let p = a.alloc(layout(1000));
+            assert!(!p.is_null());
+            fill(p, 1000);
+            assert!(holds(p, 1000, 1000));
+            a.dealloc(p, layout(1000));
+        }
+        assert!(!is_big(HUGE - 1, 8));
+        assert!(!is_big(4 * MIB, 4 * MIB), "alignment beyond a huge page");
+    }
+
+    #[test]
+    fn growing_and_shrinking_keeps_the_contents() {
+        let a = HugePages;
+        unsafe {
+            // Small to small, small to big, within one mapping, to a bigger one, big to small.
+            let mut size = 100_000;
+            let mut p = a.alloc(layout(size));
+            fill(p, size);
+            for new in [1_500_000, 3 * MIB, 3 * MIB + 4000, 9 * MIB, 2 * MIB, 50_000] {
+                let q = a.realloc(p, layout(size), new);
+                assert!(!q.is_null());
+                assert!(holds(q, size, size.min(new)), "{size} -> {new}");
+                fill(q, new);
+                p = q;
+                size = new;
+            }
+            a.dealloc(p, layout(size));
+        }
+    }
+
+    #[test]
+    fn sizes_past_the_address_space_are_refused_not_wrapped() {
+        assert_eq!(mapped_len(usize::MAX - 5), None);
+        assert_eq!(mapped_len(HUGE + 1), Some(2 * HUGE));
+        let a = HugePages;
+        unsafe {
+            let l = Layout::from_size_align(isize::MAX as usize - HUGE, 8).unwrap();
+            assert!(a.alloc(l).is_null());
+        }
+    }
+}
