@@ -83,41 +83,59 @@ fn read_bounded(path: &Path, what: &str) -> Result<Vec<u8>, String> {
                 .map_err(|_| format!("not enough memory to read '{name}' ({} bytes)", m.len()))?;
         }
     }
-    let mut chunk = vec![0u8; 1 << 20];
     let (mut line, mut line_len) = (1u64, 0usize);
+    let too_long = |line: u64| {
+        format!(
+            "line {line} of '{name}' is longer than {} MiB, the most a line may be: is it {what}?",
+            MAX_LINE_BYTES >> 20
+        )
+    };
     loop {
-        let n = match file.read(&mut chunk) {
+        // At most a line's worth a read, straight into the buffer, so that an endless stream
+        // is refused after a read or two.
+        let start = data.len();
+        let n = match (&mut file)
+            .take(MAX_LINE_BYTES as u64)
+            .read_to_end(&mut data)
+        {
             Ok(0) => break,
             Ok(n) => n,
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) if e.kind() == std::io::ErrorKind::OutOfMemory => {
+                return Err(format!("not enough memory to read '{name}'"));
+            }
             Err(e) => return Err(format!("cannot read '{name}': {e}")),
         };
-        let part = &chunk[..n];
-        if let Some(at) = part.iter().position(|&b| b == 0) {
+        let part = &data[start..];
+        // `contains` looks a word at a time; the position only once there is one.
+        if part.contains(&0) {
+            let at = part.iter().position(|&b| b == 0).unwrap_or(0);
             return Err(format!(
                 "'{name}' holds a NUL byte (at byte {}): it is binary data, not {what}",
-                data.len() + at
+                start + at
             ));
         }
-        for piece in part.split_inclusive(|&b| b == b'\n') {
-            line_len += piece.len();
-            if line_len > MAX_LINE_BYTES {
-                return Err(format!(
-                    "line {line} of '{name}' is longer than {} MiB, the most a line may be: is it {what}?",
-                    MAX_LINE_BYTES >> 20
-                ));
+        // A read is at most MAX_LINE_BYTES long, so only the line it continues (or one it
+        // does not end) can be too long.
+        match part.iter().position(|&b| b == b'\n') {
+            None => {
+                line_len += n;
+                if line_len > MAX_LINE_BYTES {
+                    return Err(too_long(line));
+                }
             }
-            if piece.ends_with(b"\n") {
-                line += 1;
-                line_len = 0;
+            Some(first) => {
+                if line_len + first + 1 > MAX_LINE_BYTES {
+                    return Err(too_long(line));
+                }
+                line += part.iter().filter(|&&b| b == b'\n').count() as u64;
+                let last = part.iter().rposition(|&b| b == b'\n').unwrap_or(first);
+                line_len = n - last - 1;
             }
         }
-        if (data.len() + n) as u64 > MAX_SCENE_BYTES {
+        if data.len() as u64 > MAX_SCENE_BYTES {
             return Err(too_big());
         }
-        data.try_reserve(n)
-            .map_err(|_| format!("not enough memory to read '{name}'"))?;
-        data.extend_from_slice(part);
     }
     Ok(data)
 }
@@ -347,4 +365,78 @@ pub fn exercise_obj(data: &[u8]) -> usize {
         }
     }
     mesh.triangles.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_LINE_BYTES, read_scene_file};
+
+    /// `text` as a scene file of its own, read back.
+    fn read(name: &str, text: &[u8]) -> Result<Vec<u8>, String> {
+        let dir = std::env::temp_dir().join(format!("glint-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let got = read_scene_file(&path);
+        let _ = std::fs::remove_file(&path);
+        got
+    }
+
+    #[test]
+    fn a_file_comes_back_whole_across_reads() {
+        // Lines of every length up to the longest allowed (its newline included), across the
+        // reads' boundaries.
+        let mut text = Vec::new();
+        for len in [
+            1,
+            5,
+            MAX_LINE_BYTES - 1,
+            3,
+            MAX_LINE_BYTES,
+            7,
+            MAX_LINE_BYTES / 2,
+        ] {
+            text.extend(std::iter::repeat_n(b'#', len - 1));
+            text.push(b'\n');
+        }
+        text.extend_from_slice(b"no newline at the end");
+        assert!(read("whole.test", &text) == Ok(text.clone()));
+    }
+
+    #[test]
+    fn the_line_that_is_too_long_is_named_wherever_the_reads_cut_it() {
+        for (before, long) in [
+            (0, MAX_LINE_BYTES + 1),
+            (10, MAX_LINE_BYTES + 1),
+            (MAX_LINE_BYTES - 1, MAX_LINE_BYTES + 1),
+            (3 * MAX_LINE_BYTES / 2, 2 * MAX_LINE_BYTES),
+        ] {
+            // Short lines filling `before` bytes, then the long one (newline included).
+            let mut text = Vec::new();
+            let mut lines = 0;
+            while text.len() + 4 <= before {
+                text.extend_from_slice(b"ab\n");
+                lines += 1;
+            }
+            text.extend(std::iter::repeat_n(b'x', long - 1));
+            text.extend_from_slice(b"\nsphere 0 0 0 1\n");
+            let err = read("long.test", &text).unwrap_err();
+            assert!(
+                err.starts_with(&format!("line {} of ", lines + 1))
+                    && err.contains("longer than 1 MiB"),
+                "{before} then {long}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_nul_byte_is_found_where_it_is() {
+        let mut text = vec![b'#'; 3 * MAX_LINE_BYTES / 2];
+        text[MAX_LINE_BYTES + 17] = 0;
+        let err = read("nul.test", &text).unwrap_err();
+        assert!(
+            err.contains(&format!("NUL byte (at byte {})", MAX_LINE_BYTES + 17)),
+            "{err}"
+        );
+    }
 }
