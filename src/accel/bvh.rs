@@ -595,6 +595,13 @@ fn sah_split(
     lone: bool,
 ) -> Option<Split> {
     let n = refs.len();
+    // A leaf that costs no more than one traversal step is never split: a split costs that
+    // step plus its children's (non-negative) share. With four triangles a test, that is every
+    // node of four or fewer, nearly half the calls (the leaves) and each a full binning and
+    // sweep; the lone split is only looked for in much bigger nodes.
+    if n <= policy.max && INTERSECT_COST * policy.groups(n as u32) <= TRAVERSAL_COST {
+        return None;
+    }
     let extent = cbounds.max - cbounds.min;
     let lo = cbounds.min;
     // Small nodes get fewer bins: clearing and sweeping 3 x 16 bins would cost more than
