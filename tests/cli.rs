@@ -555,6 +555,49 @@ fn stats_name_the_phases_threads_and_kernel() {
 }
 
 #[test]
+fn stats_give_each_kind_of_ray_its_count_and_rate() {
+    let dir = scratch("stats-kinds");
+    let scene = "size 32 32\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtracer\nspp 16\n\
+                 nexteventestimation on\nquadLight -1 3 -1 0 0 2 2 0 0 5 5 5\n\
+                 diffuse 0.8 0.8 0.8\nsphere 0 0 0 1\nquad -4 -1 4 8 0 0 0 0 -8\n";
+    write_scene(&dir, "mc.test", scene);
+    let err = stderr(&run_in(&dir, &["mc.test", "--stats", "-o", "mc.png"]));
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("rays:"))
+        .unwrap_or_else(|| panic!("no rays line: {err}"));
+    // "N kind (R M/s), ...; T Mrays/s in all"
+    let (kinds, all) = line["rays:".len()..].split_once(';').expect(line);
+    let total_rate: f64 = all.split_whitespace().next().unwrap().parse().expect(line);
+    let mut counts = std::collections::HashMap::new();
+    let mut rates = Vec::new();
+    for part in kinds.split(',') {
+        let w: Vec<&str> = part.split_whitespace().collect();
+        assert_eq!(w.len(), 4, "{line}");
+        let n: u64 = w[0].parse().expect(line);
+        let rate: f64 = w[2].trim_start_matches('(').parse().expect(line);
+        counts.insert(w[1], n);
+        rates.push((n, rate));
+    }
+    // One camera ray a sample; the light is sampled at the hits, and paths bounce.
+    assert_eq!(counts["camera"], 32 * 32 * 16, "{line}");
+    assert!(counts["shadow"] > 0 && counts["bounce"] > 0, "{line}");
+    assert_eq!(counts["reflection"], 0, "{line}");
+    // Every rate is over the same render time as the total: n / time, each figure rounded to
+    // two decimals (so within 0.005 + 0.005 n / total of the total's share).
+    let total: u64 = rates.iter().map(|r| r.0).sum();
+    for (n, rate) in rates {
+        let share = total_rate * n as f64 / total as f64;
+        let tol = 0.005 + 0.005 * n as f64 / total as f64 + 1e-9;
+        assert!((rate - share).abs() <= tol, "{rate} vs {share}: {line}");
+    }
+    assert!(
+        err.contains("samples:     16384 (16 a pixel, pathtracer)"),
+        "{err}"
+    );
+}
+
+#[test]
 fn float_reflections_change_only_mirrored_pixels() {
     let dir = scratch("float-reflections");
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo.test");

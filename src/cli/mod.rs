@@ -90,7 +90,7 @@ pub struct RenderArgs {
     /// Render a quarter of the width and height, for a fast look.
     #[arg(long)]
     pub quick: bool,
-    /// Print per-phase times, BVH figures and ray counts.
+    /// Print per-phase times, BVH figures, ray counts and rates by kind, and samples a second.
     #[arg(long)]
     pub stats: bool,
     /// Say what is being done as each phase starts (reading, parsing, building, rendering,

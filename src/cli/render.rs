@@ -516,13 +516,19 @@ fn print_stats(scene: &Scene, out: &RenderOutput, bytes: usize, t: [Duration; 5]
             s.sah_cost
         );
     }
+    // Each kind's count and its rate over the render phase, and all of them together.
+    let per_s = |n: u64| n as f64 / secs(render).max(1e-9) / 1e6;
+    let kinds = [
+        ("camera", c.camera),
+        ("shadow", c.shadow),
+        ("reflection", c.reflection),
+        ("bounce", c.bounce),
+    ]
+    .map(|(name, n)| format!("{n} {name} ({:.2} M/s)", per_s(n)))
+    .join(", ");
     errln!(
-        "rays:        {} camera, {} shadow, {} reflection, {} bounce; {:.2} Mrays/s",
-        c.camera,
-        c.shadow,
-        c.reflection,
-        c.bounce,
-        c.total() as f64 / secs(render).max(1e-9) / 1e6
+        "rays:        {kinds}; {:.2} Mrays/s in all",
+        per_s(c.total())
     );
     errln!("threads:     {}", rayon::current_num_threads());
     errln!(
