@@ -238,6 +238,17 @@ pub fn check_writable(
     if target.is_dir() {
         return Err(io(std::io::Error::other("it is a directory")));
     }
+    if let Some(dir) = target.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            let what = if dir.exists() {
+                "is not a folder"
+            } else {
+                "does not exist"
+            };
+            let msg = format!("its folder '{}' {what}", dir.display());
+            return Err(io(std::io::Error::new(std::io::ErrorKind::NotFound, msg)));
+        }
+    }
     let tmp = temp_path(&target);
     fs::File::create(&tmp).map_err(io)?;
     let _ = fs::remove_file(&tmp);

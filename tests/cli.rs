@@ -198,8 +198,42 @@ fn unwritable_output_fails_before_rendering() {
     let o = run_in(&dir, &["s.test", "-o", "no/such/dir/out.png"]);
     assert_eq!(o.status.code(), Some(1));
     let err = stderr(&o);
-    assert!(err.contains("cannot write 'no/such/dir/out.png'"), "{err}");
+    assert!(
+        err.contains("cannot write 'no/such/dir/out.png': its folder 'no/such/dir' does not exist"),
+        "{err}"
+    );
     assert!(!err.contains("rays"), "nothing was rendered: {err}");
+}
+
+#[test]
+fn an_unwritable_scene_output_points_at_its_line() {
+    let dir = scratch("unwritable-scene-output");
+    write_scene(&dir, "s.test", &format!("{SMALL}output gone/out.png\n"));
+    let line = SMALL.lines().count() + 1;
+    let expected = format!(
+        "s.test:{line}:8: error: cannot write 'gone/out.png': its folder 'gone' does not exist\n \
+         {line} | output gone/out.png\n   |        ^^^^^^^^^^^^\nglint: 1 error in s.test; nothing rendered\n"
+    );
+    for args in [&["s.test"][..], &["check", "s.test"][..]] {
+        let o = run_in(&dir, args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert_eq!(stderr(&o), expected, "{args:?}");
+    }
+    // A name on the command line replaces the scene's, which is then not checked.
+    let o = run_in(&dir, &["s.test", "-o", "here.png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("here.png").is_file());
+    // The scene file itself as its output is refused at its line too.
+    write_scene(&dir, "self.png", &format!("{SMALL}output self.png\n"));
+    let o = run_in(&dir, &["self.png"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).starts_with(&format!(
+            "self.png:{line}:8: error: 'self.png' is the scene file itself"
+        )),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

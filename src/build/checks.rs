@@ -67,6 +67,19 @@ impl Builder<'_> {
             if let Err(msg) = format.map(|f| f.check_size(w, h)).unwrap_or(Ok(())) {
                 let loc = *loc;
                 self.error_at(loc, 1, msg);
+            } else if options.check_output {
+                // Where the image is to go: a missing folder, a read-only one, the scene
+                // file itself. (A name `-o` gives is checked where it is given.)
+                let scene_file = self
+                    .desc
+                    .files
+                    .first()
+                    .map(|f| std::path::Path::new(&f.name));
+                let path = std::path::Path::new(name);
+                if let Err(e) = crate::output::check_writable(path, w, h, scene_file) {
+                    let loc = *loc;
+                    self.error_at(loc, 1, e.to_string());
+                }
             }
         }
         if options.incomplete {

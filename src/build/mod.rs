@@ -83,6 +83,9 @@ pub struct BuildOptions {
     /// Render at this size instead of the scene's (`--size`); the scene's own `size` is then
     /// not checked against the machine's memory.
     pub size: Option<(u32, u32)>,
+    /// The image goes to the scene's own `output` (no `-o` names another): check that the file
+    /// can be written before anything is rendered, and point at the `output` line if not.
+    pub check_output: bool,
 }
 
 /// What the commands create, in world space and file order.

@@ -72,6 +72,7 @@ pub(crate) fn load(
     args: &SceneArgs,
     kernel: Option<glint::accel::packet16::Kernel>,
     verbose: bool,
+    check_output: bool,
 ) -> Result<Loaded, ExitCode> {
     let t_start = Instant::now();
     let file_name = args.scene.display().to_string();
@@ -88,6 +89,7 @@ pub(crate) fn load(
         kernel: kernel.unwrap_or_default(),
         strict: args.strict,
         size: args.size,
+        check_output,
         ..BuildOptions::default()
     };
     if verbose {
@@ -171,7 +173,7 @@ fn depth_text(s: &Scene) -> String {
 /// `glint check`.
 pub fn check(args: &SceneArgs) -> ExitCode {
     install_interrupt_handler();
-    let l = match load(args, None, false) {
+    let l = match load(args, None, false, true) {
         Ok(l) => l,
         Err(code) => return code,
     };
@@ -205,7 +207,12 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
     }
     install_interrupt_handler();
     let t_start = Instant::now();
-    let mut l = match load(&args.scene, args.kernel, args.verbose) {
+    let mut l = match load(
+        &args.scene,
+        args.kernel,
+        args.verbose,
+        args.output.is_none(),
+    ) {
         Ok(l) => l,
         Err(code) => return code,
     };

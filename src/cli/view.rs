@@ -156,7 +156,7 @@ pub fn view(args: &ViewArgs) -> ExitCode {
         },
         |n| n.get(),
     );
-    let l = match load(&args.scene, None, false) {
+    let l = match load(&args.scene, None, false, false) {
         Ok(l) => l,
         Err(code) => return code,
     };
@@ -374,7 +374,7 @@ pub fn view(args: &ViewArgs) -> ExitCode {
             let m = modified(&path);
             if m != stamp {
                 stamp = m;
-                if let Ok(l) = load(&args.scene, None, false) {
+                if let Ok(l) = load(&args.scene, None, false, false) {
                     outln!("reloaded {}", path.display());
                     let s = l.scene;
                     view = guess_target(&s, View::new(s.camera, s.camera.focus.max(1.0)));
