@@ -128,7 +128,7 @@ fn read_bounded(path: &Path, what: &str) -> Result<Vec<u8>, String> {
                 if line_len + first + 1 > MAX_LINE_BYTES {
                     return Err(too_long(line));
                 }
-                line += part.iter().filter(|&&b| b == b'\n').count() as u64;
+                line += scene_file::parser::count_newlines(part) as u64;
                 let last = part.iter().rposition(|&b| b == b'\n').unwrap_or(first);
                 line_len = n - last - 1;
             }

@@ -255,10 +255,13 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
         if glint::output::same_file(&args.scene.scene, &out_path) {
             Err(glint::output::OutputError::IsInput(out_path.clone()))
         } else {
-            Ok(glint::output::ImageFormat::Pfm)
+            Ok(())
         }
+    } else if args.output.is_none() && l.scene.output.is_some() {
+        // The scene's own `output`: checked by the build, at its line (`check_output`).
+        Ok(())
     } else {
-        check_writable(&out_path, width, height, Some(&args.scene.scene))
+        check_writable(&out_path, width, height, Some(&args.scene.scene)).map(drop)
     };
     if let Err(e) = checked {
         errln!("glint: error: {e}");

@@ -372,7 +372,8 @@ fn parse_range(
 
 /// Counts the newlines: 64 bytes at a time into a byte-sized sum, which vectorises (a plain
 /// filtered count measured 12x slower).
-fn count_newlines(s: &[u8]) -> usize {
+/// The newlines in `s`, counted 64 bytes at a time (which vectorises).
+pub(crate) fn count_newlines(s: &[u8]) -> usize {
     let chunks = s.chunks_exact(64);
     let rest = chunks.remainder();
     let mut n = 0usize;
