@@ -350,7 +350,7 @@ fn parse_range(
         };
         let mut p = LineParser {
             line: &rest[..len],
-            tokens: Tokens::new(&rest[..len]),
+            tokens: Tokens::with_ahead(rest, len),
             loc,
             diags: &mut diags,
             failed: false,
@@ -461,31 +461,39 @@ impl<'a> LineParser<'a, '_> {
     }
 
     /// The next argument token, or an arity error (reported once) at the end of the line.
+    #[inline]
     fn arg(&mut self) -> Option<&'a [u8]> {
-        let token = self.next_token();
-        let Some(tok) = token else {
-            if !self.failed {
-                let found = self.index;
-                let end = self.line.len() - trailing_space(self.line);
-                let span = Span {
-                    file: self.loc.file,
-                    line: self.loc.line,
-                    col: end as u32 + 1,
-                    len: 1,
-                };
-                let msg = format!(
-                    "{}, found {}: missing '{}'",
-                    self.usage(),
-                    found,
-                    self.arg_name()
-                );
-                self.error(span, msg);
-            }
-            self.failed = true;
+        let Some(tok) = self.next_token() else {
+            self.missing_arg();
             return None;
         };
         self.index += 1;
         Some(&self.line[tok.0..tok.1])
+    }
+
+    /// `arg`'s error: the line ends before the command's next argument. Out of line (as the
+    /// number parsers' errors are), so that the common path saves no registers for it.
+    #[cold]
+    #[inline(never)]
+    fn missing_arg(&mut self) {
+        if !self.failed {
+            let found = self.index;
+            let end = self.line.len() - trailing_space(self.line);
+            let span = Span {
+                file: self.loc.file,
+                line: self.loc.line,
+                col: end as u32 + 1,
+                len: 1,
+            };
+            let msg = format!(
+                "{}, found {}: missing '{}'",
+                self.usage(),
+                found,
+                self.arg_name()
+            );
+            self.error(span, msg);
+        }
+        self.failed = true;
     }
 
     fn token_span_of(&self, token: &[u8]) -> Span {
@@ -493,39 +501,44 @@ impl<'a> LineParser<'a, '_> {
         self.span((start, start + token.len()))
     }
 
+    #[inline]
     fn float(&mut self) -> f32 {
         let Some(tok) = self.arg() else { return 0.0 };
         match parse_f32(tok) {
             Ok(v) => v,
-            Err(e) => {
-                let span = self.token_span_of(tok);
-                let name = self
-                    .args
-                    .split_whitespace()
-                    .nth(self.index - 1)
-                    .unwrap_or("?");
-                let shown = quoted(tok);
-                let msg = match e {
-                    NumError::NotANumber => {
-                        format!(
-                            "expected a number for '{name}' of '{}', found '{shown}'",
-                            self.name
-                        )
-                    }
-                    NumError::NonFinite => format!(
-                        "'{shown}' is not allowed for '{name}' of '{}': numbers must be finite",
-                        self.name
-                    ),
-                    NumError::OutOfRange => format!(
-                        "'{shown}' for '{name}' of '{}' is too large for a single-precision number",
-                        self.name
-                    ),
-                    NumError::NotAnInteger => unreachable!("floats accept fractions"),
-                };
-                self.error(span, msg);
-                0.0
-            }
+            Err(e) => self.bad_float(tok, e),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn bad_float(&mut self, tok: &[u8], e: NumError) -> f32 {
+        let span = self.token_span_of(tok);
+        let name = self
+            .args
+            .split_whitespace()
+            .nth(self.index - 1)
+            .unwrap_or("?");
+        let shown = quoted(tok);
+        let msg = match e {
+            NumError::NotANumber => {
+                format!(
+                    "expected a number for '{name}' of '{}', found '{shown}'",
+                    self.name
+                )
+            }
+            NumError::NonFinite => format!(
+                "'{shown}' is not allowed for '{name}' of '{}': numbers must be finite",
+                self.name
+            ),
+            NumError::OutOfRange => format!(
+                "'{shown}' for '{name}' of '{}' is too large for a single-precision number",
+                self.name
+            ),
+            NumError::NotAnInteger => unreachable!("floats accept fractions"),
+        };
+        self.error(span, msg);
+        0.0
     }
 
     fn vec3(&mut self) -> Vec3 {
@@ -535,35 +548,40 @@ impl<'a> LineParser<'a, '_> {
         Vec3::new(x, y, z)
     }
 
+    #[inline]
     fn int(&mut self) -> i64 {
         let Some(tok) = self.arg() else { return 0 };
         match parse_int(tok) {
             Ok(v) => v,
-            Err(e) => {
-                let span = self.token_span_of(tok);
-                let name = self
-                    .args
-                    .split_whitespace()
-                    .nth(self.index - 1)
-                    .unwrap_or("?");
-                let shown = quoted(tok);
-                let msg = match e {
-                    NumError::NotAnInteger => format!(
-                        "expected a whole number for '{name}' of '{}', found '{shown}'",
-                        self.name
-                    ),
-                    NumError::OutOfRange => {
-                        format!("'{shown}' for '{name}' of '{}' is out of range", self.name)
-                    }
-                    _ => format!(
-                        "expected a whole number for '{name}' of '{}', found '{shown}'",
-                        self.name
-                    ),
-                };
-                self.error(span, msg);
-                0
-            }
+            Err(e) => self.bad_int(tok, e),
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn bad_int(&mut self, tok: &[u8], e: NumError) -> i64 {
+        let span = self.token_span_of(tok);
+        let name = self
+            .args
+            .split_whitespace()
+            .nth(self.index - 1)
+            .unwrap_or("?");
+        let shown = quoted(tok);
+        let msg = match e {
+            NumError::NotAnInteger => format!(
+                "expected a whole number for '{name}' of '{}', found '{shown}'",
+                self.name
+            ),
+            NumError::OutOfRange => {
+                format!("'{shown}' for '{name}' of '{}' is out of range", self.name)
+            }
+            _ => format!(
+                "expected a whole number for '{name}' of '{}', found '{shown}'",
+                self.name
+            ),
+        };
+        self.error(span, msg);
+        0
     }
 
     /// The next argument, one of `choices`: its index, or an error that lists them (with a
