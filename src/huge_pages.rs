@@ -9,6 +9,13 @@
 //! everything smaller goes to the system allocator as before. Where the kernel gives no huge
 //! pages the block works all the same, on small pages.
 //!
+//! Even on huge pages, fresh memory is slow here: the kernel zeroes each page as it is first
+//! touched, and on the 1M-triangle terrain that zeroing was a third of a one-thread load. So a
+//! block given back is kept mapped (`Spare`, up to `SPARE_BYTES`) and the next big allocation
+//! takes the smallest kept block it fits in, whose pages are already there; the file's text
+//! and its parsed commands, let go before the BVHs are built, become the BVHs' arrays. Blocks
+//! asked for zeroed are always fresh mappings (those are zero), never kept ones.
+//!
 //! Only Linux on x86-64 and AArch64 (whose `mmap` constants are the ones below); elsewhere
 //! every block goes to the system allocator.
 
@@ -120,14 +127,91 @@ mod os {
     pub unsafe fn unmap(_: *mut u8, _: usize) {}
 }
 
+/// The most bytes `Spare` keeps mapped for reuse, and in how many blocks.
+const SPARE_BYTES: usize = 1 << 30;
+const SPARE_SLOTS: usize = 16;
+
+/// Mapped blocks given back and kept for the next big allocations, as (address, length): each a
+/// whole number of huge pages at a huge-page boundary, its pages touched already.
+struct Spare {
+    blocks: [(usize, usize); SPARE_SLOTS],
+    bytes: usize,
+}
+
+impl Spare {
+    const fn new() -> Spare {
+        Spare {
+            blocks: [(0, 0); SPARE_SLOTS],
+            bytes: 0,
+        }
+    }
+
+    /// The start of `len` bytes (a multiple of `HUGE`) from the smallest kept block that holds
+    /// them; the rest of that block, past them, stays kept.
+    fn take(&mut self, len: usize) -> Option<usize> {
+        let (i, &(at, have)) = self
+            .blocks
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.1 >= len)
+            .min_by_key(|(_, b)| b.1)?;
+        self.blocks[i] = if have > len {
+            (at + len, have - len)
+        } else {
+            (0, 0)
+        };
+        self.bytes -= len;
+        Some(at)
+    }
+
+    /// Keeps the block of `len` bytes at `at`, unless that would pass `SPARE_BYTES` or every
+    /// slot is taken: then false, and the caller unmaps it.
+    fn keep(&mut self, at: usize, len: usize) -> bool {
+        if self.bytes + len > SPARE_BYTES {
+            return false;
+        }
+        let Some(slot) = self.blocks.iter_mut().find(|b| b.1 == 0) else {
+            return false;
+        };
+        *slot = (at, len);
+        self.bytes += len;
+        true
+    }
+}
+
+/// The process's kept blocks (the allocator's only state).
+static SPARE: std::sync::Mutex<Spare> = std::sync::Mutex::new(Spare::new());
+
+/// `SPARE`, locked (a panic elsewhere while holding it cannot leave it inconsistent: its
+/// methods do not panic).
+fn spare() -> std::sync::MutexGuard<'static, Spare> {
+    SPARE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Gives back the block of `len` bytes at `p`: kept for reuse, or unmapped.
+///
+/// # Safety
+/// `p` must be a mapped block of `len` bytes (a multiple of `HUGE`, at a `HUGE` boundary) that
+/// nothing uses any more.
+unsafe fn give_back(p: *mut u8, len: usize) {
+    if !spare().keep(p as usize, len) {
+        // SAFETY: the caller's promise.
+        unsafe { os::unmap(p, len) }
+    }
+}
+
 // SAFETY: every block is either the system allocator's, for the layouts `is_big` refuses, or
-// a mapping of its own of `mapped_len(size)` bytes aligned to `HUGE` (so to any alignment up
-// to it), given back by the same test on the same layout; mapped memory is zeroed.
+// `mapped_len(size)` bytes of a mapping at a `HUGE` boundary (so at any alignment up to it),
+// given back by the same test on the same layout: a fresh mapping's (zeroed), or a kept
+// block's (see `Spare`), which no other block overlaps.
 unsafe impl GlobalAlloc for HugePages {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if is_big(layout.size(), layout.align()) {
             match mapped_len(layout.size()) {
-                Some(len) => os::map(len),
+                Some(len) => match spare().take(len) {
+                    Some(at) => at as *mut u8,
+                    None => os::map(len),
+                },
                 None => std::ptr::null_mut(),
             }
         } else {
@@ -138,8 +222,11 @@ unsafe impl GlobalAlloc for HugePages {
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
         if is_big(layout.size(), layout.align()) {
-            // SAFETY: as `alloc`; a fresh mapping is zeroed already.
-            unsafe { self.alloc(layout) }
+            // A fresh mapping, which is zeroed (a kept block is not).
+            match mapped_len(layout.size()) {
+                Some(len) => os::map(len),
+                None => std::ptr::null_mut(),
+            }
         } else {
             // SAFETY: the caller's layout, passed on.
             unsafe { System.alloc_zeroed(layout) }
@@ -149,8 +236,8 @@ unsafe impl GlobalAlloc for HugePages {
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         if is_big(layout.size(), layout.align()) {
             if let Some(len) = mapped_len(layout.size()) {
-                // SAFETY: `alloc` mapped this block with this length.
-                unsafe { os::unmap(ptr, len) }
+                // SAFETY: `alloc` gave this block with this length.
+                unsafe { give_back(ptr, len) }
             }
         } else {
             // SAFETY: the system allocator's block, with its layout.
@@ -167,9 +254,21 @@ unsafe impl GlobalAlloc for HugePages {
             // SAFETY: the system allocator's block, with its layout.
             return unsafe { System.realloc(ptr, layout, new_size) };
         }
-        if old_big && new_big && mapped_len(layout.size()) == mapped_len(new_size) {
-            // The mapping already holds the new size.
-            return ptr;
+        if old_big && new_big {
+            let (Some(old), Some(new)) = (mapped_len(layout.size()), mapped_len(new_size)) else {
+                return std::ptr::null_mut();
+            };
+            if new == old {
+                // The mapping already holds the new size.
+                return ptr;
+            }
+            if new < old {
+                // Shrinking: the block stays where it is, its pages past the new size given
+                // back (they start at a huge-page boundary, as both lengths are whole pages).
+                // SAFETY: those pages are this block's, and no longer part of it.
+                unsafe { give_back(ptr.add(new), old - new) };
+                return ptr;
+            }
         }
         // SAFETY: `GlobalAlloc::realloc`'s contract makes this layout valid (a non-zero size
         // that does not overflow when rounded to the alignment); the old block holds at least
@@ -262,6 +361,66 @@ mod tests {
                 size = new;
             }
             a.dealloc(p, layout(size));
+        }
+    }
+
+    #[test]
+    fn spare_blocks_are_taken_smallest_first_and_split() {
+        let mut s = Spare::new();
+        assert_eq!(s.take(HUGE), None, "nothing kept");
+        assert!(s.keep(100 * HUGE, 4 * HUGE));
+        assert!(s.keep(200 * HUGE, 2 * HUGE));
+        assert!(s.keep(300 * HUGE, 8 * HUGE));
+        assert_eq!(s.bytes, 14 * HUGE);
+        // The smallest that holds it; what is left of a block stays kept, after the part taken.
+        assert_eq!(s.take(3 * HUGE), Some(100 * HUGE));
+        assert_eq!(s.take(HUGE), Some(103 * HUGE));
+        assert_eq!(s.take(2 * HUGE), Some(200 * HUGE));
+        assert_eq!(s.take(9 * HUGE), None, "no block holds it");
+        assert_eq!(s.take(8 * HUGE), Some(300 * HUGE));
+        assert_eq!((s.bytes, s.take(HUGE)), (0, None));
+    }
+
+    #[test]
+    fn spare_blocks_are_bounded_in_bytes_and_slots() {
+        let mut s = Spare::new();
+        assert!(s.keep(HUGE, SPARE_BYTES - HUGE));
+        assert!(!s.keep(1 << 40, 2 * HUGE), "past SPARE_BYTES");
+        assert!(s.keep(1 << 40, HUGE));
+        let mut s = Spare::new();
+        for k in 0..SPARE_SLOTS {
+            assert!(s.keep((k + 1) * 4 * HUGE, HUGE));
+        }
+        assert!(!s.keep(1 << 40, HUGE), "every slot taken");
+        assert_eq!(s.take(HUGE), Some(4 * HUGE));
+        assert!(s.keep(1 << 40, HUGE), "a slot free again");
+    }
+
+    #[test]
+    fn a_block_given_back_is_reused_but_never_as_zeroed_memory() {
+        let a = HugePages;
+        unsafe {
+            // A dirty block given back: the next one asked for zeroed is zero all the same.
+            let p = a.alloc(layout(6 * MIB));
+            fill(p, 6 * MIB);
+            a.dealloc(p, layout(6 * MIB));
+            let z = a.alloc_zeroed(layout(6 * MIB));
+            assert!((0..6 * MIB).step_by(4093).all(|i| *z.add(i) == 0));
+            assert_eq!(*z.add(6 * MIB - 1), 0);
+            // Blocks taken from the kept ones are whole, aligned and separate from each other.
+            let q = a.alloc(layout(2 * MIB + 7));
+            let r = a.alloc(layout(3 * MIB));
+            for (b, size) in [(q, 2 * MIB + 7), (r, 3 * MIB)] {
+                assert!(!b.is_null());
+                if cfg!(target_os = "linux") {
+                    assert_eq!(b as usize % HUGE, 0);
+                }
+                fill(b, size);
+            }
+            assert!(holds(q, 2 * MIB + 7, 2 * MIB + 7) && holds(r, 3 * MIB, 3 * MIB));
+            for (b, size) in [(q, 2 * MIB + 7), (r, 3 * MIB), (z, 6 * MIB)] {
+                a.dealloc(b, layout(size));
+            }
         }
     }
 
