@@ -10,6 +10,7 @@ use crate::geometry::Sphere;
 use crate::lights::Light;
 use crate::math::{Mat4, Transform, Vec3, transform::rotation};
 use crate::scene::PrimInfo;
+use crate::scene_file::{CheckerArgs, QuadArgs, QuadLightArgs};
 use crate::scene_file::{CommandKind, Diagnostic, Lenient, Loc};
 
 impl Builder<'_> {
@@ -41,7 +42,8 @@ impl Builder<'_> {
                 }
             }
             K::Integrator(k) => self.settings.integrator = k,
-            K::QuadLight { a, ab, ac, color } => {
+            K::QuadLight(ref q) => {
+                let QuadLightArgs { a, ab, ac, color } = **q;
                 if color.min_element() < 0.0 {
                     self.error_at(loc, 10, "a quad light's radiance must not be negative");
                     return;
@@ -113,7 +115,8 @@ impl Builder<'_> {
                 }
                 self.set_material(|m| m.absorption = a);
             }
-            K::Quad { a, ab, ac } => {
+            K::Quad(ref q) => {
+                let QuadArgs { a, ab, ac } = **q;
                 if !(ab.cross(ac).length_squared() > 0.0) {
                     self.error_line(loc, "this quad has no area: its edges ab and ac are parallel or zero");
                     return;
@@ -156,7 +159,8 @@ impl Builder<'_> {
                     self.internal_smooth_triangle(loc, p, n, uv);
                 }
             }
-            K::Checker { scale, a, b } => {
+            K::Checker(ref c) => {
+                let CheckerArgs { scale, a, b } = **c;
                 if !(scale > 0.0) {
                     self.error_at(loc, 1, format!("the checker's scale must be positive, found {scale}"));
                     return;

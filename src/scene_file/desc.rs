@@ -101,16 +101,7 @@ pub enum CommandKind {
     /// `integrator name`.
     Integrator(IntegratorKind),
     /// `quadLight a ab ac r g b`: a parallelogram area light.
-    QuadLight {
-        /// A corner.
-        a: Vec3,
-        /// The edge to the second corner.
-        ab: Vec3,
-        /// The edge to the fourth corner.
-        ac: Vec3,
-        /// Emitted radiance.
-        color: Vec3,
-    },
+    QuadLight(Box<QuadLightArgs>),
     /// `lightsamples n`.
     LightSamples(i64),
     /// `lightstratify on|off`.
@@ -137,14 +128,7 @@ pub enum CommandKind {
     /// unit of distance (Beer–Lambert: light crossing a distance d keeps exp(−σ d)).
     Absorption(Vec3),
     /// `quad a ab ac`: the parallelogram a, a+ab, a+ab+ac, a+ac, front side ab × ac.
-    Quad {
-        /// A corner.
-        a: Vec3,
-        /// The edge to the second corner.
-        ab: Vec3,
-        /// The edge to the fourth corner.
-        ac: Vec3,
-    },
+    Quad(Box<QuadArgs>),
     /// `plane a b c d`: the plane a x + b y + c z + d = 0, front side (a, b, c).
     Plane {
         /// (a, b, c).
@@ -153,14 +137,7 @@ pub enum CommandKind {
         d: f32,
     },
     /// `checker scale r1 g1 b1 r2 g2 b2` (material state): a solid checkerboard.
-    Checker {
-        /// Side of the cubes, object space.
-        scale: f32,
-        /// The colour of the even cubes.
-        a: Vec3,
-        /// The colour of the odd cubes.
-        b: Vec3,
-    },
+    Checker(Box<CheckerArgs>),
     /// `texture FILE` (material state; `texture none` clears it): an image texture.
     Texture(String),
     /// `vertextex x y z u v`: a vertex with texture coordinates, for `tritex`.
@@ -184,6 +161,42 @@ pub enum CommandKind {
         /// The lens's radius (0: a pinhole).
         aperture: f32,
     },
+}
+
+/// The arguments of `quadLight` (boxed in `CommandKind`, whose size they would otherwise set
+/// for every command: a 1M-triangle file's commands took 72 bytes each, 48 without them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadLightArgs {
+    /// A corner.
+    pub a: Vec3,
+    /// The edge to the second corner.
+    pub ab: Vec3,
+    /// The edge to the fourth corner.
+    pub ac: Vec3,
+    /// Emitted radiance.
+    pub color: Vec3,
+}
+
+/// The arguments of `quad` (boxed, as `QuadLightArgs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuadArgs {
+    /// A corner.
+    pub a: Vec3,
+    /// The edge to the second corner.
+    pub ab: Vec3,
+    /// The edge to the fourth corner.
+    pub ac: Vec3,
+}
+
+/// The arguments of `checker` (boxed, as `QuadLightArgs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CheckerArgs {
+    /// Side of the cubes, object space.
+    pub scale: f32,
+    /// The colour of the even cubes.
+    pub a: Vec3,
+    /// The colour of the odd cubes.
+    pub b: Vec3,
 }
 
 /// The arguments of `camera`.
@@ -276,7 +289,7 @@ impl CommandKind {
             K::Shininess(_) => "shininess",
             K::Emission(_) => "emission",
             K::Integrator(_) => "integrator",
-            K::QuadLight { .. } => "quadLight",
+            K::QuadLight(_) => "quadLight",
             K::LightSamples(_) => "lightsamples",
             K::LightStratify(_) => "lightstratify",
             K::Spp(_) => "spp",
@@ -289,11 +302,11 @@ impl CommandKind {
             K::Ior(_) => "ior",
             K::Transparency(_) => "transparency",
             K::Absorption(_) => "absorption",
-            K::Quad { .. } => "quad",
+            K::Quad(_) => "quad",
             K::Plane { .. } => "plane",
             K::Lens { .. } => "lens",
             K::Obj(_) => "obj",
-            K::Checker { .. } => "checker",
+            K::Checker(_) => "checker",
             K::Texture(_) => "texture",
             K::VertexTex { .. } => "vertextex",
             K::TriTex(_) => "tritex",
@@ -362,5 +375,28 @@ impl SceneDesc {
             },
             (None, _) => self.token_span(loc, 0),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_command_stays_small() {
+        // Every line of a scene is one `Command` while the file is read: a 10M-triangle file
+        // holds 15M of them, fresh memory all of it. The rare commands with many arguments are
+        // boxed so that none sets the size of all (the biggest inline ones: `tri`'s three
+        // indices, `vertexnormal`'s two vectors).
+        assert!(
+            std::mem::size_of::<CommandKind>() <= 32,
+            "{}",
+            std::mem::size_of::<CommandKind>()
+        );
+        assert!(
+            std::mem::size_of::<Command>() <= 48,
+            "{}",
+            std::mem::size_of::<Command>()
+        );
     }
 }

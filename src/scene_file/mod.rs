@@ -8,7 +8,10 @@ pub mod lexer;
 mod numbers;
 pub mod parser;
 
-pub use desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
+pub use desc::{
+    CameraDesc, CheckerArgs, Command, CommandKind, Loc, QuadArgs, QuadLightArgs, SceneDesc,
+    SourceFile,
+};
 pub use diagnostics::{Diagnostic, Diagnostics, FileId, Lenient, Severity, Sources, Span};
 pub use numbers::{NumError, parse_f32, parse_int};
 pub use parser::parse;

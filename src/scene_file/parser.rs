@@ -4,7 +4,10 @@
 //! tab and carriage return (so CRLF files parse); a token starting with `#` begins a comment
 //! that runs to the end of the line.
 
-use super::desc::{CameraDesc, Command, CommandKind, Loc, SceneDesc, SourceFile};
+use super::desc::{
+    CameraDesc, CheckerArgs, Command, CommandKind, Loc, QuadArgs, QuadLightArgs, SceneDesc,
+    SourceFile,
+};
 use super::diagnostics::{Diagnostic, Diagnostics, FileId, Lenient, Span};
 use super::lexer::{Tokens, is_space, quoted};
 use super::numbers::{NumError, parse_f32, parse_int};
@@ -743,12 +746,12 @@ impl<'a> LineParser<'a, '_> {
                 let i = self.word(IntegratorKind::NAMES)?;
                 K::Integrator(IntegratorKind::from_name(IntegratorKind::NAMES[i])?)
             }
-            "quadLight" => K::QuadLight {
+            "quadLight" => K::QuadLight(Box::new(QuadLightArgs {
                 a: self.vec3(),
                 ab: self.vec3(),
                 ac: self.vec3(),
                 color: self.vec3(),
-            },
+            })),
             "lightsamples" => K::LightSamples(self.int()),
             "lightstratify" => K::LightStratify(self.word(&["on", "off"])? == 0),
             "spp" => K::Spp(self.int()),
@@ -769,11 +772,11 @@ impl<'a> LineParser<'a, '_> {
             "ior" => K::Ior(self.float()),
             "transparency" => K::Transparency(self.vec3()),
             "absorption" => K::Absorption(self.vec3()),
-            "quad" => K::Quad {
+            "quad" => K::Quad(Box::new(QuadArgs {
                 a: self.vec3(),
                 ab: self.vec3(),
                 ac: self.vec3(),
-            },
+            })),
             "plane" => K::Plane {
                 normal: self.vec3(),
                 d: self.float(),
@@ -790,11 +793,11 @@ impl<'a> LineParser<'a, '_> {
                     None => return None,
                 }
             }
-            "checker" => K::Checker {
+            "checker" => K::Checker(Box::new(CheckerArgs {
                 scale: self.float(),
                 a: self.vec3(),
                 b: self.vec3(),
-            },
+            })),
             "texture" => {
                 let tok = self.arg();
                 match tok.map(std::str::from_utf8) {
