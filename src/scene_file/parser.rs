@@ -504,6 +504,17 @@ impl<'a> LineParser<'a, '_> {
         self.span((start, start + token.len()))
     }
 
+    /// What a message about the bad argument `tok` shows: where it is, the argument's name in
+    /// the command's usage, and the token as quoted.
+    fn bad_arg(&self, tok: &[u8]) -> (Span, &'static str, String) {
+        let name = self
+            .args
+            .split_whitespace()
+            .nth(self.index - 1)
+            .unwrap_or("?");
+        (self.token_span_of(tok), name, quoted(tok))
+    }
+
     #[inline]
     fn float(&mut self) -> f32 {
         let Some(tok) = self.arg() else { return 0.0 };
@@ -516,13 +527,7 @@ impl<'a> LineParser<'a, '_> {
     #[cold]
     #[inline(never)]
     fn bad_float(&mut self, tok: &[u8], e: NumError) -> f32 {
-        let span = self.token_span_of(tok);
-        let name = self
-            .args
-            .split_whitespace()
-            .nth(self.index - 1)
-            .unwrap_or("?");
-        let shown = quoted(tok);
+        let (span, name, shown) = self.bad_arg(tok);
         let msg = match e {
             NumError::NotANumber => {
                 format!(
@@ -563,13 +568,7 @@ impl<'a> LineParser<'a, '_> {
     #[cold]
     #[inline(never)]
     fn bad_int(&mut self, tok: &[u8], e: NumError) -> i64 {
-        let span = self.token_span_of(tok);
-        let name = self
-            .args
-            .split_whitespace()
-            .nth(self.index - 1)
-            .unwrap_or("?");
-        let shown = quoted(tok);
+        let (span, name, shown) = self.bad_arg(tok);
         let msg = match e {
             NumError::NotAnInteger => format!(
                 "expected a whole number for '{name}' of '{}', found '{shown}'",
