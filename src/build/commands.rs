@@ -10,8 +10,9 @@ use crate::geometry::Sphere;
 use crate::lights::Light;
 use crate::math::{Mat4, Transform, Vec3, transform::rotation};
 use crate::scene::PrimInfo;
-use crate::scene_file::{CheckerArgs, QuadArgs, QuadLightArgs};
-use crate::scene_file::{CommandKind, Diagnostic, Lenient, Loc};
+use crate::scene_file::{
+    CheckerArgs, CommandKind, Diagnostic, Lenient, Loc, QuadArgs, QuadLightArgs,
+};
 
 impl Builder<'_> {
     pub(super) fn command(&mut self, kind: &CommandKind, loc: Loc) {

@@ -373,9 +373,8 @@ fn parse_range(
     (written, diags, errors, failed)
 }
 
-/// Counts the newlines: 64 bytes at a time into a byte-sized sum, which vectorises (a plain
-/// filtered count measured 12x slower).
-/// The newlines in `s`, counted 64 bytes at a time (which vectorises).
+/// The newlines in `s`, counted 64 bytes at a time into a byte-sized sum, which vectorises (a
+/// plain filtered count measured 12x slower).
 pub(crate) fn count_newlines(s: &[u8]) -> usize {
     let chunks = s.chunks_exact(64);
     let rest = chunks.remainder();
