@@ -61,6 +61,36 @@ mod os {
         ) -> *mut c_void;
         fn munmap(addr: *mut c_void, len: usize) -> c_int;
         fn madvise(addr: *mut c_void, len: usize, advice: c_int) -> c_int;
+        fn mremap(
+            old: *mut c_void,
+            old_len: usize,
+            new_len: usize,
+            flags: c_int,
+            ...
+        ) -> *mut c_void;
+    }
+    const MREMAP_MAYMOVE: c_int = 1;
+    const MREMAP_FIXED: c_int = 2;
+
+    /// Moves the pages of `len` bytes at `from` to `to`, in place of what was mapped there
+    /// (the kernel moves page tables; nothing is copied or faulted in). Whether it worked: if
+    /// not, nothing moved.
+    ///
+    /// # Safety
+    /// Both ranges must be this allocator's mappings (or parts of them), `HUGE`-aligned, not
+    /// overlapping, and unused by anything else.
+    pub unsafe fn move_pages(from: usize, len: usize, to: usize) -> bool {
+        // SAFETY: the caller's promise; MREMAP_FIXED replaces only the range at `to`.
+        unsafe {
+            let p = mremap(
+                from as *mut c_void,
+                len,
+                len,
+                MREMAP_MAYMOVE | MREMAP_FIXED,
+                to as *mut c_void,
+            );
+            p as usize == to
+        }
     }
     const PROT_READ: c_int = 1;
     const PROT_WRITE: c_int = 2;
@@ -125,6 +155,9 @@ mod os {
         std::ptr::null_mut()
     }
     pub unsafe fn unmap(_: *mut u8, _: usize) {}
+    pub unsafe fn move_pages(_: usize, _: usize, _: usize) -> bool {
+        false
+    }
 }
 
 /// The most bytes `Spare` keeps mapped for reuse, and in how many blocks.
@@ -162,6 +195,41 @@ impl Spare {
         };
         self.bytes -= len;
         Some(at)
+    }
+
+    /// Fills the fresh mapping of `len` bytes at `at` from its start with the pages of kept
+    /// blocks, smallest first (the part of a block past what is still needed stays kept),
+    /// moved there by the kernel (`os::move_pages`): for a block bigger than every kept one,
+    /// pages already there instead of fresh ones. What is not filled stays fresh; a move that
+    /// fails ends it, leaving that block kept where it was.
+    ///
+    /// # Safety
+    /// The `len` bytes at `at` must be a fresh mapping of this allocator that nothing uses, and
+    /// every kept block a mapping of it.
+    unsafe fn gather(&mut self, at: usize, len: usize) {
+        let mut filled = 0;
+        while filled < len {
+            let Some(i) = (0..SPARE_SLOTS)
+                .filter(|&i| self.blocks[i].1 > 0)
+                .min_by_key(|&i| self.blocks[i].1)
+            else {
+                return;
+            };
+            let (from, have) = self.blocks[i];
+            let part = have.min(len - filled);
+            // SAFETY: a kept block's first `part` bytes (whole huge pages) and a part of the
+            // fresh mapping, both unused and distinct; the caller's promise.
+            if !unsafe { os::move_pages(from, part, at + filled) } {
+                return;
+            }
+            self.blocks[i] = if have > part {
+                (from + part, have - part)
+            } else {
+                (0, 0)
+            };
+            self.bytes -= part;
+            filled += part;
+        }
     }
 
     /// Keeps the block of `len` bytes at `at`, unless that would pass `SPARE_BYTES` or every
@@ -208,10 +276,18 @@ unsafe impl GlobalAlloc for HugePages {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if is_big(layout.size(), layout.align()) {
             match mapped_len(layout.size()) {
-                Some(len) => match spare().take(len) {
-                    Some(at) => at as *mut u8,
-                    None => os::map(len),
-                },
+                Some(len) => {
+                    let mut spare = spare();
+                    if let Some(at) = spare.take(len) {
+                        return at as *mut u8;
+                    }
+                    let p = os::map(len);
+                    if !p.is_null() && spare.bytes > 0 {
+                        // SAFETY: `p` is a fresh mapping of `len` bytes, not yet handed out.
+                        unsafe { spare.gather(p as usize, len) };
+                    }
+                    p
+                }
                 None => std::ptr::null_mut(),
             }
         } else {
@@ -421,6 +497,48 @@ mod tests {
             for (b, size) in [(q, 2 * MIB + 7), (r, 3 * MIB), (z, 6 * MIB)] {
                 a.dealloc(b, layout(size));
             }
+        }
+    }
+
+    #[test]
+    fn a_block_bigger_than_every_kept_one_takes_their_pages() {
+        if !is_big(HUGE, 8) {
+            return;
+        }
+        let mut s = Spare::new();
+        unsafe {
+            // Two kept blocks of 2 and 4 huge pages, each written with its own byte.
+            let (a, b) = (os::map(2 * HUGE), os::map(4 * HUGE));
+            assert!(!a.is_null() && !b.is_null());
+            std::ptr::write_bytes(a, 0xA1, 2 * HUGE);
+            std::ptr::write_bytes(b, 0xB2, 4 * HUGE);
+            assert!(s.keep(a as usize, 2 * HUGE) && s.keep(b as usize, 4 * HUGE));
+            // A block of 5 pages: the smaller kept block's 2 first, then 3 of the other's 4,
+            // whose last page stays kept.
+            let p = os::map(5 * HUGE);
+            assert!(!p.is_null());
+            s.gather(p as usize, 5 * HUGE);
+            // Then a block of 3: that last page, and 2 fresh ones.
+            let q = os::map(3 * HUGE);
+            assert!(!q.is_null());
+            s.gather(q as usize, 3 * HUGE);
+            assert_eq!((s.bytes, s.take(HUGE)), (0, None), "every kept page taken");
+            let pages = |at: *mut u8, want: &[u8]| {
+                for (page, &w) in want.iter().enumerate() {
+                    for byte in [0, 4097, HUGE - 1] {
+                        assert_eq!(*at.add(page * HUGE + byte), w, "page {page}, byte {byte}");
+                    }
+                }
+            };
+            pages(p, &[0xA1, 0xA1, 0xB2, 0xB2, 0xB2]);
+            pages(q, &[0xB2, 0, 0]);
+            // Each is whole: written and read over its full length.
+            for (at, len) in [(p, 5 * HUGE), (q, 3 * HUGE)] {
+                fill(at, len);
+                assert!(holds(at, len, len));
+            }
+            os::unmap(p, 5 * HUGE);
+            os::unmap(q, 3 * HUGE);
         }
     }
 
