@@ -247,6 +247,31 @@ impl Spare {
     }
 }
 
+impl Spare {
+    /// Unmaps every kept block; nothing is kept after.
+    ///
+    /// # Safety
+    /// Every kept block must be a mapping of this allocator (as `keep` is told).
+    unsafe fn release(&mut self) {
+        for b in &mut self.blocks {
+            if b.1 > 0 {
+                // SAFETY: a kept block, which nothing uses; the caller's promise.
+                unsafe { os::unmap(b.0 as *mut u8, b.1) };
+                *b = (0, 0);
+            }
+        }
+        self.bytes = 0;
+    }
+}
+
+/// Gives the kept blocks back to the system: for a long-lived process (the preview window),
+/// once a scene it replaced has been let go, so that its memory does not stay mapped (up to
+/// 1 GiB) until the next scene is loaded. A one-shot render never needs it.
+pub fn release_kept() {
+    // SAFETY: the process's kept blocks are all this allocator's mappings.
+    unsafe { spare().release() }
+}
+
 /// The process's kept blocks (the allocator's only state).
 static SPARE: std::sync::Mutex<Spare> = std::sync::Mutex::new(Spare::new());
 
@@ -539,6 +564,39 @@ mod tests {
             }
             os::unmap(p, 5 * HUGE);
             os::unmap(q, 3 * HUGE);
+        }
+    }
+
+    /// Whether some mapping of this process holds `at` (`/proc/self/maps`).
+    fn mapped(at: usize) -> bool {
+        let maps = std::fs::read_to_string("/proc/self/maps").unwrap();
+        maps.lines().any(|l| {
+            let range = l.split_whitespace().next().unwrap();
+            let (lo, hi) = range.split_once('-').unwrap();
+            let lo = usize::from_str_radix(lo, 16).unwrap();
+            let hi = usize::from_str_radix(hi, 16).unwrap();
+            (lo..hi).contains(&at)
+        })
+    }
+
+    #[test]
+    fn released_blocks_are_unmapped_and_no_longer_kept() {
+        if !is_big(HUGE, 8) {
+            return;
+        }
+        let mut s = Spare::new();
+        unsafe {
+            let (a, b) = (os::map(2 * HUGE), os::map(HUGE));
+            assert!(!a.is_null() && !b.is_null());
+            std::ptr::write_bytes(a, 1, 2 * HUGE);
+            assert!(s.keep(a as usize, 2 * HUGE) && s.keep(b as usize, HUGE));
+            assert!(mapped(a as usize) && mapped(b as usize + HUGE - 1));
+            s.release();
+            assert_eq!((s.bytes, s.take(HUGE)), (0, None));
+            assert!(!mapped(a as usize) && !mapped(a as usize + HUGE) && !mapped(b as usize));
+            // Nothing kept: a second release is harmless, and slots are free again.
+            s.release();
+            assert!(s.keep(1 << 40, HUGE));
         }
     }
 

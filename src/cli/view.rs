@@ -72,6 +72,9 @@ fn worker(
     cancel: Arc<AtomicBool>,
 ) {
     let mut refiner = Refiner::new(&scene, false);
+    // What the load let go (the file's text, its commands, the build's scratch) is not kept
+    // mapped while the window is open (`huge_pages::release_kept`).
+    glint::huge_pages::release_kept();
     let mut view_started = Instant::now();
     loop {
         // Take every waiting job (the newest view wins); wait for one when there is nothing to do.
@@ -94,6 +97,9 @@ fn worker(
                     Job::Scene(s, low) => {
                         scene = *s;
                         refiner = Refiner::new(&scene, low);
+                        // The scene replaced is gone: its big blocks go back to the system
+                        // rather than staying mapped, kept for a load that may never come.
+                        glint::huge_pages::release_kept();
                     }
                     Job::Integrator(k, low) => {
                         scene.settings.integrator = k;
