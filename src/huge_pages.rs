@@ -600,6 +600,92 @@ mod tests {
         }
     }
 
+    /// Marks a block of `size` bytes as `id`'s: its first and last bytes and one in every
+    /// 64 KiB (which touches every huge page).
+    unsafe fn mark(p: *mut u8, size: usize, id: u8) {
+        for i in (0..size).step_by(1 << 16).chain([size - 1]) {
+            unsafe { *p.add(i) = id ^ (i >> 16) as u8 }
+        }
+    }
+
+    /// Whether the marks of `mark(_, size, id)` are there over the first `upto` bytes.
+    unsafe fn marked(p: *const u8, size: usize, id: u8, upto: usize) -> bool {
+        (0..upto)
+            .step_by(1 << 16)
+            .chain((upto == size).then_some(size - 1))
+            .all(|i| unsafe { *p.add(i) } == id ^ (i >> 16) as u8)
+    }
+
+    /// Random big allocations, frees, growths and shrinks, from two threads at once (the kept
+    /// blocks are shared): no block ever loses its contents or overlaps another, whether it
+    /// came fresh, from a kept block, gathered from several, or grown or shrunk in place.
+    #[test]
+    fn random_big_blocks_keep_their_contents() {
+        let run = |seed: u64| {
+            let a = HugePages;
+            let mut rng = crate::sampling::Rng::new(seed);
+            let mut live: Vec<(*mut u8, usize, u8)> = Vec::new();
+            let mut id = 0u8;
+            for step in 0..400 {
+                let size = HUGE + (rng.next_u64() % (22 * MIB as u64)) as usize;
+                match rng.next_u64() % 4 {
+                    0 | 1 if live.len() < 6 => unsafe {
+                        id = id.wrapping_add(1);
+                        let p = if step % 5 == 0 {
+                            let p = a.alloc_zeroed(layout(size));
+                            let zero = (0..size).step_by(4093).all(|i| *p.add(i) == 0);
+                            assert!(zero && *p.add(size - 1) == 0, "zeroed at step {step}");
+                            p
+                        } else {
+                            a.alloc(layout(size))
+                        };
+                        assert!(!p.is_null());
+                        mark(p, size, id);
+                        live.push((p, size, id));
+                    },
+                    2 if !live.is_empty() => unsafe {
+                        let k = (rng.next_u64() % live.len() as u64) as usize;
+                        let (p, old, me) = live[k];
+                        let q = a.realloc(p, layout(old), size);
+                        assert!(!q.is_null());
+                        assert!(
+                            marked(q, old, me, old.min(size) & !0xFFFF),
+                            "kept across a resize"
+                        );
+                        mark(q, size, me);
+                        live[k] = (q, size, me);
+                    },
+                    _ if !live.is_empty() => unsafe {
+                        let k = (rng.next_u64() % live.len() as u64) as usize;
+                        let (p, size, _) = live.swap_remove(k);
+                        a.dealloc(p, layout(size));
+                    },
+                    _ => {}
+                }
+                for &(p, size, me) in &live {
+                    assert!(
+                        unsafe { marked(p, size, me, size) },
+                        "block {me} at step {step}"
+                    );
+                }
+                // No two live blocks overlap.
+                let mut spans: Vec<(usize, usize)> = live
+                    .iter()
+                    .map(|&(p, s, _)| (p as usize, p as usize + s))
+                    .collect();
+                spans.sort_unstable();
+                assert!(spans.windows(2).all(|w| w[0].1 <= w[1].0));
+            }
+            for (p, size, _) in live {
+                unsafe { a.dealloc(p, layout(size)) };
+            }
+        };
+        std::thread::scope(|s| {
+            s.spawn(|| run(1));
+            s.spawn(|| run(2));
+        });
+    }
+
     #[test]
     fn sizes_past_the_address_space_are_refused_not_wrapped() {
         assert_eq!(mapped_len(usize::MAX - 5), None);
