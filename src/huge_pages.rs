@@ -525,16 +525,25 @@ mod tests {
         }
     }
 
+    /// Two fresh mappings of `a` and `b` huge pages, or `None` on systems where blocks are
+    /// not mapped by themselves.
+    fn two_blocks(a: usize, b: usize) -> Option<(*mut u8, *mut u8)> {
+        if !is_big(HUGE, 8) {
+            return None;
+        }
+        let (p, q) = (os::map(a * HUGE), os::map(b * HUGE));
+        assert!(!p.is_null() && !q.is_null());
+        Some((p, q))
+    }
+
     #[test]
     fn a_block_bigger_than_every_kept_one_takes_their_pages() {
-        if !is_big(HUGE, 8) {
+        // Two kept blocks of 2 and 4 huge pages, each written with its own byte.
+        let Some((a, b)) = two_blocks(2, 4) else {
             return;
-        }
+        };
         let mut s = Spare::new();
         unsafe {
-            // Two kept blocks of 2 and 4 huge pages, each written with its own byte.
-            let (a, b) = (os::map(2 * HUGE), os::map(4 * HUGE));
-            assert!(!a.is_null() && !b.is_null());
             std::ptr::write_bytes(a, 0xA1, 2 * HUGE);
             std::ptr::write_bytes(b, 0xB2, 4 * HUGE);
             assert!(s.keep(a as usize, 2 * HUGE) && s.keep(b as usize, 4 * HUGE));
@@ -581,13 +590,11 @@ mod tests {
 
     #[test]
     fn released_blocks_are_unmapped_and_no_longer_kept() {
-        if !is_big(HUGE, 8) {
+        let Some((a, b)) = two_blocks(2, 1) else {
             return;
-        }
+        };
         let mut s = Spare::new();
         unsafe {
-            let (a, b) = (os::map(2 * HUGE), os::map(HUGE));
-            assert!(!a.is_null() && !b.is_null());
             std::ptr::write_bytes(a, 1, 2 * HUGE);
             assert!(s.keep(a as usize, 2 * HUGE) && s.keep(b as usize, HUGE));
             assert!(mapped(a as usize) && mapped(b as usize + HUGE - 1));
