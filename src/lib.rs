@@ -55,18 +55,47 @@ pub const MAX_LINE_BYTES: usize = 1 << 20;
 /// `MAX_SCENE_BYTES`, a line over `MAX_LINE_BYTES`, a NUL byte (binary data). A stream that
 /// never ends (`/dev/zero`, `/dev/urandom`) is therefore refused after at most a megabyte or
 /// two, never read whole.
+///
+/// The path `-` is the standard input, read to its end under the same bounds.
 pub fn read_scene_file(path: &Path) -> Result<Vec<u8>, String> {
+    if is_stdin(path) {
+        return read_stream(std::io::stdin().lock(), STDIN_NAME, None, "a scene");
+    }
     read_bounded(path, "a scene file")
+}
+
+/// The name diagnostics give a scene read from the standard input (`-`).
+pub const STDIN_NAME: &str = "<stdin>";
+
+/// Whether `path` names the standard input (`-`).
+pub fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
 }
 
 /// `read_scene_file` for any kind of text file (`what`, for messages).
 fn read_bounded(path: &Path, what: &str) -> Result<Vec<u8>, String> {
-    use std::io::Read;
-    let name = path.display();
+    let name = path.display().to_string();
     if path.is_dir() {
         return Err(format!("'{name}' is a directory, not {what}"));
     }
-    let mut file = std::fs::File::open(path).map_err(|e| format!("cannot read '{name}': {e}"))?;
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read '{name}': {e}"))?;
+    let len = file
+        .metadata()
+        .ok()
+        .filter(std::fs::Metadata::is_file)
+        .map(|m| m.len());
+    read_stream(file, &name, len, what)
+}
+
+/// Reads `file` (named `name` in messages) to its end within the bounds of `read_scene_file`;
+/// `len` is its length where it is a regular file.
+fn read_stream(
+    mut file: impl std::io::Read,
+    name: &str,
+    len: Option<u64>,
+    what: &str,
+) -> Result<Vec<u8>, String> {
+    use std::io::Read;
     let too_big = || {
         format!(
             "'{name}' is larger than {} GiB, the most {what} may be",
@@ -74,14 +103,12 @@ fn read_bounded(path: &Path, what: &str) -> Result<Vec<u8>, String> {
         )
     };
     let mut data = Vec::new();
-    if let Ok(m) = file.metadata() {
-        if m.is_file() {
-            if m.len() > MAX_SCENE_BYTES {
-                return Err(too_big());
-            }
-            data.try_reserve_exact(m.len() as usize)
-                .map_err(|_| format!("not enough memory to read '{name}' ({} bytes)", m.len()))?;
+    if let Some(len) = len {
+        if len > MAX_SCENE_BYTES {
+            return Err(too_big());
         }
+        data.try_reserve_exact(len as usize)
+            .map_err(|_| format!("not enough memory to read '{name}' ({len} bytes)"))?;
     }
     let (mut line, mut line_len) = (1u64, 0usize);
     let too_long = |line: u64| {

@@ -813,3 +813,84 @@ fn the_progress_bar_is_drawn_on_a_terminal_only() {
         stderr(&o)
     );
 }
+
+/// Runs glint in `dir` with `input` on its standard input.
+fn run_with_stdin(dir: &Path, args: &[&str], input: &str) -> Output {
+    use std::io::Write;
+    let mut child = glint()
+        .current_dir(dir)
+        .args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("glint runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn a_scene_piped_on_the_standard_input_renders_as_its_file_does() {
+    let dir = scratch("stdin-scene");
+    write_scene(&dir, "ball.test", SMALL);
+    let o = run_in(&dir, &["ball.test", "-o", "from-file.png", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run_with_stdin(&dir, &["-", "-o", "from-stdin.png"], SMALL);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("<stdin>: 32x24"), "{}", stderr(&o));
+    let (a, b) = (
+        std::fs::read(dir.join("from-file.png")).unwrap(),
+        std::fs::read(dir.join("from-stdin.png")).unwrap(),
+    );
+    assert_eq!(a, b, "the same bytes from the file and from the pipe");
+    // The scene's own output line names the image as from a file; `check -` reads it too.
+    let o = run_with_stdin(&dir, &["-", "-q"], &format!("output named.png\n{SMALL}"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("named.png").is_file());
+    let o = run_with_stdin(&dir, &["check", "-"], SMALL);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn the_standard_input_gets_located_errors_and_needs_an_output_name() {
+    let dir = scratch("stdin-errors");
+    let o = run_with_stdin(
+        &dir,
+        &["-", "-o", "x.png"],
+        &SMALL.replace("sphere 0 0 0 1", "sphere 0 0 0 -1"),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("<stdin>:5:14: error: sphere radius must be positive, found -1")
+            && err.contains(" 5 | sphere 0 0 0 -1"),
+        "{err}"
+    );
+    assert!(!dir.join("x.png").exists());
+    // No output line and no -o: a usage error that says what to add, and no file.
+    let o = run_with_stdin(&dir, &["-"], SMALL);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("name the image with -o FILE"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "nothing written"
+    );
+    // The preview, which reloads its file, refuses it.
+    let o = run_with_stdin(&dir, &["view", "-"], SMALL);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot take the standard input"),
+        "{}",
+        stderr(&o)
+    );
+}

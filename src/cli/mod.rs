@@ -61,7 +61,7 @@ pub struct MergeArgs {
 /// What `render` and `check` share: the scene and how to read it.
 #[derive(Args, Debug)]
 pub struct SceneArgs {
-    /// The scene file.
+    /// The scene file (`-`: read it from the standard input).
     pub scene: PathBuf,
     /// Render at this size instead of the scene's, e.g. 320x240.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]

@@ -75,7 +75,11 @@ pub(crate) fn load(
     check_output: bool,
 ) -> Result<Loaded, ExitCode> {
     let t_start = Instant::now();
-    let file_name = args.scene.display().to_string();
+    let file_name = if glint::is_stdin(&args.scene) {
+        glint::STDIN_NAME.to_string()
+    } else {
+        args.scene.display().to_string()
+    };
     if verbose {
         errln!("glint: reading {file_name}");
     }
@@ -224,6 +228,12 @@ pub fn render_command(args: &RenderArgs) -> ExitCode {
     let out_path = match (&args.output, &l.scene.output) {
         (Some(p), _) => p.clone(),
         (None, Some(name)) => PathBuf::from(name),
+        (None, None) if glint::is_stdin(&args.scene.scene) => {
+            errln!(
+                "glint: error: the scene comes from the standard input and has no 'output' line: name the image with -o FILE"
+            );
+            return ExitCode::from(2);
+        }
         (None, None) => {
             let stem = args
                 .scene

@@ -162,6 +162,12 @@ pub fn view(args: &ViewArgs) -> ExitCode {
         },
         |n| n.get(),
     );
+    if glint::is_stdin(&args.scene.scene) {
+        errln!(
+            "glint: error: the preview reads its scene from a file, which it reloads when it changes: it cannot take the standard input ('-')"
+        );
+        return ExitCode::from(2);
+    }
     let l = match load(&args.scene, None, false, false) {
         Ok(l) => l,
         Err(code) => return code,
