@@ -13,7 +13,8 @@
 //! touched, and on the 1M-triangle terrain that zeroing was a third of a one-thread load. So a
 //! block given back is kept mapped (`Spare`, up to `SPARE_BYTES`) and the next big allocation
 //! takes the smallest kept block it fits in, whose pages are already there; the file's text
-//! and its parsed commands, let go before the BVHs are built, become the BVHs' arrays. Blocks
+//! and its parsed commands, let go before the BVHs are built, become the BVHs' arrays. A block
+//! bigger than every kept one gets their pages moved into its mapping (`Spare::gather`). Blocks
 //! asked for zeroed are always fresh mappings (those are zero), never kept ones.
 //!
 //! Only Linux on x86-64 and AArch64 (whose `mmap` constants are the ones below); elsewhere
@@ -182,19 +183,28 @@ impl Spare {
     /// The start of `len` bytes (a multiple of `HUGE`) from the smallest kept block that holds
     /// them; the rest of that block, past them, stays kept.
     fn take(&mut self, len: usize) -> Option<usize> {
-        let (i, &(at, have)) = self
-            .blocks
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.1 >= len)
-            .min_by_key(|(_, b)| b.1)?;
+        let i = self.smallest(len)?;
+        Some(self.cut(i, len))
+    }
+
+    /// The slot of the smallest kept block of at least `len` bytes (`len` > 0).
+    fn smallest(&self, len: usize) -> Option<usize> {
+        (0..SPARE_SLOTS)
+            .filter(|&i| self.blocks[i].1 >= len)
+            .min_by_key(|&i| self.blocks[i].1)
+    }
+
+    /// Takes the first `len` bytes (at most all) of the block in slot `i`, the rest kept; their
+    /// start.
+    fn cut(&mut self, i: usize, len: usize) -> usize {
+        let (at, have) = self.blocks[i];
         self.blocks[i] = if have > len {
             (at + len, have - len)
         } else {
             (0, 0)
         };
         self.bytes -= len;
-        Some(at)
+        at
     }
 
     /// Fills the fresh mapping of `len` bytes at `at` from its start with the pages of kept
@@ -209,10 +219,7 @@ impl Spare {
     unsafe fn gather(&mut self, at: usize, len: usize) {
         let mut filled = 0;
         while filled < len {
-            let Some(i) = (0..SPARE_SLOTS)
-                .filter(|&i| self.blocks[i].1 > 0)
-                .min_by_key(|&i| self.blocks[i].1)
-            else {
+            let Some(i) = self.smallest(1) else {
                 return;
             };
             let (from, have) = self.blocks[i];
@@ -222,12 +229,7 @@ impl Spare {
             if !unsafe { os::move_pages(from, part, at + filled) } {
                 return;
             }
-            self.blocks[i] = if have > part {
-                (from + part, have - part)
-            } else {
-                (0, 0)
-            };
-            self.bytes -= part;
+            self.cut(i, part);
             filled += part;
         }
     }
@@ -245,9 +247,7 @@ impl Spare {
         self.bytes += len;
         true
     }
-}
 
-impl Spare {
     /// Unmaps every kept block; nothing is kept after.
     ///
     /// # Safety
