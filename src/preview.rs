@@ -18,6 +18,8 @@ use crate::scene::Scene;
 use crate::settings::IntegratorKind;
 use std::sync::atomic::AtomicBool;
 
+pub mod overlay;
+
 /// One step of refining a view.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
@@ -322,6 +324,24 @@ pub fn title(name: &str, frame: &Frame, target_spp: u32, seconds: f64, eta: Opti
         "glint: {name} · {}x{} · {}/{} spp · {mrays:.1} Mrays/s · {state}",
         frame.film.width, frame.film.height, frame.spp, target_spp
     )
+}
+
+/// The preview's overlay (`overlay::draw`) for a window whose title is `title` (as `title`
+/// makes it, or the tiles' progress): the scene's name, the title's figures, the integrator
+/// and the keys.
+pub fn overlay_lines(title: &str, integrator: IntegratorKind, low_res: bool) -> Vec<String> {
+    let title = title.strip_prefix("glint: ").unwrap_or(title);
+    let mut parts = title.split(" \u{b7} ");
+    let name = parts.next().unwrap_or_default().to_string();
+    let figures: Vec<&str> = parts.collect();
+    let mode = if low_res { "  (low resolution)" } else { "" };
+    vec![
+        name,
+        figures.join("  "),
+        format!("integrator {}{mode}", integrator.name()),
+        "drag: orbit  right drag: pan  wheel: zoom".to_string(),
+        "S save  C camera  L low res  I integrator  R reset  H overlay  Q quit".to_string(),
+    ]
 }
 
 /// An integrator's next one in the order the preview's key cycles through.

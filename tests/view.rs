@@ -1,17 +1,19 @@
 //! The live preview (`glint view`): its logic headless (the stages a view refines in end in
 //! exactly the file render; the camera moves; the camera line reads back as the same camera),
 //! and the window itself under Xvfb: it opens, shows the scene pixel for pixel as the file
-//! render, prints the camera line on `C`, keeps its image through an edit with an error and
-//! reloads after a good one, and closes on Escape with status 0. The window test is
-//! skipped loudly without Xvfb, xdotool and xwd, and required where the course scenes are
-//! (`.ci/run` installs them).
+//! render, draws its overlay on `H`, prints the camera line on `C`, keeps its image through an
+//! edit with an error and reloads after a good one, and closes on Escape with status 0. The
+//! window test is skipped loudly without Xvfb, xdotool and xwd, and required where the course
+//! scenes are (`.ci/run` installs them).
 
 mod common;
 
 use glint::integrators::Whitted;
 use glint::math::Vec3;
+use glint::preview::overlay;
 use glint::preview::{Refiner, Stage, View, stages, to_window};
 use glint::render::{RenderOptions, render_scene};
+use glint::settings::IntegratorKind;
 use std::path::Path;
 use std::process::Command;
 
@@ -157,6 +159,36 @@ fn frames_fill_the_window_keeping_their_aspect() {
     assert!(to_window(&film, 0, 0).is_empty());
 }
 
+#[test]
+fn the_overlay_shows_the_title_s_figures_the_integrator_and_the_keys() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bytes = std::fs::read(root.join("scenes/cornell-small.test")).unwrap();
+    let scene = common::scene_named("cornell-small.test", &bytes);
+    let frame = refine(&scene).pop().unwrap();
+    let t = glint::preview::title("cornell-small.test", &frame, 8, 0.5, None);
+    let lines = glint::preview::overlay_lines(&t, IntegratorKind::PathTracer, false);
+    assert_eq!(lines[0], "cornell-small.test");
+    let mrays = frame.counters.total() as f64 / 0.5 / 1e6;
+    assert_eq!(
+        lines[1],
+        format!("48x32  8/8 spp  {mrays:.1} Mrays/s  done")
+    );
+    assert_eq!(lines[2], "integrator pathtracer");
+    assert!(lines[4].contains("H overlay") && lines[4].contains("Q quit"));
+    let low = glint::preview::overlay_lines(&t, IntegratorKind::Direct, true);
+    assert_eq!(low[2], "integrator direct  (low resolution)");
+    // Every character it shows is in the font (none drawn as the box).
+    for line in &lines {
+        for c in line.chars() {
+            assert_ne!(
+                overlay::glyph(c),
+                overlay::glyph('\u{fffd}'),
+                "{c:?} in {line:?}"
+            );
+        }
+    }
+}
+
 fn have(tool: &str) -> bool {
     Command::new("sh")
         .arg("-c")
@@ -206,6 +238,7 @@ fn the_window_shows_the_scene_and_closes_on_escape() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = common::scratch("view");
     let (shot, log) = (dir.join("window.xwd"), dir.join("view.log"));
+    let overlay_shot = dir.join("overlay.xwd");
     // A copy, which the script edits to check reloading.
     let copy = dir.join("cornell-small.test");
     std::fs::copy(root.join("scenes/cornell-small.test"), &copy).unwrap();
@@ -217,6 +250,7 @@ fn the_window_shows_the_scene_and_closes_on_escape() {
         .arg(env!("CARGO_BIN_EXE_glint"))
         .arg(&copy)
         .arg(&shot)
+        .arg(&overlay_shot)
         .arg(&log)
         .output()
         .unwrap();
@@ -257,6 +291,47 @@ fn the_window_shows_the_scene_and_closes_on_escape() {
         }
     }
     assert_eq!(differing, 0, "pixels of the window unlike the file render");
+    // With the overlay (H): the pixels that changed are the text, white, and the box behind
+    // it, the image darkened, all in the box's rows; its first line is the scene's name, pixel
+    // for pixel as the overlay draws it.
+    let (ow, oh, over) = read_xwd(&std::fs::read(&overlay_shot).unwrap());
+    assert_eq!((ow, oh), (w, h));
+    let lines = vec!["x".to_string(); 5];
+    let (_, _, _, box_bottom) = overlay::text_box(&lines, overlay::scale_for(w));
+    let rgb = |p: [u8; 3]| u32::from(p[0]) << 16 | u32::from(p[1]) << 8 | u32::from(p[2]);
+    let mut name = vec![0u32; w * h];
+    overlay::draw(&mut name, w, h, &["cornell-small.test".to_string()]);
+    let top = overlay::MARGIN + overlay::PADDING;
+    let name_rows = top..top + overlay::GLYPH_H;
+    let (mut text, mut dark) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let (before, after) = (rgb(px[y * w + x]), rgb(over[y * w + x]));
+            if name_rows.contains(&y) {
+                assert_eq!(
+                    after == overlay::TEXT,
+                    name[y * w + x] == overlay::TEXT,
+                    "the name's pixel ({x}, {y})"
+                );
+            }
+            if after == before {
+                continue;
+            }
+            assert!(y < box_bottom, "pixel ({x}, {y}) changed below the overlay");
+            if after == overlay::TEXT {
+                text += 1;
+            } else {
+                assert_eq!(after, overlay::darkened(before), "pixel ({x}, {y})");
+                dark += 1;
+            }
+        }
+    }
+    // Five lines of text; the box shows where it lies over the light (the rest of that corner
+    // is black, which darkening leaves as it is).
+    assert!(
+        text > 1000 && dark > 1000,
+        "{text} text and {dark} box pixels"
+    );
 }
 
 #[test]

@@ -43,7 +43,8 @@ pub enum Command {
     /// rendered, with the course's references, heat maps, figures, timings and downloads.
     Site(site::SiteArgs),
     /// A live preview window: the image refines as it renders; orbit, pan and zoom with the
-    /// mouse; S saves, C prints the camera line, L low resolution, I the integrator, Q closes.
+    /// mouse; S saves, C prints the camera line, L low resolution, I the integrator, R the
+    /// scene's camera, H the overlay of figures and keys, Q closes.
     View(view::ViewArgs),
 }
 

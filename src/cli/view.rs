@@ -6,8 +6,10 @@
 //! the camera moves only coarse frames are rendered, and the view refines once it is still.
 //! Keys: `S` saves the current image (the scene's `output`, or SCENE.png), `C` prints the
 //! `camera` line of the current view, `L` toggles the low-resolution mode, `I` cycles the
-//! integrator, `R` returns to the scene's camera, `Q` or Escape closes. The scene is reloaded
-//! when its file changes; a scene with errors prints them and the last good image stays.
+//! integrator, `R` returns to the scene's camera, `H` shows or hides the overlay (the title's
+//! figures, the integrator and the keys, drawn over the image), `Q` or Escape closes. The
+//! scene is reloaded when its file changes; a scene with errors prints them and the last good
+//! image stays.
 //!
 //! The rendering runs on a worker thread that owns the scene; the window's thread only draws
 //! frames and turns input into views. The logic is in `glint::preview`, tested without a window.
@@ -17,7 +19,8 @@ use super::console::{errln, outln};
 use super::render::load;
 use glint::Scene;
 use glint::film::Film;
-use glint::preview::{Frame, Refiner, View, next_integrator, title, to_window};
+use glint::preview::to_window;
+use glint::preview::{Frame, Refiner, View, next_integrator, overlay, overlay_lines, title};
 use minifb::{Key, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -247,9 +250,14 @@ pub fn view(args: &ViewArgs) -> ExitCode {
     let mut stamp = modified(&path);
     let mut last_poll = Instant::now();
     let mut size = (ww, wh);
+    // The overlay (`H`), and the title it shows.
+    let mut show_overlay = false;
+    let mut status = format!("glint: {name}");
+    // The overlay changed: the buffer is drawn again.
+    let mut redraw = false;
     while window.is_open() && !window.is_key_down(Key::Escape) && !window.is_key_down(Key::Q) {
         // Frames from the worker: the newest is shown.
-        let mut fresh = false;
+        let mut fresh = std::mem::take(&mut redraw);
         while let Ok(update) = frame_rx.try_recv() {
             let shown = match update {
                 Update::Frame(shown) => shown,
@@ -265,25 +273,27 @@ pub fn view(args: &ViewArgs) -> ExitCode {
                     rows_done += pixels.len() / full.0.max(1) as usize;
                     let frac = rows_done as f64 / f64::from(full.1.max(1));
                     let eta = since.elapsed().as_secs_f64() * (1.0 - frac) / frac.max(1e-9);
-                    window.set_title(&format!(
+                    status = format!(
                         "glint: {name} · {}x{} · tiles {:.0}% · ETA {eta:.1} s",
                         full.0,
                         full.1,
                         100.0 * frac
-                    ));
+                    );
+                    window.set_title(&status);
                     continue;
                 }
             };
             tiles = None;
             band_clock = None;
             rows_done = 0;
-            window.set_title(&title(
+            status = title(
                 &name,
                 &shown.frame,
                 shown.target_spp,
                 shown.seconds,
                 shown.stage_eta,
-            ));
+            );
+            window.set_title(&status);
             if shown.frame.last {
                 outln!(
                     "view complete: {}x{}, {} samples a pixel",
@@ -305,6 +315,12 @@ pub fn view(args: &ViewArgs) -> ExitCode {
                 buffer = to_window(t, size.0, size.1);
             } else if let Some(f) = &current {
                 buffer = to_window(&f.film, size.0, size.1);
+            } else {
+                buffer = vec![0; size.0 * size.1];
+            }
+            if show_overlay {
+                let lines = overlay_lines(&status, integrator, low_res);
+                overlay::draw(&mut buffer, size.0, size.1, &lines);
             }
         }
         if window.update_with_buffer(&buffer, size.0, size.1).is_err() {
@@ -363,12 +379,18 @@ pub fn view(args: &ViewArgs) -> ExitCode {
                     }
                 }
                 Key::C => outln!("{}", view.camera_line()),
+                Key::H => {
+                    show_overlay = !show_overlay;
+                    redraw = true;
+                }
                 Key::L => {
                     low_res = !low_res;
+                    redraw = true;
                     send(Job::View(view, low_res));
                 }
                 Key::I => {
                     integrator = next_integrator(integrator);
+                    redraw = true;
                     outln!("integrator: {}", integrator.name());
                     send(Job::Integrator(integrator, low_res));
                 }
@@ -391,6 +413,7 @@ pub fn view(args: &ViewArgs) -> ExitCode {
                     let s = l.scene;
                     view = guess_target(&s, View::new(s.camera, s.camera.focus.max(1.0)));
                     integrator = s.settings.integrator;
+                    redraw = true;
                     send(Job::Scene(Box::new(s), low_res));
                 } else {
                     errln!("glint: keeping the last good image");

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Runs `glint view SCENE` in a virtual X display (called through `xvfb-run -a` by
 # tests/view.rs): waits for the first complete frame, takes a screenshot of the window with
-# xwd, closes the window with the Escape key and prints glint's exit status.
-# Usage: view_under_xvfb.sh GLINT SCENE SHOT.xwd LOG
+# xwd, shows the overlay (H) and takes a second one, closes the window with the Escape key and
+# prints glint's exit status.
+# Usage: view_under_xvfb.sh GLINT SCENE SHOT.xwd OVERLAY.xwd LOG
 set -u
-glint=$1 scene=$2 shot=$3 log=$4
+glint=$1 scene=$2 shot=$3 overlay=$4 log=$5
 "$glint" view "$scene" >"$log" 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
@@ -22,6 +23,10 @@ xwd -id "$wid" -silent >"$shot"
 xdotool windowfocus "$wid" 2>/dev/null
 # Held for a moment: the window reads the keyboard once a frame.
 press() { xdotool keydown --window "$wid" "$1"; sleep 0.3; xdotool keyup --window "$wid" "$1" 2>/dev/null; }
+press h
+sleep 0.5
+xwd -id "$wid" -silent >"$overlay"
+press h
 press c
 for _ in $(seq 1 50); do grep -q "^camera " "$log" && break; sleep 0.1; done
 # An edit with an error keeps the last image; a good edit reloads.
