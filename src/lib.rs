@@ -42,7 +42,7 @@ pub use scene::Scene;
 pub use scene_file::SceneDesc;
 
 use scene_file::{Diagnostic, Diagnostics, Sources};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// The largest scene file Glint reads (2 GiB: about 50 million triangles).
@@ -177,6 +177,10 @@ pub struct Loaded {
     pub parse_time: Duration,
     /// Time spent building (replaying, checking, building the BVHs).
     pub build_time: Duration,
+    /// The other files the scene reads (its `texture` images and `obj` meshes), as their paths
+    /// were tried, whether or not they could be read, each once, in the order of the scene's
+    /// lines: what a preview watches besides the scene file.
+    pub inputs: Vec<std::path::PathBuf>,
 }
 
 /// The pipeline from a file's bytes to a scene: parse, replay and check, assemble. Every line
@@ -195,7 +199,7 @@ pub fn load(
 ) -> Loaded {
     let t0 = Instant::now();
     let (mut desc, mut diags) = scene_file::parse(file_name, source);
-    load_meshes(&mut desc, file_name, &mut diags);
+    let inputs = load_meshes(&mut desc, file_name, &mut diags);
     if options.strict {
         diags.make_strict();
     }
@@ -227,13 +231,14 @@ pub fn load(
         diagnostics: diags,
         parse_time,
         build_time: t0.elapsed(),
+        inputs,
     }
 }
 
 /// Reads and parses the OBJ files the scene's `obj` lines name (relative to the scene file's
 /// folder), each as a source file of its own, so that its problems are reported with its own
-/// `file:line:col`.
-fn load_meshes(desc: &mut SceneDesc, file_name: &str, diags: &mut Diagnostics) {
+/// `file:line:col`. Returns the paths tried (`Loaded::inputs`).
+fn load_meshes(desc: &mut SceneDesc, file_name: &str, diags: &mut Diagnostics) -> Vec<PathBuf> {
     let folder = Path::new(file_name).parent().unwrap_or(Path::new(""));
     let wanted: Vec<(String, scene_file::Loc)> = desc
         .commands
@@ -251,6 +256,20 @@ fn load_meshes(desc: &mut SceneDesc, file_name: &str, diags: &mut Diagnostics) {
             _ => None,
         })
         .collect();
+    // Every path tried, once, in the order of the scene's lines.
+    let mut inputs: Vec<PathBuf> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for c in &desc.commands {
+        let path = match &c.kind {
+            scene_file::CommandKind::Obj(p) => p,
+            scene_file::CommandKind::Texture(p) if p != "none" => p,
+            _ => continue,
+        };
+        let full = folder.join(path);
+        if seen.insert(full.clone()) {
+            inputs.push(full);
+        }
+    }
     for (path, loc) in images {
         let full = folder.join(&path);
         match image::open(&full) {
@@ -292,6 +311,7 @@ fn load_meshes(desc: &mut SceneDesc, file_name: &str, diags: &mut Diagnostics) {
             }
         }
     }
+    inputs
 }
 
 /// `load` for text in memory, collecting the rendered diagnostics (without colour) instead of

@@ -344,6 +344,43 @@ pub fn overlay_lines(title: &str, integrator: IntegratorKind, low_res: bool) -> 
     ]
 }
 
+/// The files a view's scene was loaded from (the scene file and `Loaded::inputs`), each with
+/// its modification time when it was loaded (`None` where it could not be read): the preview
+/// reloads when any of them has another, so that an edited texture or mesh shows as an
+/// edited scene does, and a missing one that appears is read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Watched(Vec<(std::path::PathBuf, Option<std::time::SystemTime>)>);
+
+impl Watched {
+    /// `files` as they are now.
+    pub fn new(files: impl IntoIterator<Item = std::path::PathBuf>) -> Watched {
+        Watched(
+            files
+                .into_iter()
+                .map(|f| {
+                    let t = modified(&f);
+                    (f, t)
+                })
+                .collect(),
+        )
+    }
+
+    /// Whether any of the files has been changed, removed or made since `new`.
+    pub fn changed(&self) -> bool {
+        self.0.iter().any(|(f, t)| modified(f) != *t)
+    }
+
+    /// The files watched.
+    pub fn files(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.0.iter().map(|(f, _)| f.as_path())
+    }
+}
+
+/// A file's modification time, where it can be read.
+fn modified(path: &std::path::Path) -> Option<std::time::SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
 /// An integrator's next one in the order the preview's key cycles through.
 pub fn next_integrator(kind: IntegratorKind) -> IntegratorKind {
     match kind {

@@ -189,6 +189,57 @@ fn the_overlay_shows_the_title_s_figures_the_integrator_and_the_keys() {
     }
 }
 
+#[test]
+fn a_view_watches_the_scene_and_the_textures_and_meshes_it_reads() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = common::scratch("view-watch");
+    let assets = root.join("scenes/assets");
+    std::fs::copy(assets.join("grid.png"), dir.join("grid.png")).unwrap();
+    std::fs::copy(assets.join("cube.obj"), dir.join("cube.obj")).unwrap();
+    let scene = dir.join("watched.test");
+    // A texture named twice, "none", a mesh, and a mesh that is not there (an error).
+    let text = "size 8 8\ncamera 0 0 5 0 0 0 0 1 0 45\npoint 0 0 5 1 1 1\n\
+                texture grid.png\nobj cube.obj\ntexture none\ntexture grid.png\nobj gone.obj\n";
+    std::fs::write(&scene, text).unwrap();
+    let loaded = glint::load(
+        &scene.display().to_string(),
+        text.as_bytes().to_vec(),
+        glint::build::BuildOptions::default(),
+        |_, _| {},
+    );
+    assert!(loaded.scene.is_none(), "gone.obj is an error");
+    let (grid, cube, gone) = (
+        dir.join("grid.png"),
+        dir.join("cube.obj"),
+        dir.join("gone.obj"),
+    );
+    assert_eq!(loaded.inputs, [grid.clone(), cube.clone(), gone.clone()]);
+
+    let files = std::iter::once(scene.clone()).chain(loaded.inputs);
+    let watched = glint::preview::Watched::new(files);
+    assert!(!watched.changed());
+    let later = |f: &Path| {
+        let t = std::fs::metadata(f).unwrap().modified().unwrap();
+        let file = std::fs::File::options().write(true).open(f).unwrap();
+        file.set_modified(t + std::time::Duration::from_secs(2))
+            .unwrap();
+    };
+    // An edited texture or mesh is a change, as an edited scene is.
+    for f in [&grid, &cube, &scene] {
+        let w = glint::preview::Watched::new(watched.files().map(Path::to_path_buf));
+        later(f);
+        assert!(w.changed(), "{}", f.display());
+        assert!(!glint::preview::Watched::new(w.files().map(Path::to_path_buf)).changed());
+    }
+    // So are a file that goes and the missing one that comes.
+    let w = glint::preview::Watched::new(watched.files().map(Path::to_path_buf));
+    std::fs::copy(&cube, &gone).unwrap();
+    assert!(w.changed());
+    let w = glint::preview::Watched::new(w.files().map(Path::to_path_buf));
+    std::fs::remove_file(&grid).unwrap();
+    assert!(w.changed());
+}
+
 fn have(tool: &str) -> bool {
     Command::new("sh")
         .arg("-c")

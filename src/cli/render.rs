@@ -74,6 +74,20 @@ pub(crate) fn load(
     verbose: bool,
     check_output: bool,
 ) -> Result<Loaded, ExitCode> {
+    load_tracking(args, kernel, verbose, check_output, &mut Vec::new())
+}
+
+/// `load`, also setting `inputs` to the other files the scene reads (`glint::Loaded::inputs`),
+/// also where it has errors (a missing texture is one of them), so that a preview can watch
+/// them.
+pub(crate) fn load_tracking(
+    args: &SceneArgs,
+    kernel: Option<glint::accel::packet16::Kernel>,
+    verbose: bool,
+    check_output: bool,
+    inputs: &mut Vec<std::path::PathBuf>,
+) -> Result<Loaded, ExitCode> {
+    inputs.clear();
     let t_start = Instant::now();
     let file_name = if glint::is_stdin(&args.scene) {
         glint::STDIN_NAME.to_string()
@@ -104,6 +118,7 @@ pub(crate) fn load(
         console::err(&d.render(src, color))
     });
     let diags = loaded.diagnostics;
+    *inputs = loaded.inputs;
     let Some(scene) = loaded.scene else {
         let n = diags.error_count();
         errln!(

@@ -8,25 +8,25 @@
 //! `camera` line of the current view, `L` toggles the low-resolution mode, `I` cycles the
 //! integrator, `R` returns to the scene's camera, `H` shows or hides the overlay (the title's
 //! figures, the integrator and the keys, drawn over the image), `Q` or Escape closes. The
-//! scene is reloaded when its file changes; a scene with errors prints them and the last good
-//! image stays.
+//! scene is reloaded when its file changes, or a texture or OBJ file it reads (`Watched`); a
+//! scene with errors prints them and the last good image stays.
 //!
 //! The rendering runs on a worker thread that owns the scene; the window's thread only draws
 //! frames and turns input into views. The logic is in `glint::preview`, tested without a window.
 
 use super::SceneArgs;
 use super::console::{errln, outln};
-use super::render::load;
+use super::render::load_tracking;
 use glint::Scene;
 use glint::film::Film;
-use glint::preview::to_window;
 use glint::preview::{Frame, Refiner, View, next_integrator, overlay, overlay_lines, title};
+use glint::preview::{Watched, to_window};
 use minifb::{Key, KeyRepeat, MouseButton, MouseMode, Window, WindowOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, mpsc};
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, Instant};
 
 /// `view`'s arguments.
 #[derive(clap::Args, Debug)]
@@ -151,10 +151,6 @@ fn worker(
     }
 }
 
-fn modified(path: &std::path::Path) -> Option<SystemTime> {
-    std::fs::metadata(path).and_then(|m| m.modified()).ok()
-}
-
 /// Runs the preview; exits 2 when no window can be opened.
 pub fn view(args: &ViewArgs) -> ExitCode {
     let threads = args.threads.map_or_else(
@@ -171,7 +167,8 @@ pub fn view(args: &ViewArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let l = match load(&args.scene, None, false, false) {
+    let mut inputs = Vec::new();
+    let l = match load_tracking(&args.scene, None, false, false, &mut inputs) {
         Ok(l) => l,
         Err(code) => return code,
     };
@@ -247,7 +244,11 @@ pub fn view(args: &ViewArgs) -> ExitCode {
     let full = (w as u32, h as u32);
     let mut last_drag: Option<(f32, f32, MouseButton)> = None;
     let mut moved = false;
-    let mut stamp = modified(&path);
+    // The scene's files as they were loaded: a change to any reloads it.
+    let watch = |inputs: &mut Vec<PathBuf>| {
+        Watched::new(std::iter::once(path.clone()).chain(inputs.drain(..)))
+    };
+    let mut watched = watch(&mut inputs);
     let mut last_poll = Instant::now();
     let mut size = (ww, wh);
     // The overlay (`H`), and the title it shows.
@@ -405,10 +406,11 @@ pub fn view(args: &ViewArgs) -> ExitCode {
         // Reload when the file changes.
         if last_poll.elapsed() > Duration::from_millis(500) {
             last_poll = Instant::now();
-            let m = modified(&path);
-            if m != stamp {
-                stamp = m;
-                if let Ok(l) = load(&args.scene, None, false, false) {
+            if watched.changed() {
+                let loaded = load_tracking(&args.scene, None, false, false, &mut inputs);
+                // The files this attempt read, also where it failed (a texture still missing).
+                watched = watch(&mut inputs);
+                if let Ok(l) = loaded {
                     outln!("reloaded {}", path.display());
                     let s = l.scene;
                     view = guess_target(&s, View::new(s.camera, s.camera.focus.max(1.0)));
