@@ -814,7 +814,9 @@ fn the_progress_bar_is_drawn_on_a_terminal_only() {
     );
 }
 
-/// Runs glint in `dir` with `input` on its standard input.
+/// Runs glint in `dir` with `input` on its standard input. A glint that exits without reading
+/// it (`view -` refuses the standard input at once) closes the pipe first: the write then
+/// fails with a broken pipe, which is not the test's failure.
 fn run_with_stdin(dir: &Path, args: &[&str], input: &str) -> Output {
     use std::io::Write;
     let mut child = glint()
@@ -825,12 +827,10 @@ fn run_with_stdin(dir: &Path, args: &[&str], input: &str) -> Output {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("glint runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
+    let written = child.stdin.take().unwrap().write_all(input.as_bytes());
+    if let Err(e) = written {
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "{e}");
+    }
     child.wait_with_output().unwrap()
 }
 
