@@ -313,6 +313,10 @@ fn the_window_shows_the_scene_and_closes_on_escape() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(printed.contains("view complete: 48x32, 8 samples a pixel"));
+    assert!(
+        printed.starts_with("glint view: H shows the figures and the keys"),
+        "{printed}"
+    );
     // The broken edit was reported with its line and the image kept; the good one reloaded.
     assert!(
         printed.contains("keeping the last good image") && printed.contains(":16:"),

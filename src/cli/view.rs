@@ -219,6 +219,9 @@ pub fn view(args: &ViewArgs) -> ExitCode {
         }
     };
     window.set_target_fps(60);
+    if !args.scene.quiet {
+        outln!("glint view: H shows the figures and the keys over the image");
+    }
 
     let home = View::new(scene.camera, scene.camera.focus.max(1.0));
     let home = guess_target(&scene, home);
