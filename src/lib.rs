@@ -240,31 +240,18 @@ pub fn load(
 /// `file:line:col`. Returns the paths tried (`Loaded::inputs`).
 fn load_meshes(desc: &mut SceneDesc, file_name: &str, diags: &mut Diagnostics) -> Vec<PathBuf> {
     let folder = Path::new(file_name).parent().unwrap_or(Path::new(""));
-    let wanted: Vec<(String, scene_file::Loc)> = desc
-        .commands
-        .iter()
-        .filter_map(|c| match &c.kind {
-            scene_file::CommandKind::Obj(path) => Some((path.clone(), c.loc)),
-            _ => None,
-        })
-        .collect();
-    let images: Vec<(String, scene_file::Loc)> = desc
-        .commands
-        .iter()
-        .filter_map(|c| match &c.kind {
-            scene_file::CommandKind::Texture(path) if path != "none" => Some((path.clone(), c.loc)),
-            _ => None,
-        })
-        .collect();
-    // Every path tried, once, in the order of the scene's lines.
+    // The meshes and images the scene names, and every path tried, once, in the order of the
+    // scene's lines (one pass over the commands, which a big scene has millions of).
+    let (mut wanted, mut images) = (Vec::new(), Vec::new());
     let mut inputs: Vec<PathBuf> = Vec::new();
     let mut seen = std::collections::HashSet::new();
     for c in &desc.commands {
-        let path = match &c.kind {
-            scene_file::CommandKind::Obj(p) => p,
-            scene_file::CommandKind::Texture(p) if p != "none" => p,
+        let (path, list) = match &c.kind {
+            scene_file::CommandKind::Obj(p) => (p, &mut wanted),
+            scene_file::CommandKind::Texture(p) if p != "none" => (p, &mut images),
             _ => continue,
         };
+        list.push((path.clone(), c.loc));
         let full = folder.join(path);
         if seen.insert(full.clone()) {
             inputs.push(full);
