@@ -365,9 +365,12 @@ impl Watched {
         )
     }
 
-    /// Whether any of the files has been changed, removed or made since `new`.
-    pub fn changed(&self) -> bool {
-        self.0.iter().any(|(f, t)| modified(f) != *t)
+    /// The first of the files that has been changed, removed or made since `new`, if any.
+    pub fn changed(&self) -> Option<&std::path::Path> {
+        self.0
+            .iter()
+            .find(|(f, t)| modified(f) != *t)
+            .map(|(f, _)| f.as_path())
     }
 
     /// The files watched.

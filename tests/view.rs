@@ -217,7 +217,7 @@ fn a_view_watches_the_scene_and_the_textures_and_meshes_it_reads() {
 
     let files = std::iter::once(scene.clone()).chain(loaded.inputs);
     let watched = glint::preview::Watched::new(files);
-    assert!(!watched.changed());
+    assert_eq!(watched.changed(), None);
     let later = |f: &Path| {
         let t = std::fs::metadata(f).unwrap().modified().unwrap();
         let file = std::fs::File::options().write(true).open(f).unwrap();
@@ -228,16 +228,17 @@ fn a_view_watches_the_scene_and_the_textures_and_meshes_it_reads() {
     for f in [&grid, &cube, &scene] {
         let w = glint::preview::Watched::new(watched.files().map(Path::to_path_buf));
         later(f);
-        assert!(w.changed(), "{}", f.display());
-        assert!(!glint::preview::Watched::new(w.files().map(Path::to_path_buf)).changed());
+        assert_eq!(w.changed(), Some(f.as_path()));
+        let again = glint::preview::Watched::new(w.files().map(Path::to_path_buf));
+        assert_eq!(again.changed(), None);
     }
     // So are a file that goes and the missing one that comes.
     let w = glint::preview::Watched::new(watched.files().map(Path::to_path_buf));
     std::fs::copy(&cube, &gone).unwrap();
-    assert!(w.changed());
+    assert_eq!(w.changed(), Some(gone.as_path()));
     let w = glint::preview::Watched::new(w.files().map(Path::to_path_buf));
     std::fs::remove_file(&grid).unwrap();
-    assert!(w.changed());
+    assert_eq!(w.changed(), Some(grid.as_path()));
 }
 
 fn have(tool: &str) -> bool {

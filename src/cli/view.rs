@@ -409,12 +409,18 @@ pub fn view(args: &ViewArgs) -> ExitCode {
         // Reload when the file changes.
         if last_poll.elapsed() > Duration::from_millis(500) {
             last_poll = Instant::now();
-            if watched.changed() {
+            if let Some(changed) = watched.changed().map(std::path::Path::to_path_buf) {
                 let loaded = load_tracking(&args.scene, None, false, false, &mut inputs);
                 // The files this attempt read, also where it failed (a texture still missing).
                 watched = watch(&mut inputs);
                 if let Ok(l) = loaded {
-                    outln!("reloaded {}", path.display());
+                    // Which file it was, where not the scene's own.
+                    let why = if changed == path {
+                        String::new()
+                    } else {
+                        format!(" ({} changed)", changed.display())
+                    };
+                    outln!("reloaded {}{why}", path.display());
                     let s = l.scene;
                     view = guess_target(&s, View::new(s.camera, s.camera.focus.max(1.0)));
                     integrator = s.settings.integrator;
