@@ -109,6 +109,7 @@ fn read_stream(
         }
         data.try_reserve_exact(len as usize)
             .map_err(|_| format!("not enough memory to read '{name}' ({len} bytes)"))?;
+        prefault(&mut data);
     }
     let (mut line, mut line_len) = (1u64, 0usize);
     let too_long = |line: u64| {
@@ -165,6 +166,26 @@ fn read_stream(
         }
     }
     Ok(data)
+}
+
+/// Below this many bytes a buffer is not faulted in ahead of its read.
+const PREFAULT_BYTES: usize = 8 << 20;
+
+/// Brings in the pages of `data`'s spare capacity from all threads at once, a byte written on
+/// each page: a big file's buffer is fresh memory, and the kernel zeroing its pages was most of
+/// the time a read into it took, on one thread.
+fn prefault(data: &mut Vec<u8>) {
+    use rayon::prelude::*;
+    let spare = data.spare_capacity_mut();
+    if spare.len() < PREFAULT_BYTES {
+        return;
+    }
+    // 2 MiB a task: a huge page each where the allocator gives them.
+    spare.par_chunks_mut(2 << 20).for_each(|chunk| {
+        for page in chunk.chunks_mut(4096) {
+            page[0].write(0);
+        }
+    });
 }
 
 /// What [`load`] gives back.
@@ -435,6 +456,25 @@ mod tests {
         }
         text.extend_from_slice(b"no newline at the end");
         assert!(read("whole.test", &text) == Ok(text.clone()));
+    }
+
+    #[test]
+    fn a_file_big_enough_to_be_faulted_in_first_comes_back_whole() {
+        // Over PREFAULT_BYTES, with no two lines alike, so that a page left as the prefault
+        // wrote it (a zero) or read into the wrong place shows.
+        let mut text = Vec::new();
+        let mut k = 0u64;
+        while text.len() < super::PREFAULT_BYTES + (3 << 20) {
+            text.extend_from_slice(format!("vertex {k} {} {}\n", k * 7, k % 13).as_bytes());
+            k += 1;
+        }
+        assert!(read("big.test", &text) == Ok(text.clone()));
+        // The prefault writes only the spare capacity, and leaves the length as it was.
+        let mut data = Vec::with_capacity(super::PREFAULT_BYTES + 5000);
+        data.extend_from_slice(b"kept");
+        let cap = data.capacity();
+        super::prefault(&mut data);
+        assert_eq!((data.as_slice(), data.capacity()), (&b"kept"[..], cap));
     }
 
     #[test]
