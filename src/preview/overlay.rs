@@ -146,6 +146,11 @@ pub fn glyph(c: char) -> [u8; GLYPH_H] {
     FONT[index]
 }
 
+/// Whether column `col` (0 the leftmost) of a glyph row `bits` is lit.
+pub fn lit(bits: u8, col: usize) -> bool {
+    bits >> (GLYPH_W - 1 - col) & 1 == 1
+}
+
 /// The scale the overlay is drawn at in a window `width` pixels wide: twice from 1,000
 /// pixels, so that it stays readable on a large window.
 pub fn scale_for(width: usize) -> usize {
@@ -188,6 +193,15 @@ pub fn draw(buffer: &mut [u32], width: usize, height: usize, lines: &[String]) {
             *p = darkened(*p);
         }
     }
+    // One font pixel at (x, y): a square `scale` wide, clipped to the box.
+    let mut ink = |x: usize, y: usize| {
+        let end = (x + scale).min(x1);
+        for row in y..(y + scale).min(y1) {
+            if x < end {
+                buffer[row * width + x..row * width + end].fill(TEXT);
+            }
+        }
+    };
     let (tx, ty) = (x0 + PADDING * scale, y0 + PADDING * scale);
     for (n, line) in lines.iter().enumerate() {
         let top = ty + n * LINE * scale;
@@ -196,23 +210,9 @@ pub fn draw(buffer: &mut [u32], width: usize, height: usize, lines: &[String]) {
             if left >= x1 {
                 break;
             }
-            for (r, bits) in glyph(c).iter().enumerate() {
-                for col in 0..GLYPH_W {
-                    if bits >> (GLYPH_W - 1 - col) & 1 == 0 {
-                        continue;
-                    }
-                    for dy in 0..scale {
-                        let y = top + r * scale + dy;
-                        if y >= y1 {
-                            continue;
-                        }
-                        for dx in 0..scale {
-                            let x = left + col * scale + dx;
-                            if x < x1 {
-                                buffer[y * width + x] = TEXT;
-                            }
-                        }
-                    }
+            for (r, &bits) in glyph(c).iter().enumerate() {
+                for col in (0..GLYPH_W).filter(|&col| lit(bits, col)) {
+                    ink(left + col * scale, top + r * scale);
                 }
             }
         }
@@ -229,13 +229,7 @@ mod tests {
             .iter()
             .map(|b| {
                 (0..GLYPH_W)
-                    .map(|x| {
-                        if b >> (GLYPH_W - 1 - x) & 1 == 1 {
-                            '#'
-                        } else {
-                            '.'
-                        }
-                    })
+                    .map(|x| if lit(*b, x) { '#' } else { '.' })
                     .collect()
             })
             .collect()
@@ -301,9 +295,7 @@ mod tests {
                     let (k, col) = (tx / ADVANCE, tx % ADVANCE);
                     let c = lines.get(line).and_then(|l| l.chars().nth(k));
                     match c {
-                        Some(c) if r < GLYPH_H && col < GLYPH_W => {
-                            glyph(c)[r] >> (GLYPH_W - 1 - col) & 1 == 1
-                        }
+                        Some(c) if r < GLYPH_H && col < GLYPH_W => lit(glyph(c)[r], col),
                         _ => false,
                     }
                 };
