@@ -42,6 +42,140 @@ fn black() {
     );
 }
 
+/// The Monte Carlo integrators ignore `ambient`, and `analyticdirect` lights with quad lights
+/// alone: a scene that only those would light is black under them, and says why.
+#[test]
+fn black_under_each_integrator() {
+    let scene = |integrator: &str, lights: &str| {
+        format!(
+            "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator {integrator}\n{lights}sphere 0 0 0 1\n"
+        )
+    };
+    for integrator in ["direct", "pathtracer"] {
+        // The default ambient (0.2) lights the ray tracer's image, not these.
+        check(
+            scene(integrator, "").as_bytes(),
+            &format!(
+                "bad.test: warning: the scene has no light and nothing emissive, and integrator {integrator} ignores ambient: the image will be black\n=> builds\n"
+            ),
+        );
+        check(
+            scene(integrator, "ambient 0 0 0\n").as_bytes(),
+            "bad.test: warning: the scene has no light and nothing emissive: the image will be black\n=> builds\n",
+        );
+        // A point light, a quad light or an emissive surface lights them.
+        for lit in [
+            "point 0 0 4 1 1 1\n",
+            "quadLight 0 2 0 1 0 0 0 0 1 5 5 5\n",
+            "emission 1 1 1\n",
+        ] {
+            check(scene(integrator, lit).as_bytes(), "=> builds\n");
+        }
+    }
+    // The closed form: a point light gives it nothing (said for the light, then for the image).
+    check(
+        scene("analyticdirect", "point 0 0 4 1 1 1\n").as_bytes(),
+        "bad.test: warning: analyticdirect lights with quad lights only: the scene's 1 point or directional light gives no light (integrator direct or pathtracer lights with it)\nbad.test: warning: the scene has no quad light and nothing emissive, and integrator analyticdirect lights with those alone: the image will be black\n=> builds\n",
+    );
+    check(
+        scene("analyticdirect", "quadLight 0 2 0 1 0 0 0 0 1 5 5 5\n").as_bytes(),
+        "=> builds\n",
+    );
+    // The ray tracer is lit by its ambient, as before.
+    check(scene("raytracer", "").as_bytes(), "=> builds\n");
+}
+
+/// A setting that the scene's integrator does not read is pointed at, with who reads it: a
+/// scene that sets `nexteventestimation` but forgot `integrator pathtracer` says so.
+#[test]
+fn settings_the_integrator_does_not_read() {
+    let scene = |lines: &str| {
+        format!(
+            "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nquadLight 0 2 0 1 0 0 0 0 1 5 5 5\nsphere 0 0 0 1\n{lines}"
+        )
+    };
+    let path_only = |line: u32, name: &str, text: &str, under: &str| {
+        format!(
+            "bad.test:{line}:1: warning: '{name}' has no effect under {under}: only 'integrator pathtracer' reads it\n {line} | {text}\n{} | {}\n",
+            " ".repeat(line.to_string().len() + 1),
+            "^".repeat(name.len())
+        )
+    };
+    let lights_only = |line: u32, name: &str, text: &str, under: &str| {
+        format!(
+            "bad.test:{line}:1: warning: '{name}' has no effect under {under}: only 'integrator direct', and 'pathtracer' with next-event estimation, read it\n {line} | {text}\n{} | {}\n",
+            " ".repeat(line.to_string().len() + 1),
+            "^".repeat(name.len())
+        )
+    };
+    let all = "nexteventestimation on\nrussianroulette on\nimportancesampling cosine\nlightsamples 4\nlightstratify on\n";
+    // The ray tracer (the default) and the closed form read none of them.
+    for (integrator, under) in [
+        ("", "integrator raytracer"),
+        ("integrator analyticdirect\n", "integrator analyticdirect"),
+    ] {
+        let first = if integrator.is_empty() { 5 } else { 6 };
+        check(
+            scene(&format!("{integrator}{all}")).as_bytes(),
+            &(path_only(
+                first,
+                "nexteventestimation",
+                "nexteventestimation on",
+                under,
+            ) + &path_only(first + 1, "russianroulette", "russianroulette on", under)
+                + &path_only(
+                    first + 2,
+                    "importancesampling",
+                    "importancesampling cosine",
+                    under,
+                )
+                + &lights_only(first + 3, "lightsamples", "lightsamples 4", under)
+                + &lights_only(first + 4, "lightstratify", "lightstratify on", under)
+                + "=> builds\n"),
+        );
+    }
+    // Direct lighting reads the light samples, not the path tracer's settings.
+    check(
+        scene(&format!("integrator direct\n{all}")).as_bytes(),
+        &(path_only(
+            6,
+            "nexteventestimation",
+            "nexteventestimation on",
+            "integrator direct",
+        ) + &path_only(
+            7,
+            "russianroulette",
+            "russianroulette on",
+            "integrator direct",
+        ) + &path_only(
+            8,
+            "importancesampling",
+            "importancesampling cosine",
+            "integrator direct",
+        ) + "=> builds\n"),
+    );
+    // The path tracer reads them all with next-event estimation on or MIS, ...
+    for nee in ["on", "mis"] {
+        let lines = all.replace(
+            "nexteventestimation on",
+            &format!("nexteventestimation {nee}"),
+        );
+        check(
+            scene(&format!("integrator pathtracer\n{lines}")).as_bytes(),
+            "=> builds\n",
+        );
+    }
+    // ... and no light samples without it (the last `nexteventestimation` is the one that counts).
+    let off = "integrator pathtracer\nlightsamples 4\nnexteventestimation on\nnexteventestimation off\nlightstratify on\n";
+    let under = "integrator pathtracer with nexteventestimation off";
+    check(
+        scene(off).as_bytes(),
+        &(lights_only(6, "lightsamples", "lightsamples 4", under)
+            + &lights_only(9, "lightstratify", "lightstratify on", under)
+            + "=> builds\n"),
+    );
+}
+
 #[test]
 fn camera() {
     check(
@@ -202,7 +336,7 @@ fn a_quad_light_alone_is_not_an_empty_scene() {
 fn analyticdirect_with_a_point_light_warns() {
     check(
         b"size 10 10\nintegrator analyticdirect\ncamera 0 0 4 0 0 0 0 1 0 45\npoint 2 2 4 1 1 1\nsphere 0 0 0 1\n",
-        "bad.test: warning: analyticdirect lights with quad lights only: the scene's 1 point or directional light gives no light (integrator direct or pathtracer lights with it)\n=> builds\n",
+        "bad.test: warning: analyticdirect lights with quad lights only: the scene's 1 point or directional light gives no light (integrator direct or pathtracer lights with it)\nbad.test: warning: the scene has no quad light and nothing emissive, and integrator analyticdirect lights with those alone: the image will be black\n=> builds\n",
     );
 }
 
@@ -463,7 +597,7 @@ fn monte_carlo_commands_are_checked_where_they_are_given() {
 #[test]
 fn unlimited_depth_without_roulette_is_capped_with_a_warning() {
     check(
-        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtracer\nmaxdepth -1\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\nlightsamples 5\nlightstratify on\n",
+        b"size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator pathtracer\nmaxdepth -1\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\nlightsamples 5\nlightstratify on\nnexteventestimation on\n",
         "bad.test:4:10: warning: maxdepth -1 without russianroulette: paths stop after 100 bounces\n 4 | maxdepth -1\n   |          ^^\nbad.test:7:14: warning: lightsamples 5 is not a square: stratifying the first 4 samples in a 2x2 grid, the rest uniformly\n 7 | lightsamples 5\n   |              ^\n=> builds\n",
     );
     // The path tracer takes long paths as meant: no typo warning for maxdepth 400.

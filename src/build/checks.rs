@@ -5,6 +5,8 @@ use super::{
     BuildOptions, Builder, DEFAULT_MAX_DEPTH, Interpreted, MAX_DEPTH_CAP, MAX_ERRORS,
     NO_ROULETTE_BOUNCES, UNLIMITED_BOUNCES,
 };
+use crate::materials::Material;
+use crate::math::Vec3;
 use crate::scene_file::Diagnostic;
 use crate::scene_file::Diagnostics;
 
@@ -34,7 +36,8 @@ impl Builder<'_> {
             ));
         }
         let (max_bounces, path_bounces) = self.depths();
-        if self.settings.light_stratify {
+        // (Where no light sample is taken, `unread_settings` says so instead.)
+        if self.settings.light_stratify && self.reads_light_samples() {
             let n = self.settings.light_samples;
             let m = (f64::from(n).sqrt().round()) as u32;
             if m * m != n {
@@ -50,6 +53,7 @@ impl Builder<'_> {
                 }
             }
         }
+        self.unread_settings();
         // The size rendered is the command line's, when it gives one.
         let size = match (options.size, self.size) {
             (Some((w, h)), _) => Some((w, h)),
@@ -86,21 +90,6 @@ impl Builder<'_> {
             // The whole-scene warnings below may be about the lines that failed.
             return (None, self.diags);
         }
-        let lit = !self.geo.lights.is_empty()
-            || self
-                .geo
-                .materials
-                .iter()
-                .any(|m| m.emission.max_element() > 0.0 || m.ambient.max_element() > 0.0);
-        // A quad light is a surface too: camera rays see it.
-        let empty = self.geo.triangles.is_empty()
-            && self.geo.spheres.is_empty()
-            && self.geo.quads.is_empty();
-        if !lit && !empty {
-            self.diags.push(Diagnostic::file_warning(
-                "the scene has no light and nothing emissive or ambient: the image will be black",
-            ));
-        }
         // The closed form is for quad lights: point and directional lights give it nothing.
         if self.settings.integrator == crate::settings::IntegratorKind::AnalyticDirect
             && !self.geo.lights.is_empty()
@@ -116,6 +105,34 @@ impl Builder<'_> {
                 "analyticdirect lights with quad lights only: the scene's {n} point or directional light{} {give} no light (integrator direct or pathtracer lights with {them})",
                 if n == 1 { "" } else { "s" },
             )));
+        }
+        // What lights the image depends on the integrator: ambient is the ray tracer's alone,
+        // and the closed form lights with quad lights only (their surfaces are emissive).
+        use crate::settings::IntegratorKind as I;
+        let integrator = self.settings.integrator;
+        let any =
+            |f: fn(&Material) -> Vec3| self.geo.materials.iter().any(|m| f(m).max_element() > 0.0);
+        let (emissive, ambient) = (any(|m| m.emission), any(|m| m.ambient));
+        let lit = match integrator {
+            I::Raytracer => !self.geo.lights.is_empty() || emissive || ambient,
+            I::AnalyticDirect => emissive,
+            I::Direct | I::PathTracer => !self.geo.lights.is_empty() || emissive,
+        };
+        // A quad light is a surface too: camera rays see it.
+        let empty = self.geo.triangles.is_empty()
+            && self.geo.spheres.is_empty()
+            && self.geo.quads.is_empty();
+        if !lit && !empty {
+            let msg = match integrator {
+                I::Raytracer => "the scene has no light and nothing emissive or ambient".to_string(),
+                I::AnalyticDirect => "the scene has no quad light and nothing emissive, and integrator analyticdirect lights with those alone".to_string(),
+                _ if ambient => format!(
+                    "the scene has no light and nothing emissive, and integrator {} ignores ambient",
+                    integrator.name()
+                ),
+                _ => "the scene has no light and nothing emissive".to_string(),
+            } + ": the image will be black";
+            self.diags.push(Diagnostic::file_warning(msg));
         }
         if empty && !self.diags.has_errors() {
             self.diags.push(Diagnostic::file_warning(
@@ -208,5 +225,54 @@ pub(super) fn human_bytes(b: u128) -> String {
         format!("{:.1} GiB", b / GIB)
     } else {
         format!("{:.1} MiB", b / MIB)
+    }
+}
+
+impl Builder<'_> {
+    /// Whether the scene's integrator takes light samples (`lightsamples`, `lightstratify`):
+    /// direct lighting, and the path tracer with next-event estimation.
+    fn reads_light_samples(&self) -> bool {
+        use crate::settings::{IntegratorKind as I, Nee};
+        match self.settings.integrator {
+            I::Direct => true,
+            I::PathTracer => self.settings.nee != Nee::Off,
+            I::Raytracer | I::AnalyticDirect => false,
+        }
+    }
+
+    /// Warns at each setting the scene's integrator does not read. A scene that sets
+    /// `nexteventestimation` but not `integrator pathtracer` renders with the ray tracer, and
+    /// nothing else would say why its settings change nothing.
+    fn unread_settings(&mut self) {
+        use crate::settings::IntegratorKind as I;
+        let integrator = self.settings.integrator;
+        let path = integrator == I::PathTracer;
+        let light_samples = self.reads_light_samples();
+        let under = if path {
+            "integrator pathtracer with nexteventestimation off".to_string()
+        } else {
+            format!("integrator {}", integrator.name())
+        };
+        for (name, loc, read) in [
+            ("nexteventestimation", self.nee_loc, path),
+            ("russianroulette", self.roulette_loc, path),
+            ("importancesampling", self.importance_loc, path),
+            ("lightsamples", self.light_samples_loc, light_samples),
+            ("lightstratify", self.stratify_loc, light_samples),
+        ] {
+            let Some(loc) = loc.filter(|_| !read) else {
+                continue;
+            };
+            let readers = if name.starts_with("light") {
+                "'integrator direct', and 'pathtracer' with next-event estimation, read it"
+            } else {
+                "'integrator pathtracer' reads it"
+            };
+            self.warn_at(
+                loc,
+                0,
+                format!("'{name}' has no effect under {under}: only {readers}"),
+            );
+        }
     }
 }

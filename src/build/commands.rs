@@ -76,7 +76,10 @@ impl Builder<'_> {
                     self.light_samples_loc = Some(loc);
                 }
             }
-            K::LightStratify(on) => self.settings.light_stratify = on,
+            K::LightStratify(on) => {
+                self.settings.light_stratify = on;
+                self.stratify_loc = Some(loc);
+            }
             K::Spp(n) => {
                 if n < 1 || n > i64::from(u32::MAX) {
                     self.error_at(loc, 1, format!("spp must be 1 or more, found {n}"));
@@ -84,9 +87,18 @@ impl Builder<'_> {
                     self.settings.spp = n as u32;
                 }
             }
-            K::NextEventEstimation(nee) => self.settings.nee = nee,
-            K::RussianRoulette(on) => self.settings.russian_roulette = on,
-            K::ImportanceSampling(mode) => self.settings.importance = mode,
+            K::NextEventEstimation(nee) => {
+                self.settings.nee = nee;
+                self.nee_loc = Some(loc);
+            }
+            K::RussianRoulette(on) => {
+                self.settings.russian_roulette = on;
+                self.roulette_loc = Some(loc);
+            }
+            K::ImportanceSampling(mode) => {
+                self.settings.importance = mode;
+                self.importance_loc = Some(loc);
+            }
             K::Brdf(kind) => self.set_material(|m| m.brdf = kind),
             K::Roughness(a) => {
                 if !(a >= 0.0) {

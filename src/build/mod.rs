@@ -137,8 +137,13 @@ struct Builder<'a> {
     settings: RenderSettings,
     /// `lens`: focal distance and aperture radius.
     lens: Option<(f32, f32)>,
-    /// Where `lightsamples` was given, for the stratification check.
+    /// Where `lightsamples` was given, for the stratification check, and where the other
+    /// settings some integrators alone read were last given (see `unread_settings`).
     light_samples_loc: Option<Loc>,
+    stratify_loc: Option<Loc>,
+    nee_loc: Option<Loc>,
+    roulette_loc: Option<Loc>,
+    importance_loc: Option<Loc>,
     /// The scene's `output`, and where it was given.
     output: Option<(String, Loc)>,
     degenerate: usize,
@@ -178,6 +183,10 @@ pub fn interpret(desc: &SceneDesc, options: BuildOptions) -> (Option<Interpreted
         settings: RenderSettings::default(),
         lens: None,
         light_samples_loc: None,
+        stratify_loc: None,
+        nee_loc: None,
+        roulette_loc: None,
+        importance_loc: None,
         output: None,
         degenerate: 0,
         pending: Vec::new(),
