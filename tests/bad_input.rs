@@ -51,27 +51,44 @@ fn black_under_each_integrator() {
             "size 10 10\ncamera 0 0 4 0 0 0 0 1 0 45\nintegrator {integrator}\n{lights}sphere 0 0 0 1\n"
         )
     };
-    for integrator in ["direct", "pathtracer"] {
+    for integrator in ["direct", "pathtracer\nnexteventestimation on", "pathtracer"] {
+        let name = &integrator[..integrator.find('\n').unwrap_or(integrator.len())];
         // The default ambient (0.2) lights the ray tracer's image, not these.
         check(
             scene(integrator, "").as_bytes(),
             &format!(
-                "bad.test: warning: the scene has no light and nothing emissive, and integrator {integrator} ignores ambient: the image will be black\n=> builds\n"
+                "bad.test: warning: the scene has no light and nothing emissive, and integrator {name} ignores ambient: the image will be black\n=> builds\n"
             ),
         );
         check(
             scene(integrator, "ambient 0 0 0\n").as_bytes(),
             "bad.test: warning: the scene has no light and nothing emissive: the image will be black\n=> builds\n",
         );
-        // A point light, a quad light or an emissive surface lights them.
-        for lit in [
-            "point 0 0 4 1 1 1\n",
-            "quadLight 0 2 0 1 0 0 0 0 1 5 5 5\n",
-            "emission 1 1 1\n",
-        ] {
+        // A quad light or an emissive surface lights them, and a point light where light
+        // samples are taken.
+        for lit in ["quadLight 0 2 0 1 0 0 0 0 1 5 5 5\n", "emission 1 1 1\n"] {
             check(scene(integrator, lit).as_bytes(), "=> builds\n");
         }
+        if integrator != "pathtracer" {
+            check(
+                scene(integrator, "point 0 0 4 1 1 1\n").as_bytes(),
+                "=> builds\n",
+            );
+        }
     }
+    // Without next-event estimation no path can reach a point or directional light.
+    check(
+        scene("pathtracer", "directional 0 0 1 1 1 1\npoint 0 0 4 1 1 1\n").as_bytes(),
+        "bad.test: warning: pathtracer with nexteventestimation off lights with quad lights and emissive surfaces only: the scene's 2 point or directional lights give no light (nexteventestimation on or mis samples them)\nbad.test: warning: the scene has no quad light and nothing emissive, and integrator pathtracer with nexteventestimation off lights with those alone: the image will be black\n=> builds\n",
+    );
+    check(
+        scene(
+            "pathtracer",
+            "point 0 0 4 1 1 1\nquadLight 0 2 0 1 0 0 0 0 1 5 5 5\n",
+        )
+        .as_bytes(),
+        "bad.test: warning: pathtracer with nexteventestimation off lights with quad lights and emissive surfaces only: the scene's 1 point or directional light gives no light (nexteventestimation on or mis samples it)\n=> builds\n",
+    );
     // The closed form: a point light gives it nothing (said for the light, then for the image).
     check(
         scene("analyticdirect", "point 0 0 4 1 1 1\n").as_bytes(),

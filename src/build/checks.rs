@@ -90,33 +90,39 @@ impl Builder<'_> {
             // The whole-scene warnings below may be about the lines that failed.
             return (None, self.diags);
         }
-        // The closed form is for quad lights: point and directional lights give it nothing.
-        if self.settings.integrator == crate::settings::IntegratorKind::AnalyticDirect
-            && !self.geo.lights.is_empty()
-            && !self.diags.has_errors()
-        {
+        // What lights the image depends on the integrator: ambient is the ray tracer's alone;
+        // point and directional lights are delta lights, which only a light sample reaches, so
+        // the closed form and the path tracer without next-event estimation light with
+        // emissive surfaces (quad lights among them) alone.
+        use crate::settings::{IntegratorKind as I, Nee};
+        let integrator = self.settings.integrator;
+        let no_nee = integrator == I::PathTracer && self.settings.nee == Nee::Off;
+        let deltas_unlit = integrator == I::AnalyticDirect || no_nee;
+        if deltas_unlit && !self.geo.lights.is_empty() && !self.diags.has_errors() {
             let n = self.geo.lights.len();
             let (them, give) = if n == 1 {
                 ("it", "gives")
             } else {
                 ("them", "give")
             };
-            self.diags.push(Diagnostic::file_warning(format!(
-                "analyticdirect lights with quad lights only: the scene's {n} point or directional light{} {give} no light (integrator direct or pathtracer lights with {them})",
-                if n == 1 { "" } else { "s" },
-            )));
+            let s = if n == 1 { "" } else { "s" };
+            self.diags.push(Diagnostic::file_warning(if no_nee {
+                format!(
+                    "pathtracer with nexteventestimation off lights with quad lights and emissive surfaces only: the scene's {n} point or directional light{s} {give} no light (nexteventestimation on or mis samples {them})"
+                )
+            } else {
+                format!(
+                    "analyticdirect lights with quad lights only: the scene's {n} point or directional light{s} {give} no light (integrator direct or pathtracer lights with {them})"
+                )
+            }));
         }
-        // What lights the image depends on the integrator: ambient is the ray tracer's alone,
-        // and the closed form lights with quad lights only (their surfaces are emissive).
-        use crate::settings::IntegratorKind as I;
-        let integrator = self.settings.integrator;
         let any =
             |f: fn(&Material) -> Vec3| self.geo.materials.iter().any(|m| f(m).max_element() > 0.0);
         let (emissive, ambient) = (any(|m| m.emission), any(|m| m.ambient));
         let lit = match integrator {
             I::Raytracer => !self.geo.lights.is_empty() || emissive || ambient,
-            I::AnalyticDirect => emissive,
-            I::Direct | I::PathTracer => !self.geo.lights.is_empty() || emissive,
+            _ if deltas_unlit => emissive,
+            _ => !self.geo.lights.is_empty() || emissive,
         };
         // A quad light is a surface too: camera rays see it.
         let empty = self.geo.triangles.is_empty()
@@ -126,6 +132,7 @@ impl Builder<'_> {
             let msg = match integrator {
                 I::Raytracer => "the scene has no light and nothing emissive or ambient".to_string(),
                 I::AnalyticDirect => "the scene has no quad light and nothing emissive, and integrator analyticdirect lights with those alone".to_string(),
+                _ if no_nee && !self.geo.lights.is_empty() => "the scene has no quad light and nothing emissive, and integrator pathtracer with nexteventestimation off lights with those alone".to_string(),
                 _ if ambient => format!(
                     "the scene has no light and nothing emissive, and integrator {} ignores ambient",
                     integrator.name()
