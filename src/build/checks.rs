@@ -94,9 +94,9 @@ impl Builder<'_> {
         // point and directional lights are delta lights, which only a light sample reaches, so
         // the closed form and the path tracer without next-event estimation light with
         // emissive surfaces (quad lights among them) alone.
-        use crate::settings::{IntegratorKind as I, Nee};
+        use crate::settings::IntegratorKind as I;
         let integrator = self.settings.integrator;
-        let no_nee = integrator == I::PathTracer && self.settings.nee == Nee::Off;
+        let no_nee = integrator == I::PathTracer && !self.reads_light_samples();
         let deltas_unlit = integrator == I::AnalyticDirect || no_nee;
         if deltas_unlit && !self.geo.lights.is_empty() && !self.diags.has_errors() {
             let n = self.geo.lights.len();
