@@ -5,7 +5,8 @@ same load. Skipped (exit 0) when Mitsuba is absent.
 
 Usage, from the repository root after `cargo build --release --examples`:
     python3 benches/mitsuba_time.py [TESTSCENES] [--runs N] [--variant llvm_ad_rgb|scalar_rgb]
-The LLVM variant (the default) needs DRJIT_LIBLLVM_PATH set to Debian's libLLVM-19.so.
+The LLVM variant (the default) needs Debian's libllvm19, and DRJIT_LIBLLVM_PATH set to its
+libLLVM-19.so where Mitsuba does not find it.
 
 Timed, each run a fresh process:
 - glint, the Lambertian box with the estimator Mitsuba's `path` integrator uses (light and
