@@ -191,6 +191,44 @@ fn check_names_the_kinds_of_light_and_the_integrators_depth() {
     );
 }
 
+/// `check` says how the scene samples: samples a pixel, light samples where they are taken,
+/// and the path tracer's estimators, so that a setting that took effect shows.
+#[test]
+fn check_names_how_the_scene_samples() {
+    let dir = scratch("check_sampling");
+    let base = "size 32 24\ncamera 0 0 4 0 0 0 0 1 0 45\nquadLight -1 2 -1 0 0 2 2 0 0 5 5 5\nsphere 0 0 0 1\n";
+    for (settings, says) in [
+        ("", "up to 4 mirror bounces\n"),
+        ("spp 4\n", "up to 4 mirror bounces, 4 spp\n"),
+        ("integrator analyticdirect\n", "analyticdirect, 1 spp\n"),
+        (
+            "integrator direct\nlightsamples 9\nlightstratify on\n",
+            "direct, 1 spp, 9 stratified light samples a quad light\n",
+        ),
+        (
+            "integrator pathtracer\nspp 8\n",
+            "pathtracer, up to 5 bounces a path, 8 spp, no next-event estimation, hemisphere sampling\n",
+        ),
+        (
+            "integrator pathtracer\nnexteventestimation mis\nlightsamples 4\nimportancesampling brdf\nrussianroulette on\nmaxdepth 2\n",
+            "pathtracer, up to 2 bounces a path, 1 spp, next-event estimation with MIS, 4 light samples a quad light, BRDF sampling, Russian roulette\n",
+        ),
+        (
+            "integrator pathtracer\nnexteventestimation on\nimportancesampling cosine\n",
+            "pathtracer, up to 5 bounces a path, 1 spp, next-event estimation, 1 light sample a quad light, cosine sampling\n",
+        ),
+    ] {
+        write_scene(&dir, "s.test", &format!("{base}{settings}"));
+        let o = run_in(&dir, &["check", "s.test"]);
+        assert!(o.status.success());
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            out.ends_with(&format!("1 quad light, 2 materials, {says}")),
+            "{settings:?}: {out}"
+        );
+    }
+}
+
 #[test]
 fn unwritable_output_fails_before_rendering() {
     let dir = scratch("unwritable");

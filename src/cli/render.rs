@@ -189,6 +189,53 @@ fn depth_text(s: &Scene) -> String {
     }
 }
 
+/// How the scene samples, in its integrator's terms, for `check`: samples a pixel (where
+/// there are several, or a Monte Carlo integrator), light samples where they are taken, and
+/// the path tracer's estimators; each part after a comma.
+fn sampling_text(s: &Scene) -> String {
+    use glint::settings::{Importance, IntegratorKind as I, Nee};
+    let st = &s.settings;
+    let mut parts = Vec::new();
+    if st.spp > 1 || st.integrator != I::Raytracer {
+        parts.push(format!("{} spp", st.spp));
+    }
+    let light_samples = match st.integrator {
+        I::Direct => true,
+        I::PathTracer => st.nee != Nee::Off,
+        I::Raytracer | I::AnalyticDirect => false,
+    };
+    if st.integrator == I::PathTracer {
+        parts.push(
+            match st.nee {
+                Nee::Off => "no next-event estimation",
+                Nee::On => "next-event estimation",
+                Nee::Mis => "next-event estimation with MIS",
+            }
+            .to_string(),
+        );
+    }
+    if light_samples && !s.quads.is_empty() {
+        let n = st.light_samples;
+        let stratified = if st.light_stratify { "stratified " } else { "" };
+        let plural = if n == 1 { "" } else { "s" };
+        parts.push(format!("{n} {stratified}light sample{plural} a quad light"));
+    }
+    if st.integrator == I::PathTracer {
+        parts.push(
+            match st.importance {
+                Importance::Hemisphere => "hemisphere sampling",
+                Importance::Cosine => "cosine sampling",
+                Importance::Brdf => "BRDF sampling",
+            }
+            .to_string(),
+        );
+        if st.russian_roulette {
+            parts.push("Russian roulette".to_string());
+        }
+    }
+    parts.iter().map(|p| format!(", {p}")).collect()
+}
+
 /// `glint check`.
 pub fn check(args: &SceneArgs) -> ExitCode {
     install_interrupt_handler();
@@ -199,7 +246,7 @@ pub fn check(args: &SceneArgs) -> ExitCode {
     if !args.quiet {
         let s = &l.scene;
         outln!(
-            "{}: ok: {}x{}, {} primitives, {}, {} materials, {}{}",
+            "{}: ok: {}x{}, {} primitives, {}, {} materials, {}{}{}",
             l.file_name,
             s.width,
             s.height,
@@ -207,6 +254,7 @@ pub fn check(args: &SceneArgs) -> ExitCode {
             lights_text(s),
             s.materials.len(),
             depth_text(s),
+            sampling_text(s),
             skipped_note(l.skipped)
         );
     }
