@@ -66,9 +66,7 @@ def main():
     js = os.path.join(tmp, "scene.json")
     with open(js, "w") as f:
         subprocess.run(["target/release/examples/export_scene", scene], stdout=f, check=True)
-    src = open("tests/scripts/mitsuba_reference.py").read().replace("\nmain()\n", "\n")
-    ns = {}
-    exec(compile(src, "mitsuba_reference.py", "exec"), ns)
+    ns = reference_script()
     s = json.load(open(js))
     print(f"Lambertian Cornell box, 64x64, converged reference of 2 x 8192 spp (Mitsuba)")
     print(f"glint:   {spp:6d} spp in {t_glint:.3f} s render time, RMSE {rmse(g, ref, ref_var):.5f}")
@@ -93,6 +91,17 @@ def main():
         m = [float(x) for x in img.array]
         print(f"mitsuba: {m_spp:6d} spp in {t_mi:.3f} s render time ({variant}, {sampler}), "
               f"RMSE {rmse(m, ref, ref_var):.5f}")
+
+
+def reference_script():
+    """tests/scripts/mitsuba_reference.py's functions (its PLY and PFM writers), without running
+    its main."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "scripts",
+                        "mitsuba_reference.py")
+    src = open(path).read().replace("\nmain()\n", "\n")
+    ns = {}
+    exec(compile(src, "mitsuba_reference.py", "exec"), ns)
+    return ns
 
 
 def build(ns, mi, s, prefix):

@@ -31,7 +31,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def equal_time():
-    """benches/equal_time.py as a module: its PFM reader and its Mitsuba scene builder."""
+    """benches/equal_time.py as a module: its PFM reader, its loader of the reference script and
+    its Mitsuba scene builder."""
     spec = importlib.util.spec_from_file_location("equal_time", os.path.join(HERE, "equal_time.py"))
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
@@ -49,9 +50,7 @@ def child(js, variant, spp, out):
 
     mi.set_variant(variant)
     et = equal_time()
-    src = open(os.path.join(HERE, "..", "tests", "scripts", "mitsuba_reference.py")).read()
-    ns = {}
-    exec(compile(src.replace("\nmain()\n", "\n"), "mitsuba_reference.py", "exec"), ns)
+    ns = et.reference_script()
     s = json.load(open(js))
     d = et.build(ns, mi, s, out + "-m")
     d["sensor"]["sampler"]["sample_count"] = spp

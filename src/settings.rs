@@ -95,6 +95,18 @@ pub struct RenderSettings {
     pub seed: u64,
 }
 
+impl RenderSettings {
+    /// Whether the integrator takes light samples (`light_samples`, `light_stratify`): direct
+    /// lighting, and the path tracer with next-event estimation.
+    pub fn takes_light_samples(&self) -> bool {
+        match self.integrator {
+            IntegratorKind::Direct => true,
+            IntegratorKind::PathTracer => self.nee != Nee::Off,
+            IntegratorKind::Raytracer | IntegratorKind::AnalyticDirect => false,
+        }
+    }
+}
+
 impl Default for RenderSettings {
     fn default() -> Self {
         RenderSettings {

@@ -37,7 +37,7 @@ impl Builder<'_> {
         }
         let (max_bounces, path_bounces) = self.depths();
         // (Where no light sample is taken, `unread_settings` says so instead.)
-        if self.settings.light_stratify && self.reads_light_samples() {
+        if self.settings.light_stratify && self.settings.takes_light_samples() {
             let n = self.settings.light_samples;
             let m = (f64::from(n).sqrt().round()) as u32;
             if m * m != n {
@@ -96,7 +96,7 @@ impl Builder<'_> {
         // emissive surfaces (quad lights among them) alone.
         use crate::settings::IntegratorKind as I;
         let integrator = self.settings.integrator;
-        let no_nee = integrator == I::PathTracer && !self.reads_light_samples();
+        let no_nee = integrator == I::PathTracer && !self.settings.takes_light_samples();
         let deltas_unlit = integrator == I::AnalyticDirect || no_nee;
         if deltas_unlit && !self.geo.lights.is_empty() && !self.diags.has_errors() {
             let n = self.geo.lights.len();
@@ -236,17 +236,6 @@ pub(super) fn human_bytes(b: u128) -> String {
 }
 
 impl Builder<'_> {
-    /// Whether the scene's integrator takes light samples (`lightsamples`, `lightstratify`):
-    /// direct lighting, and the path tracer with next-event estimation.
-    fn reads_light_samples(&self) -> bool {
-        use crate::settings::{IntegratorKind as I, Nee};
-        match self.settings.integrator {
-            I::Direct => true,
-            I::PathTracer => self.settings.nee != Nee::Off,
-            I::Raytracer | I::AnalyticDirect => false,
-        }
-    }
-
     /// Warns at each setting the scene's integrator does not read. A scene that sets
     /// `nexteventestimation` but not `integrator pathtracer` renders with the ray tracer, and
     /// nothing else would say why its settings change nothing.
@@ -254,7 +243,7 @@ impl Builder<'_> {
         use crate::settings::IntegratorKind as I;
         let integrator = self.settings.integrator;
         let path = integrator == I::PathTracer;
-        let light_samples = self.reads_light_samples();
+        let light_samples = self.settings.takes_light_samples();
         let under = if path {
             "integrator pathtracer with nexteventestimation off".to_string()
         } else {

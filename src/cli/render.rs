@@ -199,11 +199,6 @@ fn sampling_text(s: &Scene) -> String {
     if st.spp > 1 || st.integrator != I::Raytracer {
         parts.push(format!("{} spp", st.spp));
     }
-    let light_samples = match st.integrator {
-        I::Direct => true,
-        I::PathTracer => st.nee != Nee::Off,
-        I::Raytracer | I::AnalyticDirect => false,
-    };
     if st.integrator == I::PathTracer {
         parts.push(
             match st.nee {
@@ -214,7 +209,7 @@ fn sampling_text(s: &Scene) -> String {
             .to_string(),
         );
     }
-    if light_samples && !s.quads.is_empty() {
+    if st.takes_light_samples() && !s.quads.is_empty() {
         let n = st.light_samples;
         let stratified = if st.light_stratify { "stratified " } else { "" };
         let plural = if n == 1 { "" } else { "s" };
