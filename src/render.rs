@@ -16,6 +16,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Tiles are this many pixels square (bands of this many rows go to the threads).
 pub const TILE: u32 = 16;
 
+/// How many samples the render loop gathers, from the pixel blocks of a tile, before it
+/// traces them together (`SampleIntegrator::sample_many`). The path tracer takes a batch's
+/// paths depth by depth, sixteen to a packet: from more of them its packets stay full as paths
+/// end, and its first bounces, sorted by direction, go more alike. One block's samples at a
+/// time (768 at cornellNEE's biggest pass), against this: 0.968x the instructions on the
+/// cornellNEE crop of `benches/instructions.py` (1.001x on the dragon's), and whole renders
+/// 0.986x on cornellNEE and 0.949x on hw3/dragon (`benches/paired.py`, medians of 7 pairs,
+/// 2026-12-24). A batch's paths take about 100 bytes each.
+const BATCH: usize = 4096;
+
 /// Called as bands of rows finish, with how many are done and how many there are (from any
 /// worker thread, in any order).
 pub type ProgressFn<'a> = &'a (dyn Fn(u64, u64) + Sync);
@@ -490,101 +500,100 @@ fn sample_passes(
                 let pinhole = scene.camera.aperture <= 0.0;
                 let mut at_xy: Vec<[f32; 2]> = Vec::new();
                 // 4x4 pixel blocks, each sample index traced for the sixteen pixels together
-                // (lanes past the rectangle's edge left out).
-                for by in (0..rows).step_by(4) {
-                    for bx in (0..cw).step_by(4) {
-                        let mut lanes = 0u16;
-                        let mut at = [(0u32, 0u32); 16];
-                        for (l, a) in at.iter_mut().enumerate() {
-                            let (x, y) = (bx + l as u32 % 4, by + l as u32 / 4);
-                            *a = (x, y);
-                            if x < cw && y < rows {
-                                lanes |= 1 << l;
-                            }
-                        }
-                        // Every sample of the pass for the block's pixels, pixel by pixel
-                        // (so that once a pass has sixteen samples or more, a packet holds
-                        // one pixel's, whose rays are the most alike), traced as one batch.
-                        rays.clear();
-                        samplers.clear();
-                        target.clear();
-                        for (l, &(ax, ay)) in at.iter().enumerate() {
-                            if lanes >> l & 1 == 0 {
-                                continue;
-                            }
-                            let (x, y) = (x0 + ax, by0 + ay);
-                            let pixel = u64::from(y) * u64::from(width) + u64::from(x);
-                            let key = PixelKey::new(range.seed, pixel);
-                            let offsets = PixelOffsets::of_key(key);
-                            let mut places = [[0.0f32; 2]; 16];
-                            // Sixteen samples' places at a time, in SIMD code, unless the pass
-                            // has only a few (then one by one, the same numbers).
-                            let few = end - first < FEW;
-                            for i in first..end {
-                                let lane = ((i - first) % 16) as usize;
-                                let [ox, oy] = if few {
-                                    offsets.at(u64::from(i))
-                                } else {
-                                    if lane == 0 {
-                                        places = places16(scene.kernel, &offsets, i);
-                                    }
-                                    places[lane]
-                                };
-                                // The lens has its own numbers, apart from the integrator's.
-                                let lens = if scene.camera.aperture > 0.0 {
-                                    Sampler::new(range.seed ^ LENS_STREAM, pixel, u64::from(i))
-                                        .next_2d()
-                                } else {
-                                    [0.0; 2]
-                                };
-                                if pinhole {
-                                    at_xy.push([x as f32 + ox, y as f32 + oy]);
-                                } else {
-                                    rays.push(scene.camera.ray_lens(
-                                        x as f32 + ox,
-                                        y as f32 + oy,
-                                        width,
-                                        height,
-                                        lens,
-                                    ));
-                                }
-                                samplers.push(key.sampler(u64::from(i)));
-                                target.push((ay * cw + ax) as usize);
-                            }
-                        }
-                        if pinhole {
-                            scene.camera.pinhole_rays(
-                                scene.kernel,
-                                &at_xy,
-                                width,
-                                height,
-                                &mut rays,
-                            );
-                            at_xy.clear();
-                        }
-                        values.clear();
-                        values.resize(rays.len(), Vec3::ZERO);
-                        integrator.sample_many(scene, &rays, &mut samplers, &mut values, &mut c);
-                        // A pixel's samples come in a run: summed in registers, then added
-                        // once (exact, integers; adding each into memory made every add wait
-                        // on the one before through the store).
-                        let mut i = 0;
-                        while i < target.len() {
-                            let k = target[i];
-                            let n = target[i..].iter().take_while(|&&t| t == k).count();
-                            let run = &values[i..i + n];
-                            let acc = if n < FEW as usize {
-                                Accumulator::fixed_sum_each(run)
-                            } else {
-                                fixed_sums(scene.kernel, run)
-                            };
-                            for (s, a) in sum[k].iter_mut().zip(acc) {
-                                *s += a;
-                            }
-                            count[k] += n as u32;
-                            i += n;
+                // (lanes past the rectangle's edge left out), taken tile by tile (16x16
+                // pixels); their samples are traced in batches of `BATCH` or more, or what a
+                // tile's end leaves (see `BATCH`).
+                for &(bx, by, tile_end) in &tile_blocks(cw, rows) {
+                    let mut lanes = 0u16;
+                    let mut at = [(0u32, 0u32); 16];
+                    for (l, a) in at.iter_mut().enumerate() {
+                        let (x, y) = (bx + l as u32 % 4, by + l as u32 / 4);
+                        *a = (x, y);
+                        if x < cw && y < rows {
+                            lanes |= 1 << l;
                         }
                     }
+                    // Every sample of the pass for the block's pixels, pixel by pixel
+                    // (so that once a pass has sixteen samples or more, a packet holds
+                    // one pixel's, whose rays are the most alike), into the batch.
+                    for (l, &(ax, ay)) in at.iter().enumerate() {
+                        if lanes >> l & 1 == 0 {
+                            continue;
+                        }
+                        let (x, y) = (x0 + ax, by0 + ay);
+                        let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+                        let key = PixelKey::new(range.seed, pixel);
+                        let offsets = PixelOffsets::of_key(key);
+                        let mut places = [[0.0f32; 2]; 16];
+                        // Sixteen samples' places at a time, in SIMD code, unless the pass
+                        // has only a few (then one by one, the same numbers).
+                        let few = end - first < FEW;
+                        for i in first..end {
+                            let lane = ((i - first) % 16) as usize;
+                            let [ox, oy] = if few {
+                                offsets.at(u64::from(i))
+                            } else {
+                                if lane == 0 {
+                                    places = places16(scene.kernel, &offsets, i);
+                                }
+                                places[lane]
+                            };
+                            // The lens has its own numbers, apart from the integrator's.
+                            let lens = if scene.camera.aperture > 0.0 {
+                                Sampler::new(range.seed ^ LENS_STREAM, pixel, u64::from(i))
+                                    .next_2d()
+                            } else {
+                                [0.0; 2]
+                            };
+                            if pinhole {
+                                at_xy.push([x as f32 + ox, y as f32 + oy]);
+                            } else {
+                                rays.push(scene.camera.ray_lens(
+                                    x as f32 + ox,
+                                    y as f32 + oy,
+                                    width,
+                                    height,
+                                    lens,
+                                ));
+                            }
+                            samplers.push(key.sampler(u64::from(i)));
+                            target.push((ay * cw + ax) as usize);
+                        }
+                    }
+                    if pinhole {
+                        scene
+                            .camera
+                            .pinhole_rays(scene.kernel, &at_xy, width, height, &mut rays);
+                        at_xy.clear();
+                    }
+                    if rays.len() < BATCH && !tile_end {
+                        continue;
+                    }
+                    values.clear();
+                    values.resize(rays.len(), Vec3::ZERO);
+                    integrator.sample_many(scene, &rays, &mut samplers, &mut values, &mut c);
+                    // A pixel's samples come in a run: summed in registers, then added
+                    // once (exact, integers; adding each into memory made every add wait
+                    // on the one before through the store).
+                    let mut i = 0;
+                    while i < target.len() {
+                        let k = target[i];
+                        let n = target[i..].iter().take_while(|&&t| t == k).count();
+                        let run = &values[i..i + n];
+                        let acc = if n < FEW as usize {
+                            Accumulator::fixed_sum_each(run)
+                        } else {
+                            fixed_sums(scene.kernel, run)
+                        };
+                        for (s, a) in sum[k].iter_mut().zip(acc) {
+                            *s += a;
+                        }
+                        count[k] += n as u32;
+                        i += n;
+                    }
+                    rays.clear();
+                    samplers.clear();
+                    target.clear();
                 }
                 bar.inc(u64::from(end - first));
                 if let Some(report) = opts.report {
@@ -611,6 +620,26 @@ fn sample_passes(
     }
     bar.finish_and_clear();
     (counters, interrupted)
+}
+
+/// The 4x4 pixel blocks of a `width` x `rows` rectangle, tile by tile (16x16 pixels, the
+/// tiles row by row, a tile's blocks row by row): each block's top left corner, and whether
+/// it is its tile's last.
+fn tile_blocks(width: u32, rows: u32) -> Vec<(u32, u32, bool)> {
+    let mut blocks = Vec::new();
+    for ty in (0..rows).step_by(TILE as usize) {
+        for tx in (0..width).step_by(TILE as usize) {
+            for by in (ty..rows.min(ty + TILE)).step_by(4) {
+                for bx in (tx..width.min(tx + TILE)).step_by(4) {
+                    blocks.push((bx, by, false));
+                }
+            }
+            if let Some(last) = blocks.last_mut() {
+                last.2 = true;
+            }
+        }
+    }
+    blocks
 }
 
 /// Below this many samples of a pixel in a pass, its places and its sums are computed one
@@ -792,6 +821,37 @@ mod tests {
         for c in values.into_iter().filter(|c| c.is_finite()) {
             let got = Accumulator::fixed(Vec3::splat(c))[0];
             assert_eq!(got, reference(c), "{c:e}");
+        }
+    }
+
+    /// Every 4x4 block of a rectangle comes once, its tile's blocks together (row by row,
+    /// then the next tile), and exactly the last block of each tile says so: rectangles whose
+    /// sides are multiples of a tile, of a block, and neither (a crop's edges).
+    #[test]
+    fn tile_blocks_cover_each_block_once_tile_by_tile() {
+        for (w, h) in [(32, 16), (40, 16), (7, 5), (1, 1), (37, 16), (16, 3)] {
+            let blocks = tile_blocks(w, h);
+            let mut seen: Vec<(u32, u32)> = blocks.iter().map(|&(x, y, _)| (x, y)).collect();
+            seen.sort_unstable();
+            let mut want: Vec<(u32, u32)> = (0..h.div_ceil(4))
+                .flat_map(|y| (0..w.div_ceil(4)).map(move |x| (4 * x, 4 * y)))
+                .collect();
+            want.sort_unstable();
+            assert_eq!(seen, want, "{w}x{h}");
+            let tile = |&(x, y, _): &(u32, u32, bool)| (y / TILE, x / TILE);
+            for pair in blocks.windows(2) {
+                // Tiles in order, and a tile's end exactly where the next tile starts.
+                assert!(tile(&pair[0]) <= tile(&pair[1]), "{w}x{h}: {pair:?}");
+                assert_eq!(
+                    pair[0].2,
+                    tile(&pair[0]) != tile(&pair[1]),
+                    "{w}x{h}: {pair:?}"
+                );
+                if tile(&pair[0]) == tile(&pair[1]) {
+                    assert!((pair[0].1, pair[0].0) < (pair[1].1, pair[1].0), "{pair:?}");
+                }
+            }
+            assert!(blocks.last().is_some_and(|b| b.2), "{w}x{h}");
         }
     }
 }

@@ -27,9 +27,38 @@ const SCENE: &str = "size 37 23\ncamera 0.0001 0 -4 0 0 0 0 1 0 45\nspp 6\n\
     diffuse 0.5 0.4 0.3\ntri 0 1 2\ntri 1 3 2\nspecular 0.4 0.4 0.4\nsphere 0 -0.3 0 0.6\n\
     point 1 2 -3 0.6 0.6 0.6\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
 
-fn check(name: &str, header: &str) {
+/// A wavy 48x48-vertex grid of 4,418 triangles over the floor: with it the scene is past
+/// the path tracer's small-scene size, so its paths go in batches of several pixel blocks.
+fn big_mesh() -> String {
+    let n = 48;
+    let mut s = format!("maxverts {}\n", n * n);
+    for i in 0..n {
+        for j in 0..n {
+            let (x, z) = (i as f32 / 8.0 - 3.0, j as f32 / 8.0 - 3.0);
+            let y = -0.9 + 0.15 * (3.0 * x).sin() * (2.0 * z).cos();
+            s += &format!("vertex {x} {y} {z}\n");
+        }
+    }
+    for i in 0..n - 1 {
+        for j in 0..n - 1 {
+            let k = i * n + j;
+            s += &format!(
+                "tri {} {} {}\ntri {} {} {}\n",
+                k,
+                k + 1,
+                k + n,
+                k + 1,
+                k + n + 1,
+                k + n
+            );
+        }
+    }
+    s
+}
+
+fn check(name: &str, header: &str, tail: &str) {
     let dir = scratch(name);
-    std::fs::write(dir.join("s.test"), format!("{header}\n{SCENE}")).unwrap();
+    std::fs::write(dir.join("s.test"), format!("{header}\n{SCENE}{tail}")).unwrap();
     glint(&dir, &["s.test", "-q", "-o", "whole.png"]);
     glint(&dir, &["s.test", "-q", "-o", "whole.exr"]);
     // Four tiles of unequal size.
@@ -102,12 +131,19 @@ fn merged_parts_are_the_whole_render_byte_for_byte() {
     check(
         "split-path",
         "integrator pathtracer\nnexteventestimation mis\nimportancesampling brdf\nrussianroulette on\nmaxdepth -1",
+        "",
+    );
+    check(
+        "split-path-big",
+        "integrator pathtracer\nnexteventestimation on\nrussianroulette on\nspp 20",
+        &big_mesh(),
     );
     check(
         "split-direct",
         "integrator direct\nlightsamples 4\nlightstratify on",
+        "",
     );
-    check("split-raytracer", "integrator raytracer");
+    check("split-raytracer", "integrator raytracer", "");
 }
 
 #[test]
