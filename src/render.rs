@@ -22,8 +22,9 @@ pub const TILE: u32 = 16;
 /// end, and its first bounces, sorted by direction, go more alike. One block's samples at a
 /// time (768 at cornellNEE's biggest pass), against this: 0.968x the instructions on the
 /// cornellNEE crop of `benches/instructions.py` (1.001x on the dragon's), and whole renders
-/// 0.986x on cornellNEE and 0.949x on hw3/dragon (`benches/paired.py`, medians of 7 pairs,
-/// 2026-12-24). A batch's paths take about 100 bytes each.
+/// 0.986x and 0.973x on cornellNEE in two series of 7 pairs (`benches/paired.py`,
+/// 2026-12-24), hw3/dragon 0.949x and 1.003x (no change the noise lets through). A batch's
+/// paths take about 100 bytes each.
 const BATCH: usize = 4096;
 
 /// Called as bands of rows finish, with how many are done and how many there are (from any

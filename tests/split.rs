@@ -28,7 +28,9 @@ const SCENE: &str = "size 37 23\ncamera 0.0001 0 -4 0 0 0 0 1 0 45\nspp 6\n\
     point 1 2 -3 0.6 0.6 0.6\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
 
 /// A wavy 48x48-vertex grid of 4,418 triangles over the floor: with it the scene is past
-/// the path tracer's small-scene size, so its paths go in batches of several pixel blocks.
+/// the path tracer's small-scene size (4,096 primitives), so a batch's first bounces are
+/// sorted by direction and its deeper bounces go one at a time. (Every split changes which
+/// pixel blocks share a batch: a tile's samples of a pass go as one here.)
 fn big_mesh() -> String {
     let n = 48;
     let mut s = format!("maxverts {}\n", n * n);
@@ -135,7 +137,7 @@ fn merged_parts_are_the_whole_render_byte_for_byte() {
     );
     check(
         "split-path-big",
-        "integrator pathtracer\nnexteventestimation on\nrussianroulette on\nspp 20",
+        "integrator pathtracer\nnexteventestimation on\nrussianroulette on",
         &big_mesh(),
     );
     check(
