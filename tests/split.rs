@@ -27,35 +27,34 @@ const SCENE: &str = "size 37 23\ncamera 0.0001 0 -4 0 0 0 0 1 0 45\nspp 6\n\
     diffuse 0.5 0.4 0.3\ntri 0 1 2\ntri 1 3 2\nspecular 0.4 0.4 0.4\nsphere 0 -0.3 0 0.6\n\
     point 1 2 -3 0.6 0.6 0.6\nquadLight -1 1 -1 0 0 2 2 0 0 5 5 5\n";
 
-/// A wavy 48x48-vertex grid of 4,418 triangles over the floor: with it the scene is past
-/// the path tracer's small-scene size (4,096 primitives), so a batch's first bounces are
-/// sorted by direction and its deeper bounces go one at a time. (Every split changes which
-/// pixel blocks share a batch: a tile's samples of a pass go as one here.)
+/// `glint::generate::terrain`'s mesh of 4,608 triangles (its other lines left out), shrunk
+/// onto the floor, its vertices numbered after `SCENE`'s four: with it the scene is past the
+/// path tracer's small-scene size (4,096 primitives), so a batch's first bounces are sorted by
+/// direction and its deeper bounces go one at a time. (Every split changes which pixel
+/// blocks share a batch: a tile's samples of a pass go as one here.)
 fn big_mesh() -> String {
-    let n = 48;
-    let mut s = format!("maxverts {}\n", n * n);
-    for i in 0..n {
-        for j in 0..n {
-            let (x, z) = (i as f32 / 8.0 - 3.0, j as f32 / 8.0 - 3.0);
-            let y = -0.9 + 0.15 * (3.0 * x).sin() * (2.0 * z).cos();
-            s += &format!("vertex {x} {y} {z}\n");
-        }
+    const BEFORE: usize = 4;
+    let terrain = glint::generate::terrain(4500);
+    let vertices: Vec<&str> = terrain
+        .lines()
+        .filter(|l| l.starts_with("vertex "))
+        .collect();
+    let mut s = format!(
+        "maxverts {}\npushTransform\ntranslate 0 -0.9 0\nscale 0.3 0.08 0.3\n",
+        BEFORE + vertices.len()
+    );
+    for v in vertices {
+        s += v;
+        s.push('\n');
     }
-    for i in 0..n - 1 {
-        for j in 0..n - 1 {
-            let k = i * n + j;
-            s += &format!(
-                "tri {} {} {}\ntri {} {} {}\n",
-                k,
-                k + 1,
-                k + n,
-                k + 1,
-                k + n + 1,
-                k + n
-            );
-        }
+    for t in terrain.lines().filter_map(|l| l.strip_prefix("tri ")) {
+        let k: Vec<usize> = t
+            .split(' ')
+            .map(|k| k.parse::<usize>().unwrap() + BEFORE)
+            .collect();
+        s += &format!("tri {} {} {}\n", k[0], k[1], k[2]);
     }
-    s
+    s + "popTransform\n"
 }
 
 fn check(name: &str, header: &str, tail: &str) {

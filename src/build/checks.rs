@@ -9,6 +9,7 @@ use crate::materials::Material;
 use crate::math::Vec3;
 use crate::scene_file::Diagnostic;
 use crate::scene_file::Diagnostics;
+use crate::settings::Nee;
 
 impl Builder<'_> {
     pub(super) fn finish(mut self, options: BuildOptions) -> (Option<Interpreted>, Diagnostics) {
@@ -96,7 +97,7 @@ impl Builder<'_> {
         // emissive surfaces (quad lights among them) alone.
         use crate::settings::IntegratorKind as I;
         let integrator = self.settings.integrator;
-        let no_nee = integrator == I::PathTracer && !self.settings.takes_light_samples();
+        let no_nee = integrator == I::PathTracer && self.settings.nee == Nee::Off;
         let deltas_unlit = integrator == I::AnalyticDirect || no_nee;
         if deltas_unlit && !self.geo.lights.is_empty() && !self.diags.has_errors() {
             let n = self.geo.lights.len();
@@ -249,20 +250,29 @@ impl Builder<'_> {
         } else {
             format!("integrator {}", integrator.name())
         };
-        for (name, loc, read) in [
-            ("nexteventestimation", self.nee_loc, path),
-            ("russianroulette", self.roulette_loc, path),
-            ("importancesampling", self.importance_loc, path),
-            ("lightsamples", self.light_samples_loc, light_samples),
-            ("lightstratify", self.stratify_loc, light_samples),
+        let (path_only, light_sampling) = (
+            "'integrator pathtracer' reads it",
+            "'integrator direct', and 'pathtracer' with next-event estimation, read it",
+        );
+        for (name, loc, read, readers) in [
+            ("nexteventestimation", self.nee_loc, path, path_only),
+            ("russianroulette", self.roulette_loc, path, path_only),
+            ("importancesampling", self.importance_loc, path, path_only),
+            (
+                "lightsamples",
+                self.light_samples_loc,
+                light_samples,
+                light_sampling,
+            ),
+            (
+                "lightstratify",
+                self.stratify_loc,
+                light_samples,
+                light_sampling,
+            ),
         ] {
             let Some(loc) = loc.filter(|_| !read) else {
                 continue;
-            };
-            let readers = if name.starts_with("light") {
-                "'integrator direct', and 'pathtracer' with next-event estimation, read it"
-            } else {
-                "'integrator pathtracer' reads it"
             };
             self.warn_at(
                 loc,
