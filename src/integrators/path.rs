@@ -239,12 +239,20 @@ impl PathTracer {
         let mut lanes = 0u16;
         let mut normals = RawNormals::new();
         let h = hits.rows();
-        for i in ones(alive) {
-            if ctx.lanes && points.take_hit(scene, i, &rays[i], h, odds, &mut normals) {
-                lanes |= 1 << i;
-                have |= 1 << i;
-                continue;
+        if ctx.lanes {
+            for i in ones(alive) {
+                if points.take_hit(scene, i, &rays[i], h, odds, &mut normals) {
+                    lanes |= 1 << i;
+                }
             }
+            have = lanes;
+        }
+        // Before the other lanes' `Points::set`: it writes every lane's point, normal and
+        // view.
+        if lanes != 0 {
+            points.set_geometry(scene, packet.origins(), packet.dirs(), &h.t, &normals);
+        }
+        for i in ones(alive & !lanes) {
             let Some(hit) = hits.get(i) else {
                 alive &= !(1 << i);
                 continue;
@@ -279,16 +287,6 @@ impl PathTracer {
                 chooses |= 1 << i;
             }
             have |= 1 << i;
-        }
-        if lanes != 0 {
-            points.set_geometry(
-                scene,
-                packet.origins(),
-                packet.dirs(),
-                &h.t,
-                &normals,
-                lanes,
-            );
         }
         if depth == scene.path_bounces {
             alive = 0;

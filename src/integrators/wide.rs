@@ -42,15 +42,6 @@ impl<L: Lanes> V<L> {
         }
     }
 
-    /// Writes the lanes `m` of the x, y and z rows to `r`, the others left as they are.
-    #[inline(always)]
-    fn store_lanes(self, cpu: L::Cpu, m: L::M, r: &mut [[f32; 16]; 3]) {
-        let old = V::<L>::load(cpu, r);
-        L::select(m, self.x, old.x).store(&mut r[0]);
-        L::select(m, self.y, old.y).store(&mut r[1]);
-        L::select(m, self.z, old.z).store(&mut r[2]);
-    }
-
     /// The x, y and z rows.
     #[inline(always)]
     fn rows(self) -> [[f32; 16]; 3] {
@@ -344,11 +335,14 @@ impl Points {
         true
     }
 
-    /// The points, normals and views of the lanes `lanes` (taken by `take_hit`), as
-    /// `Shading::new` makes them, bit for bit, for rays with origins `o` and directions `d`
-    /// that hit at distances `t`: p = o + t d; the normal is the face's stored one negated and
-    /// normalized (as `Triangles::normal` has it) or the sphere's, turned to the side the ray
-    /// came from; the view is −d.
+    /// The points, normals and views of the lanes taken by `take_hit`, as `Shading::new`
+    /// makes them, bit for bit, for rays with origins `o` and directions `d` that hit at
+    /// distances `t`: p = o + t d; the normal is the face's stored one negated and normalized
+    /// (as `Triangles::normal` has it) or the sphere's, turned to the side the ray came from;
+    /// the view is −d. It writes every lane of those rows, whole (the other lanes' values mean
+    /// nothing), so lanes that `set` takes must be set after it. (Written as a blend into the
+    /// rows there were, the compiler made masked stores of it, half this kernel's time on the
+    /// Zen 3 CPU it was measured on.)
     pub fn set_geometry(
         &mut self,
         scene: &Scene,
@@ -356,7 +350,6 @@ impl Points {
         d: &[[f32; 16]; 3],
         t: &[f32; 16],
         normals: &RawNormals,
-        lanes: u16,
     ) {
         run_lanes(
             scene.kernel,
@@ -367,7 +360,6 @@ impl Points {
                 t,
                 raw: &normals.raw,
                 tri: normals.tri,
-                lanes,
             },
         )
     }
@@ -448,7 +440,6 @@ struct Geometry<'a> {
     t: &'a [f32; 16],
     raw: &'a [[f32; 16]; 3],
     tri: u16,
-    lanes: u16,
 }
 
 impl LaneFn for Geometry<'_> {
@@ -483,10 +474,9 @@ impl LaneFn for Geometry<'_> {
             y: L::select(outside, g.y, flip.y),
             z: L::select(outside, g.z, flip.z),
         };
-        let m = L::mask(cpu, self.lanes);
-        p.store_lanes(cpu, m, &mut out.p);
-        n.store_lanes(cpu, m, &mut out.n);
-        wo.store_lanes(cpu, m, &mut out.wo);
+        out.p = p.rows();
+        out.n = n.rows();
+        out.wo = wo.rows();
     }
 }
 
@@ -1099,7 +1089,6 @@ mod tests {
                     packet.dirs(),
                     &hits.rows().t,
                     &normals,
-                    lanes,
                 );
                 for (i, ray) in rays.iter().enumerate() {
                     let Some(hit) = hits.get(i) else {

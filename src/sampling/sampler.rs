@@ -190,26 +190,28 @@ impl Sampler {
     #[inline(always)]
     pub fn next_1d_lanes(s: &mut [Sampler; 16], lanes: u16) -> [f32; 16] {
         let (key, at, kinds) = Sampler::step_lanes(s, lanes);
-        let mut out = [0.0; 16];
+        let mut hashed = [0.0; 16];
         // Each kind only where some lane drawn needs it (at a path's first vertex, every
         // lane draws the same stratified dimension).
         if kinds.hashed {
             for i in 0..16 {
-                out[i] = unit24((hash(key[i], at[i]) >> 40) as u32);
+                hashed[i] = unit24((hash(key[i], at[i]) >> 40) as u32);
             }
         }
-        if kinds.sobol {
-            let (x, _) = sobol_lanes::<false>(&key, &at);
-            // Selected by comparisons, not by the bits of a mask, so that it stays SIMD code.
-            for i in 0..16 {
-                out[i] = if !kinds.hashed || at[i] < LAST_SOBOL {
-                    unit24(x[i])
-                } else {
-                    out[i]
-                };
-            }
+        if !kinds.sobol {
+            return hashed;
         }
-        out
+        let (x, _) = sobol_lanes::<false>(&key, &at);
+        // Selected by comparisons, not by the bits of a mask, so that it stays SIMD code; into
+        // a new array, where a blend into `hashed` in place became masked stores (slow on AMD
+        // CPUs).
+        std::array::from_fn(|i| {
+            if !kinds.hashed || at[i] < LAST_SOBOL {
+                unit24(x[i])
+            } else {
+                hashed[i]
+            }
+        })
     }
 
     /// `next_2d` of each sampler in `lanes`, as `next_1d_lanes`.
