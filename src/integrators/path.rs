@@ -75,15 +75,32 @@ fn direction_key(d: Vec3) -> u32 {
 /// whose rays all go as packets, no gain at the first bounce, and at every depth more work
 /// than it saves.)
 fn sort_by_direction(live: &mut [u32], paths: &[Path]) {
-    let mut keys: Vec<u64> = live
+    // A counting sort on the 12-bit key, stable, so ties keep their order (the order sorting
+    // (key, index) pairs gave, since `live` comes in index order): 0.997x the instructions of
+    // that sort on the dragon crop of `benches/instructions.py`, where `perf` had put 1% of a
+    // 16 spp render of hw3/dragon in it.
+    let keys: Vec<u16> = live
         .iter()
-        .map(|&k| u64::from(direction_key(paths[k as usize].ray.dir)) << 32 | u64::from(k))
+        .map(|&k| direction_key(paths[k as usize].ray.dir) as u16)
         .collect();
-    keys.sort_unstable();
-    for (l, k) in live.iter_mut().zip(keys) {
-        *l = k as u32;
+    let mut start = vec![0u32; KEYS + 1];
+    for &key in &keys {
+        start[usize::from(key) + 1] += 1;
     }
+    for k in 1..=KEYS {
+        start[k] += start[k - 1];
+    }
+    let mut sorted = vec![0u32; live.len()];
+    for (&key, &k) in keys.iter().zip(live.iter()) {
+        let at = &mut start[usize::from(key)];
+        sorted[*at as usize] = k;
+        *at += 1;
+    }
+    live.copy_from_slice(&sorted);
 }
+
+/// How many values `direction_key` takes (three 4-bit components).
+const KEYS: usize = 1 << 12;
 
 /// A path in flight: where it goes next and what it has gathered.
 #[derive(Clone, Debug)]
@@ -450,5 +467,40 @@ impl SampleIntegrator for PathTracer {
             *o = Vec3::from(p.radiance);
             *s = p.sampler.clone();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Rng;
+
+    /// The counting sort puts paths in the order of sorting (key, index) pairs: by direction
+    /// key, ties by index, on directions that repeat keys (a few hundred distinct among 5,000
+    /// paths) and on `live` lists with gaps.
+    #[test]
+    fn sort_by_direction_orders_by_key_then_index() {
+        let mut g = Rng::new(11);
+        let paths: Vec<Path> = (0..5000)
+            .map(|k| {
+                let d = Vec3::new(g.uniform(), g.uniform(), g.uniform()) * 2.0 - 1.0;
+                let d = if k % 3 == 0 {
+                    Vec3::X
+                } else {
+                    d.normalize_or(Vec3::Y)
+                };
+                Path::new(Ray::new(Vec3::ZERO, d), Sampler::new(1, k, 0))
+            })
+            .collect();
+        for step in [1usize, 2, 7] {
+            let mut live: Vec<u32> = (0..paths.len() as u32).step_by(step).collect();
+            let mut want = live.clone();
+            want.sort_by_key(|&k| (direction_key(paths[k as usize].ray.dir), k));
+            sort_by_direction(&mut live, &paths);
+            assert_eq!(live, want, "every {step}th path");
+        }
+        let keys: std::collections::HashSet<u32> =
+            paths.iter().map(|p| direction_key(p.ray.dir)).collect();
+        assert!(keys.len() > 100 && keys.len() < 5000, "{} keys", keys.len());
     }
 }
