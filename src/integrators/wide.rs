@@ -341,8 +341,8 @@ impl Points {
     /// (as `Triangles::normal` has it) or the sphere's, turned to the side the ray came from;
     /// the view is −d. It writes every lane of those rows, whole (the other lanes' values mean
     /// nothing), so lanes that `set` takes must be set after it. (Written as a blend into the
-    /// rows there were, the compiler made masked stores of it, half this kernel's time on the
-    /// Zen 3 CPU it was measured on.)
+    /// rows there were, the compiler made masked stores of it, where `perf` put most of this
+    /// kernel's samples on a Zen 3 CPU; without them cornellNEE took 0.950x the time.)
     pub fn set_geometry(
         &mut self,
         scene: &Scene,
