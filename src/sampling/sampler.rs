@@ -203,8 +203,8 @@ impl Sampler {
         }
         let (x, _) = sobol_lanes::<false>(&key, &at);
         // Selected by comparisons, not by the bits of a mask, so that it stays SIMD code; into
-        // a new array, where a blend into `hashed` in place became masked stores (slow on AMD
-        // CPUs).
+        // a new array, where a blend into `hashed` in place became masked stores (see
+        // `integrators::wide::Points::set_geometry`).
         std::array::from_fn(|i| {
             if !kinds.hashed || at[i] < LAST_SOBOL {
                 unit24(x[i])
