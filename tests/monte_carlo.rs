@@ -220,6 +220,63 @@ fn the_path_tracer_at_one_bounce_is_direct_lighting() {
     }
 }
 
+/// A floor of strips half a pixel wide, every other one a `trinormal` face whose normals are
+/// the face's own, under a quad light. The path tracer shades plain faces whole in SIMD rows
+/// and hands the others to the general code, so its packets here mix both kinds in every
+/// pass; at one bounce it must still be direct lighting, which shades every hit alike.
+/// (Written in the wrong order, the rows gave the general faces a zero normal, and no light.)
+#[test]
+fn packets_that_mix_plain_and_other_faces_are_still_direct_lighting() {
+    let strips = 160;
+    let mut text = String::from(
+        "size 48 48\ncamera 0 1.5 0  0 0 0  0 0 -1  45\n\
+         quadLight -0.5 2.5 -0.5  0 0 1  1 0 0  5 5 5\n\
+         diffuse 0.5 0.5 0.5\nspecular 0 0 0\n",
+    );
+    text += &format!("maxverts {}\nmaxvertnorms {}\n", 2 * strips, 2 * strips);
+    let (mut plain, mut other) = (0, 0);
+    for k in 0..strips {
+        let (x0, x1) = (
+            -1.0 + 2.0 * k as f64 / strips as f64,
+            -1.0 + 2.0 * (k + 1) as f64 / strips as f64,
+        );
+        // Counter-clockwise seen from above, so the faces' fronts look up at the light.
+        let corners = [(x0, 1.0), (x1, 1.0), (x1, -1.0), (x0, -1.0)];
+        if k % 2 == 0 {
+            for (x, z) in corners {
+                text += &format!("vertex {x} 0 {z}\n");
+            }
+            text += &format!(
+                "tri {0} {1} {2}\ntri {0} {2} {3}\n",
+                plain,
+                plain + 1,
+                plain + 2,
+                plain + 3
+            );
+            plain += 4;
+        } else {
+            for (x, z) in corners {
+                text += &format!("vertexnormal {x} 0 {z}  0 1 0\n");
+            }
+            text += &format!(
+                "trinormal {0} {1} {2}\ntrinormal {0} {2} {3}\n",
+                other,
+                other + 1,
+                other + 2,
+                other + 3
+            );
+            other += 4;
+        }
+    }
+    let direct = estimate(&format!("integrator direct\nlightsamples 4\n{text}"), 16, 8);
+    let path = estimate(
+        &format!("integrator pathtracer\nmaxdepth 1\nnexteventestimation on\n{text}"),
+        16,
+        8,
+    );
+    agree("strips of plain and trinormal faces", &direct, &path, 8);
+}
+
 /// The analytic scene of the course (a plane under a quad light, nothing in between): Monte
 /// Carlo direct lighting converges to the closed form.
 #[test]
