@@ -234,39 +234,30 @@ fn packets_that_mix_plain_and_other_faces_are_still_direct_lighting() {
          diffuse 0.5 0.5 0.5\nspecular 0 0 0\n",
     );
     text += &format!("maxverts {}\nmaxvertnorms {}\n", 2 * strips, 2 * strips);
-    let (mut plain, mut other) = (0, 0);
     for k in 0..strips {
         let (x0, x1) = (
             -1.0 + 2.0 * k as f64 / strips as f64,
             -1.0 + 2.0 * (k + 1) as f64 / strips as f64,
         );
-        // Counter-clockwise seen from above, so the faces' fronts look up at the light.
-        let corners = [(x0, 1.0), (x1, 1.0), (x1, -1.0), (x0, -1.0)];
-        if k % 2 == 0 {
-            for (x, z) in corners {
-                text += &format!("vertex {x} 0 {z}\n");
-            }
-            text += &format!(
-                "tri {0} {1} {2}\ntri {0} {2} {3}\n",
-                plain,
-                plain + 1,
-                plain + 2,
-                plain + 3
-            );
-            plain += 4;
+        // Even strips plain faces, odd ones `trinormal` faces with the faces' own normal; each
+        // kind's vertices are a pile of their own, four a strip.
+        let (vertex, normal, tri) = if k % 2 == 0 {
+            ("vertex", "", "tri")
         } else {
-            for (x, z) in corners {
-                text += &format!("vertexnormal {x} 0 {z}  0 1 0\n");
-            }
-            text += &format!(
-                "trinormal {0} {1} {2}\ntrinormal {0} {2} {3}\n",
-                other,
-                other + 1,
-                other + 2,
-                other + 3
-            );
-            other += 4;
+            ("vertexnormal", "  0 1 0", "trinormal")
+        };
+        let first = 4 * (k / 2);
+        // Counter-clockwise seen from above, so the faces' fronts look up at the light.
+        for (x, z) in [(x0, 1.0), (x1, 1.0), (x1, -1.0), (x0, -1.0)] {
+            text += &format!("{vertex} {x} 0 {z}{normal}\n");
         }
+        text += &format!(
+            "{tri} {0} {1} {2}\n{tri} {0} {2} {3}\n",
+            first,
+            first + 1,
+            first + 2,
+            first + 3
+        );
     }
     let direct = estimate(&format!("integrator direct\nlightsamples 4\n{text}"), 16, 8);
     let path = estimate(
