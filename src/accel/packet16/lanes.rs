@@ -18,6 +18,13 @@ pub(crate) trait Lanes: Copy {
     type M: Copy;
     /// Sixteen `u32` lanes.
     type I: Copy;
+    /// Whether subtrees that few rays enter are walked with those rays gathered into a
+    /// smaller lane type (`Small`): where that costs fewer instructions (AVX2, whose sixteen
+    /// lanes are two registers and eight are one).
+    const SQUEEZES: bool;
+    /// Where `SQUEEZES`: eight lanes in one register, into which up to eight rays of the
+    /// sixteen are gathered (`Squeeze`) to walk a subtree alone; else `Self`.
+    type Small: Squeeze<Self>;
     /// `x` in every lane.
     fn splat(cpu: Self::Cpu, x: f32) -> Self;
     /// The sixteen values of `a`.
@@ -85,4 +92,101 @@ pub(crate) trait Lanes: Copy {
     fn trunc(self) -> Self;
     /// Per lane 2^k for whole-numbered `k` in [-126, 127], made from the exponent bits.
     fn exp2i(self) -> Self;
+}
+
+/// Which lanes of sixteen a squeeze gathers (`Squeeze`): up to eight, lane `fwd[j]` into lane
+/// `j`, and back.
+pub(crate) struct Gather {
+    /// The lane each small lane takes (the first one's for the small lanes left over).
+    pub fwd: [i32; 8],
+    /// The small lane each gathered lane went to (0 for the others).
+    pub inv: [i32; 16],
+    /// The lanes gathered.
+    pub rays: u16,
+    /// The small lanes they fill: the lowest `rays.count_ones()`.
+    pub small: u16,
+}
+
+impl Gather {
+    /// The gather of `rays`, which holds one to eight lanes.
+    #[inline(always)]
+    pub fn new(rays: u16) -> Gather {
+        debug_assert!(rays != 0 && rays.count_ones() <= 8);
+        let first = rays.trailing_zeros() as i32;
+        let mut g = Gather {
+            fwd: [first; 8],
+            inv: [0; 16],
+            rays,
+            small: 0,
+        };
+        let mut left = rays;
+        let mut j = 0;
+        while left != 0 {
+            let i = left.trailing_zeros() as usize;
+            left &= left - 1;
+            g.fwd[j] = i as i32;
+            g.inv[i] = j as i32;
+            j += 1;
+        }
+        g.small = ((1u32 << j) - 1) as u16;
+        g
+    }
+
+    /// The gathered lanes' bits for the small lanes' bits `small`.
+    #[inline(always)]
+    pub fn spread_bits(&self, small: u16) -> u16 {
+        let mut out = 0u16;
+        let mut left = small;
+        while left != 0 {
+            let j = left.trailing_zeros() as usize;
+            left &= left - 1;
+            out |= 1 << self.fwd[j];
+        }
+        out
+    }
+}
+
+/// Up to eight of the sixteen lanes of `L` gathered into a lane type of their own, and back:
+/// per lane the same values, so the same operations give the same bits.
+pub(crate) trait Squeeze<L: Lanes>: Lanes<Cpu = L::Cpu> {
+    /// Lane `g.fwd[j]` of `x` in lane `j`.
+    fn squeeze(x: L, g: &Gather) -> Self;
+    /// `squeeze` of a mask.
+    fn squeeze_m(m: L::M, g: &Gather) -> Self::M;
+    /// `squeeze` of integer lanes.
+    fn squeeze_i(i: L::I, g: &Gather) -> Self::I;
+    /// `into` with each gathered lane `g.fwd[j]` set to lane `j` of `x`.
+    fn spread(x: Self, into: L, g: &Gather) -> L;
+    /// `spread` of a mask.
+    fn spread_m(m: Self::M, into: L::M, g: &Gather) -> L::M;
+    /// `spread` of integer lanes.
+    fn spread_i(i: Self::I, into: L::I, g: &Gather) -> L::I;
+}
+
+/// No squeeze: the lanes as they are (for the lane types that never squeeze).
+impl<L: Lanes> Squeeze<L> for L {
+    #[inline(always)]
+    fn squeeze(x: L, _: &Gather) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn squeeze_m(m: L::M, _: &Gather) -> L::M {
+        m
+    }
+    #[inline(always)]
+    fn squeeze_i(i: L::I, _: &Gather) -> L::I {
+        i
+    }
+    #[inline(always)]
+    fn spread(x: Self, _: L, _: &Gather) -> L {
+        x
+    }
+    #[inline(always)]
+    fn spread_m(m: L::M, _: L::M, _: &Gather) -> L::M {
+        m
+    }
+    #[inline(always)]
+    fn spread_i(i: L::I, _: L::I, _: &Gather) -> L::I {
+        i
+    }
 }

@@ -31,6 +31,8 @@ impl Lanes for Portable {
     type Cpu = Anywhere;
     type M = Mask;
     type I = [u32; 16];
+    const SQUEEZES: bool = false;
+    type Small = Self;
     #[inline(always)]
     fn splat(_: Anywhere, x: f32) -> Self {
         Portable([x; 16])
