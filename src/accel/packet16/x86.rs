@@ -663,10 +663,10 @@ impl Lanes for Avx2Eight {
 }
 
 /// The gather's index rows: each small lane's lane of sixteen, and whether it is in the high
-/// half.
+/// half. `_proof`, a lane value, proves that the CPU runs AVX2.
 #[inline(always)]
-fn gather_rows(g: &Gather) -> (__m256i, __m256) {
-    // SAFETY: called with a lane value at hand, which proves AVX2; `fwd` holds eight.
+fn gather_rows(_proof: &Avx2, g: &Gather) -> (__m256i, __m256) {
+    // SAFETY: `_proof` exists, so the CPU runs AVX2; `fwd` holds eight.
     unsafe {
         let idx = _mm256_loadu_si256(g.fwd.as_ptr().cast());
         let high = _mm256_castsi256_ps(_mm256_cmpgt_epi32(idx, _mm256_set1_epi32(7)));
@@ -677,7 +677,7 @@ fn gather_rows(g: &Gather) -> (__m256i, __m256) {
 impl Squeeze<Avx2> for Avx2Eight {
     #[inline(always)]
     fn squeeze(x: Avx2, g: &Gather) -> Self {
-        let (idx, high) = gather_rows(g);
+        let (idx, high) = gather_rows(&x, g);
         // SAFETY: `x` proves AVX2. The permutes read the low three bits of each index.
         unsafe {
             let lo = _mm256_permutevar8x32_ps(x.0[0], idx);
