@@ -422,47 +422,24 @@ impl Lanes for Avx2 {
     }
     #[inline(always)]
     fn split_exponent(self) -> (Self, Self) {
-        // SAFETY: `self` proves AVX2.
-        unsafe {
-            let (ff, bias) = (_mm256_set1_epi32(0xFF), _mm256_set1_epi32(127));
-            let (mant, one) = (
-                _mm256_set1_epi32(0x007F_FFFF),
-                _mm256_set1_epi32(0x3F80_0000),
-            );
-            let b0 = _mm256_castps_si256(self.0[0]);
-            let b1 = _mm256_castps_si256(self.0[1]);
-            let e0 = _mm256_sub_epi32(_mm256_and_si256(_mm256_srli_epi32::<23>(b0), ff), bias);
-            let e1 = _mm256_sub_epi32(_mm256_and_si256(_mm256_srli_epi32::<23>(b1), ff), bias);
-            let m0 = _mm256_or_si256(_mm256_and_si256(b0, mant), one);
-            let m1 = _mm256_or_si256(_mm256_and_si256(b1, mant), one);
-            (
-                Avx2([_mm256_cvtepi32_ps(e0), _mm256_cvtepi32_ps(e1)]),
-                Avx2([_mm256_castsi256_ps(m0), _mm256_castsi256_ps(m1)]),
-            )
-        }
+        // Each half as eight lanes do it.
+        let (e0, m0) = Avx2Eight(self.0[0]).split_exponent();
+        let (e1, m1) = Avx2Eight(self.0[1]).split_exponent();
+        (Avx2([e0.0, e1.0]), Avx2([m0.0, m1.0]))
     }
     #[inline(always)]
     fn trunc(self) -> Self {
-        // SAFETY: `self` proves AVX2.
-        unsafe {
-            Avx2([
-                _mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0[0])),
-                _mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0[1])),
-            ])
-        }
+        Avx2([
+            Avx2Eight(self.0[0]).trunc().0,
+            Avx2Eight(self.0[1]).trunc().0,
+        ])
     }
     #[inline(always)]
     fn exp2i(self) -> Self {
-        // SAFETY: `self` proves AVX2.
-        unsafe {
-            let bias = _mm256_set1_epi32(127);
-            let k0 = _mm256_add_epi32(_mm256_cvttps_epi32(self.0[0]), bias);
-            let k1 = _mm256_add_epi32(_mm256_cvttps_epi32(self.0[1]), bias);
-            Avx2([
-                _mm256_castsi256_ps(_mm256_slli_epi32::<23>(k0)),
-                _mm256_castsi256_ps(_mm256_slli_epi32::<23>(k1)),
-            ])
-        }
+        Avx2([
+            Avx2Eight(self.0[0]).exp2i().0,
+            Avx2Eight(self.0[1]).exp2i().0,
+        ])
     }
 }
 
