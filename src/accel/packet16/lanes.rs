@@ -119,30 +119,20 @@ impl Gather {
             rays,
             small: 0,
         };
-        let mut left = rays;
-        let mut j = 0;
-        while left != 0 {
-            let i = left.trailing_zeros() as usize;
-            left &= left - 1;
+        let mut n = 0;
+        for (j, i) in ones(rays).enumerate() {
             g.fwd[j] = i as i32;
             g.inv[i] = j as i32;
-            j += 1;
+            n = j + 1;
         }
-        g.small = ((1u32 << j) - 1) as u16;
+        g.small = ((1u32 << n) - 1) as u16;
         g
     }
 
     /// The gathered lanes' bits for the small lanes' bits `small`.
     #[inline(always)]
     pub fn spread_bits(&self, small: u16) -> u16 {
-        let mut out = 0u16;
-        let mut left = small;
-        while left != 0 {
-            let j = left.trailing_zeros() as usize;
-            left &= left - 1;
-            out |= 1 << self.fwd[j];
-        }
-        out
+        ones(small).fold(0, |out, j| out | 1 << self.fwd[j])
     }
 }
 
@@ -188,5 +178,43 @@ impl<L: Lanes> Squeeze<L> for L {
     #[inline(always)]
     fn spread_i(i: L::I, _: L::I, _: &Gather) -> L::I {
         i
+    }
+}
+
+/// The lanes set in `mask`, lowest first. Loops over a block's live lanes go through these
+/// rather than test each of the sixteen bits: one branch a live lane instead of one a bit,
+/// whose outcome is random as paths end (cachegrind's simple model mispredicts many of them;
+/// this machine's predictor was measured to cope with either form).
+#[inline(always)]
+pub(crate) fn ones(mask: u16) -> Ones {
+    Ones(mask)
+}
+
+/// The iterator of `ones`.
+pub(crate) struct Ones(u16);
+
+impl Iterator for Ones {
+    type Item = usize;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        if self.0 == 0 {
+            return None;
+        }
+        let i = self.0.trailing_zeros() as usize;
+        self.0 &= self.0 - 1;
+        Some(i)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// `ones` gives exactly the set bits, in order, for every mask.
+    #[test]
+    fn ones_lists_the_set_lanes_in_order() {
+        for mask in 0..=u16::MAX {
+            let want: Vec<usize> = (0..16).filter(|i| mask >> i & 1 == 1).collect();
+            assert_eq!(super::ones(mask).collect::<Vec<_>>(), want, "{mask:#06x}");
+        }
     }
 }
