@@ -4,12 +4,16 @@ on a shared machine; prints each build's median wall time and the ratio of the m
 the range of the per-pair ratios (a ratio inside that range of 1 is noise, not a change).
 
 Usage, from the repository root:
-    python3 benches/paired.py OLD_GLINT NEW_GLINT [--runs N] [--spp N] [TESTSCENES | SCENE.test ...]
+    python3 benches/paired.py OLD_GLINT NEW_GLINT [--runs N] [--spp N] [--threads N]
+        [--crop X,Y,W,H] [TESTSCENES | SCENE.test ...]
 For example, the previous release against this checkout:
     git worktree add /tmp/old <commit> && (cd /tmp/old && cargo build --release)
     cargo build --release
     python3 benches/paired.py /tmp/old/target/release/glint target/release/glint
 OLD_GLINT and NEW_GLINT may be the same binary, which measures the machine's noise.
+`--threads 1 --crop ...` times one thread on a part of the image (written as a .gpart), for
+many short pairs where whole renders are too long to repeat; "median pair" is the median of
+the per-pair ratios, which a slow spell of the machine during one pair moves least.
 """
 import os
 import statistics
@@ -31,10 +35,14 @@ SCENES = [
 ]
 
 
-def wall(glint, scene, spp, out):
+def wall(glint, scene, spp, threads, crop, out):
     args = [glint, "-q", scene, "-o", out]
     if spp:
         args += ["--spp", str(spp)]
+    if threads:
+        args += ["-t", str(threads)]
+    if crop:
+        args += ["--crop", crop]
     start = time.perf_counter()
     subprocess.run(args, check=True)
     return time.perf_counter() - start
@@ -45,13 +53,17 @@ def main(argv):
         print(__doc__.strip(), file=sys.stderr)
         return 2
     old, new, rest = argv[0], argv[1], argv[2:]
-    runs, spp, scenes = 3, None, []
+    runs, spp, threads, crop, scenes = 3, None, None, None, []
     i = 0
     while i < len(rest):
         if rest[i] == "--runs":
             runs, i = int(rest[i + 1]), i + 2
         elif rest[i] == "--spp":
             spp, i = int(rest[i + 1]), i + 2
+        elif rest[i] == "--threads":
+            threads, i = int(rest[i + 1]), i + 2
+        elif rest[i] == "--crop":
+            crop, i = rest[i + 1], i + 2
         else:
             scenes.append(rest[i])
             i += 1
@@ -59,18 +71,23 @@ def main(argv):
         root = scenes[0] if scenes else os.environ.get("GLINT_TESTSCENES", "../shared/testscenes")
         scenes = [os.path.join(root, "cse168", s + ".test") for s in SCENES]
     with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "x.png")
-        print(f"{'scene':28} {'old s':>8} {'new s':>8} {'new/old':>8}  pair ratios")
+        # A crop is a partial render, which glint writes only as a .gpart.
+        out = os.path.join(tmp, "x.gpart" if crop else "x.png")
+        print(
+            f"{'scene':28} {'old s':>8} {'new s':>8} {'new/old':>8} {'median pair':>11}"
+            "  pair ratios"
+        )
         for scene in scenes:
             a, b = [], []
             for _ in range(runs):
-                a.append(wall(old, scene, spp, out))
-                b.append(wall(new, scene, spp, out))
+                a.append(wall(old, scene, spp, threads, crop, out))
+                b.append(wall(new, scene, spp, threads, crop, out))
             ratios = sorted(y / x for x, y in zip(a, b))
             ma, mb = statistics.median(a), statistics.median(b)
             name = os.path.relpath(scene, os.path.dirname(os.path.dirname(scene)))
             print(
-                f"{name:28} {ma:8.3f} {mb:8.3f} {mb / ma:8.3f}  {ratios[0]:.3f}-{ratios[-1]:.3f}"
+                f"{name:28} {ma:8.3f} {mb:8.3f} {mb / ma:8.3f} {statistics.median(ratios):11.3f}"
+                f"  {ratios[0]:.3f}-{ratios[-1]:.3f}"
             )
     return 0
 

@@ -18,7 +18,6 @@ pub use mc::shadow_t_max;
 pub use path::PathTracer;
 pub use whitted::Whitted;
 
-use crate::accel::packet16::ones;
 use crate::math::{Interval, Ray, Vec3};
 use crate::sampling::Sampler;
 use crate::scene::{Hit, Scene};
@@ -180,5 +179,43 @@ pub fn for_scene(scene: &Scene, whitted: Whitted) -> Box<dyn SampleIntegrator> {
         K::AnalyticDirect => Box::new(AnalyticDirect),
         K::Direct => Box::new(Direct),
         K::PathTracer => Box::new(PathTracer),
+    }
+}
+
+/// The lanes set in `mask`, lowest first. Loops over a block's live lanes go through these
+/// rather than test each of the sixteen bits: one branch a live lane instead of one a bit,
+/// whose outcome is random as paths end (cachegrind's simple model mispredicts many of them;
+/// this machine's predictor was measured to cope with either form).
+#[inline(always)]
+fn ones(mask: u16) -> Ones {
+    Ones(mask)
+}
+
+/// The iterator of `ones`.
+struct Ones(u16);
+
+impl Iterator for Ones {
+    type Item = usize;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        if self.0 == 0 {
+            return None;
+        }
+        let i = self.0.trailing_zeros() as usize;
+        self.0 &= self.0 - 1;
+        Some(i)
+    }
+}
+
+#[cfg(test)]
+mod ones_tests {
+    /// `ones` gives exactly the set bits, in order, for every mask.
+    #[test]
+    fn ones_lists_the_set_lanes_in_order() {
+        for mask in 0..=u16::MAX {
+            let want: Vec<usize> = (0..16).filter(|i| mask >> i & 1 == 1).collect();
+            assert_eq!(super::ones(mask).collect::<Vec<_>>(), want, "{mask:#06x}");
+        }
     }
 }

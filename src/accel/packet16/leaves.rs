@@ -20,10 +20,10 @@ pub(super) struct One {
 
 /// A kind of primitive the kernel traces: what it does at a leaf `(child, count)` for the
 /// rays in `rays`. Both methods must be `#[inline(always)]` (see `Lanes`).
-pub(super) trait Leaves {
+pub(super) trait Leaves<L: Lanes> {
     /// Improves `best` for the rays that hit one of the leaf's primitives nearer, with the
     /// lowest-index rule for ties.
-    fn nearest<L: Lanes>(
+    fn nearest(
         &self,
         child: u32,
         count: u32,
@@ -33,15 +33,7 @@ pub(super) trait Leaves {
         best: &mut Best<L>,
     );
     /// The rays that hit one of the leaf's primitives inside `(t_lo, t_hi)`.
-    fn any<L: Lanes>(
-        &self,
-        child: u32,
-        count: u32,
-        rays: u16,
-        p: &Packet<L>,
-        t_lo: L,
-        t_hi: L,
-    ) -> u16;
+    fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16;
     /// `nearest` for one ray, with the single ray's test (the scene's `closest`); whether
     /// `best` improved.
     fn nearest_one(&self, child: u32, count: u32, r: &One, t_min: f32, best: &mut PrimHit) -> bool;
@@ -55,9 +47,9 @@ pub(super) struct Tris<'a>(pub &'a [Triangle4]);
 /// Sphere leaves: `child` is the first sphere, `count` how many.
 pub(super) struct Balls<'a>(pub &'a [Sphere]);
 
-impl Leaves for Tris<'_> {
+impl<L: Lanes> Leaves<L> for Tris<'_> {
     #[inline(always)]
-    fn nearest<L: Lanes>(
+    fn nearest(
         &self,
         child: u32,
         count: u32,
@@ -79,15 +71,7 @@ impl Leaves for Tris<'_> {
     }
 
     #[inline(always)]
-    fn any<L: Lanes>(
-        &self,
-        child: u32,
-        count: u32,
-        rays: u16,
-        p: &Packet<L>,
-        t_lo: L,
-        t_hi: L,
-    ) -> u16 {
+    fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16 {
         let tri = &self.0[child as usize];
         let mut left = rays;
         let (count, quads) = leaf_parts(count);
@@ -113,9 +97,9 @@ impl Leaves for Tris<'_> {
     }
 }
 
-impl Leaves for Balls<'_> {
+impl<L: Lanes> Leaves<L> for Balls<'_> {
     #[inline(always)]
-    fn nearest<L: Lanes>(
+    fn nearest(
         &self,
         child: u32,
         count: u32,
@@ -137,15 +121,7 @@ impl Leaves for Balls<'_> {
     }
 
     #[inline(always)]
-    fn any<L: Lanes>(
-        &self,
-        child: u32,
-        count: u32,
-        rays: u16,
-        p: &Packet<L>,
-        t_lo: L,
-        t_hi: L,
-    ) -> u16 {
+    fn any(&self, child: u32, count: u32, rays: u16, p: &Packet<L>, t_lo: L, t_hi: L) -> u16 {
         let mut left = rays;
         for k in 0..count {
             let (cand, _) = sphere_hit(&self.0[(child + k) as usize], p.mask(left), p, t_lo, t_hi);

@@ -339,7 +339,7 @@ entry_points!(
     occluded_scene_avx2
 );
 
-pub(crate) use lanes::{Lanes, ones};
+pub(crate) use lanes::Lanes;
 
 /// Code written once over `Lanes` (the shading of sixteen path vertices, say), to be run with
 /// a kernel's instruction set. `call` must be `#[inline(always)]`, and so everything it calls

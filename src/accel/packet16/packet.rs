@@ -1,7 +1,7 @@
 //! A packet's rays as the kernel reads them: prepared once per `RayPacket` as rows of sixteen
 //! (`Rows`), loaded into lanes per query (`Packet`), and the per-lane nearest hit (`Best`).
 
-use super::lanes::{Gather, Lanes, Squeeze};
+use super::lanes::Lanes;
 
 /// The packet's rays, a row of sixteen lanes per component, as they were handed over: what
 /// lanes outside `lanes` hold does not matter (`Packet::new` fills them).
@@ -88,28 +88,6 @@ impl<L: Lanes> Packet<L> {
     pub fn mask(&self, bits: u16) -> L::M {
         L::mask(self.cpu, bits)
     }
-
-    /// The packet's lanes that `g` gathers, as a packet of their own (the same near planes
-    /// and mixed signs, which serve any of the lanes).
-    #[inline(always)]
-    pub fn squeeze<S: Squeeze<L>>(&self, g: &Gather) -> Packet<S> {
-        let rows = |r: &[L; 3]| {
-            [
-                S::squeeze(r[0], g),
-                S::squeeze(r[1], g),
-                S::squeeze(r[2], g),
-            ]
-        };
-        Packet {
-            cpu: self.cpu,
-            near: self.near,
-            mixed: self.mixed,
-            inv: rows(&self.inv),
-            oi: rows(&self.oi),
-            o: rows(&self.o),
-            d: rows(&self.d),
-        }
-    }
 }
 
 /// No primitive hit yet.
@@ -135,28 +113,6 @@ impl<L: Lanes> Best<L> {
             index: L::isplat(cpu, NO_HIT),
             hit: L::mask(cpu, 0),
         }
-    }
-
-    /// The nearest hits of the lanes `g` gathers.
-    #[inline(always)]
-    pub fn squeeze<S: Squeeze<L>>(&self, g: &Gather) -> Best<S> {
-        Best {
-            t: S::squeeze(self.t, g),
-            u: S::squeeze(self.u, g),
-            v: S::squeeze(self.v, g),
-            index: S::squeeze_i(self.index, g),
-            hit: S::squeeze_m(self.hit, g),
-        }
-    }
-
-    /// The gathered lanes' nearest hits set to `b`'s.
-    #[inline(always)]
-    pub fn spread<S: Squeeze<L>>(&mut self, b: Best<S>, g: &Gather) {
-        self.t = S::spread(b.t, self.t, g);
-        self.u = S::spread(b.u, self.u, g);
-        self.v = S::spread(b.v, self.v, g);
-        self.index = S::spread_i(b.index, self.index, g);
-        self.hit = S::spread_m(b.hit, self.hit, g);
     }
 
     /// Primitive `index` hit at `t` (barycentrics `u`, `v`) by the lanes in `cand`: taken
@@ -268,74 +224,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    /// Squeezes `rays` of a row of sixteen distinct values and of a packet's nearest hits,
-    /// then spreads changed values back: the lanes of `(squeezed, spread)` as bits.
-    struct SqueezeRound(u16);
-
-    impl LaneFn for SqueezeRound {
-        type Out = Option<([u32; 8], [u32; 16], [u32; 16], u16)>;
-        #[inline(always)]
-        fn call<L: Lanes>(self, cpu: L::Cpu) -> Self::Out {
-            if !L::SQUEEZES {
-                return None;
-            }
-            let row: [f32; 16] = std::array::from_fn(|i| 100.0 + i as f32);
-            let g = Gather::new(self.0);
-            let x = L::load(cpu, &row);
-            let small = <L::Small as Squeeze<L>>::squeeze(x, &g);
-            let got: [u32; 8] = std::array::from_fn(|j| small.lane(j).to_bits());
-            // Each gathered lane's value negated, spread back over the row.
-            let back = <L::Small as Squeeze<L>>::spread(small.neg(), x, &g);
-            let spread: [u32; 16] = std::array::from_fn(|i| back.lane(i).to_bits());
-            // A nearest hit through a squeeze: the gathered lanes' indices and hits replaced.
-            let mut best = Best::<L>::none(cpu, &row);
-            let mut b = best.squeeze::<L::Small>(&g);
-            b.index = <L::Small as Lanes>::isplat(cpu, 7);
-            b.hit = <L::Small as Lanes>::mask(cpu, g.small);
-            best.spread(b, &g);
-            let mut index = [0u32; 16];
-            L::istore(best.index, &mut index);
-            Some((got, spread, index, L::bits(best.hit)))
-        }
-    }
-
-    /// Where a kernel squeezes (AVX2), up to eight of sixteen lanes go to the first lanes of
-    /// eight in order, and back to where they were, the other lanes kept.
-    #[test]
-    fn squeezed_lanes_are_the_gathered_lanes_and_go_back() {
-        let mut tested = 0;
-        for rays in [
-            0x0001u16, 0x8000, 0x00FF, 0xFF00, 0x8421, 0x1248, 0xA0C1, 0x0180,
-        ] {
-            let lanes: Vec<usize> = (0..16).filter(|i| rays >> i & 1 == 1).collect();
-            for kernel in Kernel::available() {
-                let Some((got, spread, index, hit)) = run_lanes(kernel, SqueezeRound(rays)) else {
-                    continue;
-                };
-                tested += 1;
-                for (j, &i) in lanes.iter().enumerate() {
-                    assert_eq!(
-                        got[j],
-                        (100.0 + i as f32).to_bits(),
-                        "{rays:#06x}: lane {j}"
-                    );
-                }
-                for i in 0..16 {
-                    let want = if rays >> i & 1 == 1 {
-                        -(100.0 + i as f32)
-                    } else {
-                        100.0 + i as f32
-                    };
-                    assert_eq!(spread[i], want.to_bits(), "{rays:#06x}: spread lane {i}");
-                    let want = if rays >> i & 1 == 1 { 7 } else { NO_HIT };
-                    assert_eq!(index[i], want, "{rays:#06x}: index of lane {i}");
-                }
-                assert_eq!(hit, rays, "{rays:#06x}: hits");
-            }
-        }
-        let avx2 = Kernel::available().contains(&Kernel::Avx2);
-        assert!(!avx2 || tested == 8, "{tested} squeezes tested");
     }
 }

@@ -31,8 +31,6 @@ impl Lanes for Portable {
     type Cpu = Anywhere;
     type M = Mask;
     type I = [u32; 16];
-    const SQUEEZES: bool = false;
-    type Small = Self;
     #[inline(always)]
     fn splat(_: Anywhere, x: f32) -> Self {
         Portable([x; 16])

@@ -1,16 +1,8 @@
 //! The packet walks of a 4-wide BVH: nearest hit (children nearest first, each ray dropping
 //! boxes beyond its own nearest hit) and any hit (depth first, each ray dropping out once
 //! blocked). Per lane, the box test is the single-ray walk's.
-//!
-//! In a big tree, a subtree that one ray enters is finished by the single ray's walk (`one`),
-//! and one that two to eight rays enter, where the lanes squeeze (AVX2: sixteen lanes are two
-//! registers, eight are one), by the same walk on those rays gathered into eight lanes
-//! (`Squeeze`), at about half the instructions a test: on hw3/dragon's crop in
-//! `benches/instructions.py`, 0.969x the instructions of the sixteen-lane walk throughout
-//! (the first bounces' and shadow packets' rays part soon). Lane by lane the same tests, so
-//! the same bits.
 
-use super::lanes::{Gather, Lanes};
+use super::lanes::Lanes;
 use super::leaves::{Balls, Leaves, One, Tris};
 use super::packet::{Best, NO_HIT, Packet, Rows};
 use crate::accel::PrimHit;
@@ -21,7 +13,7 @@ use std::mem::MaybeUninit;
 
 /// The nearest-hit walk with the packet's kind of near planes (shared or per lane).
 #[inline(always)]
-fn nearest<L: Lanes, P: Leaves>(
+fn nearest<L: Lanes, P: Leaves<L>>(
     bvh: &Bvh4,
     prims: &P,
     p: &Packet<L>,
@@ -34,16 +26,16 @@ fn nearest<L: Lanes, P: Leaves>(
     // walks 3% more instructions. (The any-hit walk keeps its check: compiled twice as well,
     // it measured slower, not faster.)
     match (p.mixed, goes_alone(bvh)) {
-        (true, true) => walk::<L, P, true, true, true>(bvh, prims, p, ROOT, lanes, t_min, best),
-        (true, false) => walk::<L, P, true, false, true>(bvh, prims, p, ROOT, lanes, t_min, best),
-        (false, true) => walk::<L, P, false, true, true>(bvh, prims, p, ROOT, lanes, t_min, best),
-        (false, false) => walk::<L, P, false, false, true>(bvh, prims, p, ROOT, lanes, t_min, best),
+        (true, true) => walk::<L, P, true, true>(bvh, prims, p, lanes, t_min, best),
+        (true, false) => walk::<L, P, true, false>(bvh, prims, p, lanes, t_min, best),
+        (false, true) => walk::<L, P, false, true>(bvh, prims, p, lanes, t_min, best),
+        (false, false) => walk::<L, P, false, false>(bvh, prims, p, lanes, t_min, best),
     }
 }
 
 /// The any-hit walk with the packet's kind of near planes.
 #[inline(always)]
-fn any<L: Lanes, P: Leaves>(
+fn any<L: Lanes, P: Leaves<L>>(
     bvh: &Bvh4,
     prims: &P,
     p: &Packet<L>,
@@ -52,9 +44,9 @@ fn any<L: Lanes, P: Leaves>(
     t_max: &[f32; 16],
 ) -> u16 {
     if p.mixed {
-        walk_any::<L, P, true, true>(bvh, prims, p, 0, lanes, t_min, t_max)
+        walk_any::<L, P, true>(bvh, prims, p, lanes, t_min, t_max)
     } else {
-        walk_any::<L, P, false, true>(bvh, prims, p, 0, lanes, t_min, t_max)
+        walk_any::<L, P, false>(bvh, prims, p, lanes, t_min, t_max)
     }
 }
 
@@ -221,7 +213,7 @@ fn lane3<L: Lanes>(r: &[L; 3], i: usize) -> Vec3 {
 /// The nearest-hit walk of the subtree below `start` (`(child, count)` as a node holds it)
 /// for the packet's ray `rays` (a single bit) alone, from its nearest hit so far in `best`.
 #[inline(always)]
-fn nearest_alone<L: Lanes, P: Leaves>(
+fn nearest_alone<L: Lanes, P: Leaves<L>>(
     bvh: &Bvh4,
     prims: &P,
     p: &Packet<L>,
@@ -306,11 +298,10 @@ fn slab<L: Lanes, const MIXED: bool>(
 /// Any hit: the tree depth first, no ordering, each ray dropping out as soon as it is blocked,
 /// the walk ending when all are.
 #[inline(always)]
-fn walk_any<L: Lanes, P: Leaves, const MIXED: bool, const SPLIT: bool>(
+fn walk_any<L: Lanes, P: Leaves<L>, const MIXED: bool>(
     bvh: &Bvh4,
     prims: &P,
     p: &Packet<L>,
-    start: u32,
     lanes: u16,
     t_min: f32,
     t_max: &[f32; 16],
@@ -322,7 +313,7 @@ fn walk_any<L: Lanes, P: Leaves, const MIXED: bool, const SPLIT: bool>(
     // Uninitialised: zeroing it would cost more than a short walk. The tree's depth is checked
     // against `STACK` when it is built, so a push never finds it full.
     let mut stack = [MaybeUninit::<(u32, u16)>::uninit(); STACK];
-    stack[0] = MaybeUninit::new((start, lanes));
+    stack[0] = MaybeUninit::new((0, lanes));
     let mut sp = 1usize;
     while sp > 0 {
         sp -= 1;
@@ -341,25 +332,6 @@ fn walk_any<L: Lanes, P: Leaves, const MIXED: bool, const SPLIT: bool>(
                 if lanes & !blocked == 0 {
                     return blocked;
                 }
-            }
-            continue;
-        }
-        if SPLIT && L::SQUEEZES && alone && few(rays) {
-            // Up to eight rays go on below here gathered into eight lanes.
-            let g = Gather::new(rays);
-            let t_max_small: [f32; 16] = std::array::from_fn(|j| t_max[g.fwd[j % 8] as usize]);
-            let b = walk_any::<L::Small, P, MIXED, false>(
-                bvh,
-                prims,
-                &p.squeeze(&g),
-                node,
-                g.small,
-                t_min,
-                &t_max_small,
-            );
-            blocked |= g.spread_bits(b);
-            if lanes & !blocked == 0 {
-                return blocked;
             }
             continue;
         }
@@ -400,37 +372,13 @@ fn walk_any<L: Lanes, P: Leaves, const MIXED: bool, const SPLIT: bool>(
     blocked
 }
 
-/// Subtrees that at most this many of a packet's rays enter are walked with those rays
-/// gathered into eight lanes (where that pays, `Lanes::SQUEEZES`).
-const SQUEEZE: u32 = 8;
-
-/// Whether `rays` holds at most `SQUEEZE` rays. By table: the kernels are built without
-/// POPCNT, and `count_ones` without it is a dozen instructions.
-#[inline(always)]
-fn few(rays: u16) -> bool {
-    const POP: [u8; 256] = {
-        let mut t = [0u8; 256];
-        let mut i = 0;
-        while i < 256 {
-            t[i] = (i as u32).count_ones() as u8;
-            i += 1;
-        }
-        t
-    };
-    u32::from(POP[usize::from(rays & 0xFF)] + POP[usize::from(rays >> 8)]) <= SQUEEZE
-}
-
-/// Where the walks start: the root, an inner node.
-const ROOT: (u32, u32) = (0, 0);
-
 /// Nearest hit: nearest children first; a leaf is tested for exactly the rays that enter its
 /// box before their current nearest hit (with the walks' common slack).
 #[inline(always)]
-fn walk<L: Lanes, P: Leaves, const MIXED: bool, const ALONE: bool, const SPLIT: bool>(
+fn walk<L: Lanes, P: Leaves<L>, const MIXED: bool, const ALONE: bool>(
     bvh: &Bvh4,
     prims: &P,
     p: &Packet<L>,
-    (child, count): (u32, u32),
     lanes: u16,
     t_min: f32,
     best: &mut Best<L>,
@@ -442,8 +390,8 @@ fn walk<L: Lanes, P: Leaves, const MIXED: bool, const ALONE: bool, const SPLIT: 
     let mut stack = [MaybeUninit::<Entry<L>>::uninit(); STACK];
     let mut sp = 0usize;
     let mut cur = Entry {
-        child,
-        count,
+        child: 0,
+        count: 0,
         rays: lanes,
         tnear: t_lo,
     };
@@ -451,16 +399,6 @@ fn walk<L: Lanes, P: Leaves, const MIXED: bool, const ALONE: bool, const SPLIT: 
         if ALONE && is_one(cur.rays) {
             // A ray alone below here goes on by itself (see `one`).
             nearest_alone(bvh, prims, p, cur.rays, (cur.child, cur.count), t_min, best);
-        } else if SPLIT && ALONE && L::SQUEEZES && few(cur.rays) {
-            // Up to eight rays go on below here gathered into eight lanes.
-            let g = Gather::new(cur.rays);
-            let mut b = best.squeeze::<L::Small>(&g);
-            let small = p.squeeze::<L::Small>(&g);
-            let at = (cur.child, cur.count);
-            walk::<L::Small, P, MIXED, ALONE, false>(
-                bvh, prims, &small, at, g.small, t_min, &mut b,
-            );
-            best.spread(b, &g);
         } else if cur.count > 0 {
             prims.nearest(cur.child, cur.count, cur.rays, p, t_lo, best);
         } else {

@@ -3,7 +3,7 @@
 //! CPU token, made only by a run-time check, so that a lane value proves its instructions run
 //! here (see `lanes.rs`); each `unsafe` block below rests on that.
 
-use super::lanes::{Gather, Lanes, Squeeze};
+use super::lanes::Lanes;
 use std::arch::x86_64::*;
 
 /// Proof that this CPU runs AVX-512F.
@@ -79,8 +79,6 @@ impl Lanes for Avx512 {
     type Cpu = Avx512Cpu;
     type M = __mmask16;
     type I = Avx512Int;
-    const SQUEEZES: bool = false;
-    type Small = Self;
     lanewise!(Avx512:
         add => _mm512_add_ps,
         sub => _mm512_sub_ps,
@@ -270,8 +268,6 @@ impl Lanes for Avx2 {
     type Cpu = Avx2Cpu;
     type M = Avx2Mask;
     type I = Avx2Int;
-    const SQUEEZES: bool = true;
-    type Small = Avx2Eight;
     halfwise!(
         add => _mm256_add_ps,
         sub => _mm256_sub_ps,
@@ -422,286 +418,46 @@ impl Lanes for Avx2 {
     }
     #[inline(always)]
     fn split_exponent(self) -> (Self, Self) {
-        // Each half as eight lanes do it.
-        let (e0, m0) = Avx2Eight(self.0[0]).split_exponent();
-        let (e1, m1) = Avx2Eight(self.0[1]).split_exponent();
-        (Avx2([e0.0, e1.0]), Avx2([m0.0, m1.0]))
-    }
-    #[inline(always)]
-    fn trunc(self) -> Self {
-        Avx2([
-            Avx2Eight(self.0[0]).trunc().0,
-            Avx2Eight(self.0[1]).trunc().0,
-        ])
-    }
-    #[inline(always)]
-    fn exp2i(self) -> Self {
-        Avx2([
-            Avx2Eight(self.0[0]).exp2i().0,
-            Avx2Eight(self.0[1]).exp2i().0,
-        ])
-    }
-}
-
-/// Eight lanes in one AVX register, into which up to eight rays of a sixteen-lane packet are
-/// gathered to walk a subtree (`Squeeze`): lanes 0..8 of sixteen, the rest never read (`load`
-/// and `store` take the first eight of sixteen, `mask` and `bits` the low eight bits).
-#[derive(Clone, Copy)]
-pub(crate) struct Avx2Eight(__m256);
-
-/// A mask of eight lanes: all-ones or zero lanes.
-#[derive(Clone, Copy)]
-pub(crate) struct Avx2EightMask(__m256);
-
-/// Eight `u32` lanes.
-#[derive(Clone, Copy)]
-pub(crate) struct Avx2EightInt(__m256i);
-
-/// Lane-wise methods of eight lanes that are one intrinsic each.
-macro_rules! eightwise {
-    ($($name:ident => $f:ident),* $(,)?) => {
-        $(
-            #[inline(always)]
-            fn $name(self, o: Self) -> Self {
-                // SAFETY: `self` exists, so the CPU runs AVX2 (see `Lanes`).
-                Avx2Eight(unsafe { $f(self.0, o.0) })
-            }
-        )*
-    };
-}
-
-/// The comparisons of eight lanes, each one predicate.
-macro_rules! eight_compares {
-    ($($name:ident => $p:ident),* $(,)?) => {
-        $(
-            #[inline(always)]
-            fn $name(self, o: Self) -> Self::M {
-                // SAFETY: `self` exists, so the CPU runs AVX2.
-                Avx2EightMask(unsafe { _mm256_cmp_ps::<$p>(self.0, o.0) })
-            }
-        )*
-    };
-}
-
-impl Lanes for Avx2Eight {
-    type Cpu = Avx2Cpu;
-    type M = Avx2EightMask;
-    type I = Avx2EightInt;
-    const SQUEEZES: bool = false;
-    type Small = Self;
-    eightwise!(
-        add => _mm256_add_ps,
-        sub => _mm256_sub_ps,
-        mul => _mm256_mul_ps,
-        div => _mm256_div_ps,
-        min => _mm256_min_ps,
-        max => _mm256_max_ps,
-    );
-    eight_compares!(le => _CMP_LE_OQ, lt => _CMP_LT_OQ, ge => _CMP_GE_OQ,
-        gt => _CMP_GT_OQ, eq => _CMP_EQ_OQ, ne => _CMP_NEQ_UQ, nlt => _CMP_NLT_UQ);
-    #[inline(always)]
-    fn splat(_: Avx2Cpu, x: f32) -> Self {
-        // SAFETY: the token proves AVX2.
-        Avx2Eight(unsafe { _mm256_set1_ps(x) })
-    }
-    #[inline(always)]
-    fn load(_: Avx2Cpu, a: &[f32; 16]) -> Self {
-        // SAFETY: the token proves AVX2; `a` holds sixteen floats.
-        Avx2Eight(unsafe { _mm256_loadu_ps(a.as_ptr()) })
-    }
-    #[inline(always)]
-    fn mask(_: Avx2Cpu, bits: u16) -> Self::M {
-        // SAFETY: the token proves AVX2.
-        unsafe {
-            let b = _mm256_set1_epi32(i32::from(bits & 0xFF));
-            let lo = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-            Avx2EightMask(_mm256_castsi256_ps(_mm256_cmpeq_epi32(
-                _mm256_and_si256(b, lo),
-                lo,
-            )))
-        }
-    }
-    #[inline(always)]
-    fn isplat(_: Avx2Cpu, x: u32) -> Self::I {
-        // SAFETY: the token proves AVX2.
-        Avx2EightInt(unsafe { _mm256_set1_epi32(x as i32) })
-    }
-    #[inline(always)]
-    fn store(self, a: &mut [f32; 16]) {
-        // SAFETY: `self` proves AVX2; `a` has room for sixteen floats.
-        unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) }
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        // SAFETY: `self` proves AVX2.
-        Avx2Eight(unsafe { _mm256_sqrt_ps(self.0) })
-    }
-    #[inline(always)]
-    fn neg(self) -> Self {
-        // SAFETY: `self` proves AVX2.
-        Avx2Eight(unsafe { _mm256_xor_ps(self.0, _mm256_set1_ps(-0.0)) })
-    }
-    #[inline(always)]
-    fn copysign(self, s: Self) -> Self {
         // SAFETY: `self` proves AVX2.
         unsafe {
-            let sign = _mm256_set1_ps(-0.0);
-            Avx2Eight(_mm256_or_ps(
-                _mm256_andnot_ps(sign, self.0),
-                _mm256_and_ps(sign, s.0),
-            ))
-        }
-    }
-    #[inline(always)]
-    fn next_up_where(self, m: Self::M) -> Self {
-        // SAFETY: `self` proves AVX2.
-        unsafe {
-            let up = _mm256_add_epi32(_mm256_castps_si256(self.0), _mm256_set1_epi32(1));
-            Avx2Eight(_mm256_blendv_ps(self.0, _mm256_castsi256_ps(up), m.0))
-        }
-    }
-    #[inline(always)]
-    fn and(a: Self::M, b: Self::M) -> Self::M {
-        // SAFETY: `a` proves AVX2.
-        Avx2EightMask(unsafe { _mm256_and_ps(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn or(a: Self::M, b: Self::M) -> Self::M {
-        // SAFETY: `a` proves AVX2.
-        Avx2EightMask(unsafe { _mm256_or_ps(a.0, b.0) })
-    }
-    #[inline(always)]
-    fn bits(m: Self::M) -> u16 {
-        // SAFETY: `m` proves AVX2.
-        unsafe { _mm256_movemask_ps(m.0) as u16 }
-    }
-    #[inline(always)]
-    fn select(m: Self::M, a: Self, b: Self) -> Self {
-        // SAFETY: `m` proves AVX2.
-        Avx2Eight(unsafe { _mm256_blendv_ps(b.0, a.0, m.0) })
-    }
-    #[inline(always)]
-    fn lane(self, i: usize) -> f32 {
-        // SAFETY: `self` proves AVX2.
-        unsafe {
-            let k = _mm256_set1_epi32((i % 8) as i32);
-            _mm256_cvtss_f32(_mm256_permutevar8x32_ps(self.0, k))
-        }
-    }
-    #[inline(always)]
-    fn iselect(m: Self::M, a: Self::I, b: Self::I) -> Self::I {
-        // SAFETY: `m` proves AVX2.
-        Avx2EightInt(unsafe { _mm256_blendv_epi8(b.0, a.0, _mm256_castps_si256(m.0)) })
-    }
-    #[inline(always)]
-    fn igt(m: Self::M, a: Self::I, b: Self::I) -> Self::M {
-        // Signed comparison: the lanes that matter hold indices below 2^31.
-        // SAFETY: `m` proves AVX2.
-        let gt = Avx2EightMask(unsafe { _mm256_castsi256_ps(_mm256_cmpgt_epi32(a.0, b.0)) });
-        Self::and(m, gt)
-    }
-    #[inline(always)]
-    fn istore(a: Self::I, out: &mut [u32; 16]) {
-        // SAFETY: `a` proves AVX2; `out` has room for sixteen integers.
-        unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), a.0) }
-    }
-    #[inline(always)]
-    fn split_exponent(self) -> (Self, Self) {
-        // SAFETY: `self` proves AVX2.
-        unsafe {
-            let b = _mm256_castps_si256(self.0);
-            let e = _mm256_sub_epi32(
-                _mm256_and_si256(_mm256_srli_epi32::<23>(b), _mm256_set1_epi32(0xFF)),
-                _mm256_set1_epi32(127),
-            );
-            let m = _mm256_or_si256(
-                _mm256_and_si256(b, _mm256_set1_epi32(0x007F_FFFF)),
+            let (ff, bias) = (_mm256_set1_epi32(0xFF), _mm256_set1_epi32(127));
+            let (mant, one) = (
+                _mm256_set1_epi32(0x007F_FFFF),
                 _mm256_set1_epi32(0x3F80_0000),
             );
+            let b0 = _mm256_castps_si256(self.0[0]);
+            let b1 = _mm256_castps_si256(self.0[1]);
+            let e0 = _mm256_sub_epi32(_mm256_and_si256(_mm256_srli_epi32::<23>(b0), ff), bias);
+            let e1 = _mm256_sub_epi32(_mm256_and_si256(_mm256_srli_epi32::<23>(b1), ff), bias);
+            let m0 = _mm256_or_si256(_mm256_and_si256(b0, mant), one);
+            let m1 = _mm256_or_si256(_mm256_and_si256(b1, mant), one);
             (
-                Avx2Eight(_mm256_cvtepi32_ps(e)),
-                Avx2Eight(_mm256_castsi256_ps(m)),
+                Avx2([_mm256_cvtepi32_ps(e0), _mm256_cvtepi32_ps(e1)]),
+                Avx2([_mm256_castsi256_ps(m0), _mm256_castsi256_ps(m1)]),
             )
         }
     }
     #[inline(always)]
     fn trunc(self) -> Self {
         // SAFETY: `self` proves AVX2.
-        Avx2Eight(unsafe { _mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0)) })
+        unsafe {
+            Avx2([
+                _mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0[0])),
+                _mm256_cvtepi32_ps(_mm256_cvttps_epi32(self.0[1])),
+            ])
+        }
     }
     #[inline(always)]
     fn exp2i(self) -> Self {
         // SAFETY: `self` proves AVX2.
         unsafe {
-            let k = _mm256_add_epi32(_mm256_cvttps_epi32(self.0), _mm256_set1_epi32(127));
-            Avx2Eight(_mm256_castsi256_ps(_mm256_slli_epi32::<23>(k)))
-        }
-    }
-}
-
-/// The gather's index rows: each small lane's lane of sixteen, and whether it is in the high
-/// half. `_proof`, a lane value, proves that the CPU runs AVX2.
-#[inline(always)]
-fn gather_rows(_proof: &Avx2, g: &Gather) -> (__m256i, __m256) {
-    // SAFETY: `_proof` exists, so the CPU runs AVX2; `fwd` holds eight.
-    unsafe {
-        let idx = _mm256_loadu_si256(g.fwd.as_ptr().cast());
-        let high = _mm256_castsi256_ps(_mm256_cmpgt_epi32(idx, _mm256_set1_epi32(7)));
-        (idx, high)
-    }
-}
-
-impl Squeeze<Avx2> for Avx2Eight {
-    #[inline(always)]
-    fn squeeze(x: Avx2, g: &Gather) -> Self {
-        let (idx, high) = gather_rows(&x, g);
-        // SAFETY: `x` proves AVX2. The permutes read the low three bits of each index.
-        unsafe {
-            let lo = _mm256_permutevar8x32_ps(x.0[0], idx);
-            let hi = _mm256_permutevar8x32_ps(x.0[1], idx);
-            Avx2Eight(_mm256_blendv_ps(lo, hi, high))
-        }
-    }
-    #[inline(always)]
-    fn squeeze_m(m: Avx2Mask, g: &Gather) -> Self::M {
-        Avx2EightMask(Self::squeeze(Avx2(m.0), g).0)
-    }
-    #[inline(always)]
-    fn squeeze_i(i: Avx2Int, g: &Gather) -> Self::I {
-        // SAFETY: `i` proves AVX2.
-        let f = unsafe { Avx2([_mm256_castsi256_ps(i.0[0]), _mm256_castsi256_ps(i.0[1])]) };
-        Avx2EightInt(unsafe { _mm256_castps_si256(Self::squeeze(f, g).0) })
-    }
-    #[inline(always)]
-    fn spread(x: Self, into: Avx2, g: &Gather) -> Avx2 {
-        // SAFETY: `x` proves AVX2; `inv` holds sixteen.
-        unsafe {
-            let ilo = _mm256_loadu_si256(g.inv.as_ptr().cast());
-            let ihi = _mm256_loadu_si256(g.inv.as_ptr().add(8).cast());
-            let m = Avx2::mask(Avx2Cpu(()), g.rays);
+            let bias = _mm256_set1_epi32(127);
+            let k0 = _mm256_add_epi32(_mm256_cvttps_epi32(self.0[0]), bias);
+            let k1 = _mm256_add_epi32(_mm256_cvttps_epi32(self.0[1]), bias);
             Avx2([
-                _mm256_blendv_ps(into.0[0], _mm256_permutevar8x32_ps(x.0, ilo), m.0[0]),
-                _mm256_blendv_ps(into.0[1], _mm256_permutevar8x32_ps(x.0, ihi), m.0[1]),
+                _mm256_castsi256_ps(_mm256_slli_epi32::<23>(k0)),
+                _mm256_castsi256_ps(_mm256_slli_epi32::<23>(k1)),
             ])
-        }
-    }
-    #[inline(always)]
-    fn spread_m(m: Self::M, into: Avx2Mask, g: &Gather) -> Avx2Mask {
-        Avx2Mask(Self::spread(Avx2Eight(m.0), Avx2(into.0), g).0)
-    }
-    #[inline(always)]
-    fn spread_i(i: Self::I, into: Avx2Int, g: &Gather) -> Avx2Int {
-        // SAFETY: `i` proves AVX2.
-        unsafe {
-            let f = Self::spread(
-                Avx2Eight(_mm256_castsi256_ps(i.0)),
-                Avx2([
-                    _mm256_castsi256_ps(into.0[0]),
-                    _mm256_castsi256_ps(into.0[1]),
-                ]),
-                g,
-            );
-            Avx2Int([_mm256_castps_si256(f.0[0]), _mm256_castps_si256(f.0[1])])
         }
     }
 }
