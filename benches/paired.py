@@ -13,7 +13,11 @@ For example, the previous release against this checkout:
 OLD_GLINT and NEW_GLINT may be the same binary, which measures the machine's noise.
 `--threads 1 --crop ...` times one thread on a part of the image (written as a .gpart), for
 many short pairs where whole renders are too long to repeat; "median pair" is the median of
-the per-pair ratios, which a slow spell of the machine during one pair moves least.
+the per-pair ratios, which a slow spell of the machine during one pair moves least, and
+"fastest" the ratio of the two builds' fastest runs: a busy machine only ever slows a run
+down, so the fastest of 20 or 30 short runs are the least disturbed. Neither is exact on a
+shared machine: one build against itself, 30 pairs on a crop, gave "fastest" 0.997x–1.020x
+and medians 0.996x–1.053x in one hour (2026-12-24), so read differences of 2–3% as noise.
 """
 import os
 import statistics
@@ -75,19 +79,24 @@ def main(argv):
         out = os.path.join(tmp, "x.gpart" if crop else "x.png")
         print(
             f"{'scene':28} {'old s':>8} {'new s':>8} {'new/old':>8} {'median pair':>11}"
-            "  pair ratios"
+            f" {'fastest':>8}  pair ratios"
         )
         for scene in scenes:
             a, b = [], []
-            for _ in range(runs):
-                a.append(wall(old, scene, spp, threads, crop, out))
-                b.append(wall(new, scene, spp, threads, crop, out))
+            for k in range(runs):
+                # Each build first in every other pair: the order within a pair moves it by about 2%.
+                if k % 2 == 0:
+                    a.append(wall(old, scene, spp, threads, crop, out))
+                    b.append(wall(new, scene, spp, threads, crop, out))
+                else:
+                    b.append(wall(new, scene, spp, threads, crop, out))
+                    a.append(wall(old, scene, spp, threads, crop, out))
             ratios = sorted(y / x for x, y in zip(a, b))
             ma, mb = statistics.median(a), statistics.median(b)
             name = os.path.relpath(scene, os.path.dirname(os.path.dirname(scene)))
             print(
                 f"{name:28} {ma:8.3f} {mb:8.3f} {mb / ma:8.3f} {statistics.median(ratios):11.3f}"
-                f"  {ratios[0]:.3f}-{ratios[-1]:.3f}"
+                f" {min(b) / min(a):8.3f}  {ratios[0]:.3f}-{ratios[-1]:.3f}"
             )
     return 0
 
