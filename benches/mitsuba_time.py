@@ -5,8 +5,8 @@ same load. Skipped (exit 0) when Mitsuba is absent.
 
 Usage, from the repository root after `cargo build --release --examples`:
     python3 benches/mitsuba_time.py [TESTSCENES] [--runs N] [--variant llvm_ad_rgb|scalar_rgb]
-The LLVM variant (the default) needs Debian's libllvm19, and DRJIT_LIBLLVM_PATH set to its
-libLLVM-19.so where Mitsuba does not find it.
+Needs NumPy beside Mitsuba. The LLVM variant (the default) needs Debian's libllvm19, and
+DRJIT_LIBLLVM_PATH set to its libLLVM-19.so where Mitsuba does not find it.
 
 Timed, each run a fresh process:
 - glint, the Lambertian box with the estimator Mitsuba's `path` integrator uses (light and
@@ -88,6 +88,11 @@ def main(argv):
         mi.set_variant(variant)
     except Exception as e:  # absent, or the variant cannot run here
         print(f"SKIPPED: Mitsuba 3 ({variant}) is not available: {e}")
+        return 0
+    try:
+        import numpy  # noqa: F401  (the child hands Mitsuba's image over through it)
+    except ImportError:
+        print("SKIPPED: NumPy is not installed (pip install numpy); Mitsuba's image is read through it")
         return 0
     et = equal_time()
     tmp = tempfile.mkdtemp()
