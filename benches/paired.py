@@ -5,7 +5,7 @@ the range of the per-pair ratios (a ratio inside that range of 1 is noise, not a
 
 Usage, from the repository root:
     python3 benches/paired.py OLD_GLINT NEW_GLINT [--runs N] [--spp N] [--threads N]
-        [--crop X,Y,W,H] [TESTSCENES | SCENE.test ...]
+        [--crop X0,Y0,X1,Y1] [TESTSCENES | SCENE.test ...]
 For example, the previous release against this checkout:
     git worktree add /tmp/old <commit> && (cd /tmp/old && cargo build --release)
     cargo build --release
@@ -39,16 +39,9 @@ SCENES = [
 ]
 
 
-def wall(glint, scene, spp, threads, crop, out):
-    args = [glint, "-q", scene, "-o", out]
-    if spp:
-        args += ["--spp", str(spp)]
-    if threads:
-        args += ["-t", str(threads)]
-    if crop:
-        args += ["--crop", crop]
+def wall(glint, scene, flags, out):
     start = time.perf_counter()
-    subprocess.run(args, check=True)
+    subprocess.run([glint, "-q", scene, "-o", out] + flags, check=True)
     return time.perf_counter() - start
 
 
@@ -74,6 +67,8 @@ def main(argv):
     if not scenes or os.path.isdir(scenes[0]):
         root = scenes[0] if scenes else os.environ.get("GLINT_TESTSCENES", "../shared/testscenes")
         scenes = [os.path.join(root, "cse168", s + ".test") for s in SCENES]
+    flags = (["--spp", str(spp)] if spp else []) + (["-t", str(threads)] if threads else [])
+    flags += ["--crop", crop] if crop else []
     with tempfile.TemporaryDirectory() as tmp:
         # A crop is a partial render, which glint writes only as a .gpart.
         out = os.path.join(tmp, "x.gpart" if crop else "x.png")
@@ -85,12 +80,9 @@ def main(argv):
             a, b = [], []
             for k in range(runs):
                 # Each build first in every other pair: the order within a pair moves it by about 2%.
-                if k % 2 == 0:
-                    a.append(wall(old, scene, spp, threads, crop, out))
-                    b.append(wall(new, scene, spp, threads, crop, out))
-                else:
-                    b.append(wall(new, scene, spp, threads, crop, out))
-                    a.append(wall(old, scene, spp, threads, crop, out))
+                pair = [(old, a), (new, b)] if k % 2 == 0 else [(new, b), (old, a)]
+                for glint, times in pair:
+                    times.append(wall(glint, scene, flags, out))
             ratios = sorted(y / x for x, y in zip(a, b))
             ma, mb = statistics.median(a), statistics.median(b)
             name = os.path.relpath(scene, os.path.dirname(os.path.dirname(scene)))
